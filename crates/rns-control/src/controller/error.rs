@@ -1,0 +1,30 @@
+use thiserror::Error;
+
+/// Errors of the controller: bad gains, a task that does not fit the model, a bad state.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ControllerError {
+    /// A gain is negative or not finite.
+    #[error("{key} = {value} is invalid: gains must be finite and ≥ 0")]
+    BadGain { key: String, value: f64 },
+    /// A selection entry is not 0 or 1.
+    #[error("{key} = {value} is invalid: a selection entry must be 0 (motion) or 1 (force)")]
+    BadSelection { key: String, value: u8 },
+    /// The pseudo-inverse threshold is out of range.
+    #[error("controller.pinv_rtol = {value} is invalid: allowed 0 < pinv_rtol < 1")]
+    BadTolerance { value: f64 },
+    /// The task names a frame the model lacks.
+    #[error("{key} = \"{frame}\": the model has no frame of that name (frames: {known})")]
+    UnknownFrame { key: String, frame: String, known: String },
+    /// The task timeline is invalid.
+    #[error("{0}")]
+    Task(String),
+    /// The measured state has the wrong size.
+    #[error("state has {what} = {got}, the model needs {expected}")]
+    StateSize { what: &'static str, got: usize, expected: usize },
+    /// The measured state contains NaN or infinity.
+    #[error("measured state is not finite at t = {t} s: {what}")]
+    NonFiniteState { t: f64, what: &'static str },
+    /// The joint-space inertia is not positive definite (bad model or diverged state).
+    #[error("joint-space inertia M_l is not positive definite at t = {t} s")]
+    SingularInertia { t: f64 },
+}

@@ -1,0 +1,96 @@
+//! Gains of the RNS controller (paper eqs. 8, 9, 11, 12, 14), as data.
+//!
+//! Every gain of the paper is a parameter. Matrix gains are diagonal and given as three numbers
+//! (one per world axis x, y, z). Defaults make the paper's scenario converge in the Rapier plant.
+
+use serde::{Deserialize, Serialize};
+
+/// Gains of one hand (translational axes only, see the point-contact interpretation).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HandGains {
+    /// `K_Hp` of eq. (11), position gain per axis, 1/s².
+    pub k_hp: [f64; 3],
+    /// `K_Hv` of eq. (11), velocity gain per axis, 1/s.
+    pub k_hv: [f64; 3],
+    /// `K_Hf` of eq. (14), force feedback gain per axis, dimensionless.
+    pub k_hf: [f64; 3],
+    /// Diagonal of the selection matrix `S_H`: 1 = force-controlled axis, 0 = motion-controlled.
+    pub force_axes: [u8; 3],
+}
+
+/// All gains of the controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Gains {
+    /// `K_pv` of eq. (8), CoM position gain per axis, 1/s².
+    pub k_pv: [f64; 3],
+    /// `K_dv` of eq. (8), CoM velocity gain per axis, 1/s.
+    pub k_dv: [f64; 3],
+    /// `K_dω` of eq. (9), gain on the angular momentum about the CoM per axis, 1/s.
+    pub k_domega: [f64; 3],
+    /// `K_d` of eq. (12), joint damper (same for every joint), 1/s.
+    pub k_d: f64,
+    /// Right hand gains (`RARMEE`).
+    pub right_hand: HandGains,
+    /// Left hand gains (`LARMEE`).
+    pub left_hand: HandGains,
+    /// Relative singular-value threshold of every pseudo-inverse: singular values below
+    /// `pinv_rtol · σ_max` are treated as zero.
+    pub pinv_rtol: f64,
+}
+
+impl Default for HandGains {
+    fn default() -> Self {
+        Self { k_hp: [400.0; 3], k_hv: [40.0; 3], k_hf: [1.0; 3], force_axes: [0, 0, 0] }
+    }
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Self {
+            k_pv: [100.0; 3],
+            k_dv: [20.0; 3],
+            k_domega: [10.0; 3],
+            k_d: 10.0,
+            right_hand: HandGains { force_axes: [1, 0, 0], ..HandGains::default() },
+            left_hand: HandGains::default(),
+            pinv_rtol: 1e-10,
+        }
+    }
+}
+
+impl Gains {
+    /// Checks every gain: finite and ≥ 0; selections 0 or 1; `0 < pinv_rtol < 1`. The error names
+    /// the config key (`controller.k_pv[1]`, `controller.right_hand.force_axes[0]`, ...).
+    pub fn validate(&self) -> Result<(), super::ControllerError> {
+        use super::ControllerError;
+        fn check(key: &str, values: &[f64]) -> Result<(), ControllerError> {
+            for (i, &v) in values.iter().enumerate() {
+                if !v.is_finite() || v < 0.0 {
+                    let key = if values.len() > 1 { format!("controller.{key}[{i}]") } else { format!("controller.{key}") };
+                    return Err(ControllerError::BadGain { key, value: v });
+                }
+            }
+            Ok(())
+        }
+        check("k_pv", &self.k_pv)?;
+        check("k_dv", &self.k_dv)?;
+        check("k_domega", &self.k_domega)?;
+        check("k_d", &[self.k_d])?;
+        for (name, h) in [("right_hand", &self.right_hand), ("left_hand", &self.left_hand)] {
+            check(&format!("{name}.k_hp"), &h.k_hp)?;
+            check(&format!("{name}.k_hv"), &h.k_hv)?;
+            check(&format!("{name}.k_hf"), &h.k_hf)?;
+            for (i, &s) in h.force_axes.iter().enumerate() {
+                if s > 1 {
+                    return Err(ControllerError::BadSelection { key: format!("controller.{name}.force_axes[{i}]"), value: s });
+                }
+            }
+        }
+        if !(self.pinv_rtol > 0.0 && self.pinv_rtol < 1.0) {
+            return Err(ControllerError::BadTolerance { value: self.pinv_rtol });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,16 @@
+//! The RNS motion/force controller (paper eqs. 5–15).
+//!
+//! State in (base pose and twist, θ, θ̇, measured hand forces), joint torques out; no simulator.
+//! See [`RnsController::step`] for the order of the computation and `docs/conventions.md` for
+//! frames and signs.
+
+mod error;
+mod gains;
+pub mod linalg;
+mod report;
+mod rns;
+
+pub use error::ControllerError;
+pub use gains::{Gains, HandGains};
+pub use report::StepReport;
+pub use rns::{internal_force_map, MeasuredState, RnsController};

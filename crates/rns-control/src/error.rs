@@ -1,0 +1,234 @@
+//! Errors raised while building a [`Model`](crate::Model) from a URDF document.
+//!
+//! Every message names the file (or the `source` given to
+//! [`Model::from_urdf_str`](crate::Model::from_urdf_str)) and the offending link or joint, and
+//! says what is allowed.
+
+use thiserror::Error;
+
+/// Why a URDF could not be turned into a [`Model`](crate::Model), or why a model setting was
+/// refused.
+#[derive(Debug, Error)]
+pub enum ModelError {
+    /// The URDF file could not be read.
+    #[error("cannot read URDF file `{path}`: {source}")]
+    Io {
+        /// The path as given.
+        path: String,
+        /// The underlying I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not well-formed XML or not a URDF `<robot>`.
+    #[error("{file}: not a valid URDF document: {message}")]
+    Parse {
+        /// Source file name.
+        file: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// The document has no `<link>` at all.
+    #[error("{file}: the robot has no links; a URDF needs at least the root link (the floating base)")]
+    NoLinks {
+        /// Source file name.
+        file: String,
+    },
+    /// Two links share a name.
+    #[error("{file}: link `{link}` is declared twice; link names must be unique")]
+    DuplicateLink {
+        /// Source file name.
+        file: String,
+        /// The repeated name.
+        link: String,
+    },
+    /// Two joints share a name.
+    #[error("{file}: joint `{joint}` is declared twice; joint names must be unique")]
+    DuplicateJoint {
+        /// Source file name.
+        file: String,
+        /// The repeated name.
+        joint: String,
+    },
+    /// A joint names a parent or child link that is not declared.
+    #[error("{file}: joint `{joint}` names {role} link `{link}`, which is not declared")]
+    UnknownLink {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// `"parent"` or `"child"`.
+        role: &'static str,
+        /// The unknown link name.
+        link: String,
+    },
+    /// A link is the child of more than one joint.
+    #[error(
+        "{file}: link `{link}` is the child of both joint `{first}` and joint `{second}`; \
+         a URDF must be a tree (each link has at most one parent joint)"
+    )]
+    MultipleParents {
+        /// Source file name.
+        file: String,
+        /// The link.
+        link: String,
+        /// First joint naming it as child.
+        first: String,
+        /// Second joint naming it as child.
+        second: String,
+    },
+    /// The joints form a closed loop.
+    #[error(
+        "{file}: the kinematic graph has a cycle through link `{link}` (via joint `{joint}`); \
+         a URDF must be a tree"
+    )]
+    Cycle {
+        /// Source file name.
+        file: String,
+        /// A link on the cycle.
+        link: String,
+        /// The joint whose child that link is.
+        joint: String,
+    },
+    /// More than one link is no joint's child.
+    #[error(
+        "{file}: several root links ({roots}); exactly one link may be no joint's child \
+         (it becomes the 6-DOF floating base)"
+    )]
+    MultipleRoots {
+        /// Source file name.
+        file: String,
+        /// The root link names, comma separated.
+        roots: String,
+    },
+    /// A joint type this model cannot represent.
+    #[error(
+        "{file}: joint `{joint}` has unsupported type `{kind}`; allowed: revolute, continuous, \
+         prismatic, fixed (the root link is the floating base implicitly)"
+    )]
+    UnsupportedJoint {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// Its type (or feature) as written.
+        kind: String,
+    },
+    /// A movable joint with a zero axis.
+    #[error("{file}: joint `{joint}` has a zero axis `{axis:?}`; give a non-zero <axis xyz=...>")]
+    ZeroAxis {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// The axis as written.
+        axis: [f64; 3],
+    },
+    /// A revolute or prismatic joint without `<limit>`.
+    #[error(
+        "{file}: joint `{joint}` is {kind} but has no <limit lower=.. upper=..>; \
+         add one or make it `continuous`"
+    )]
+    MissingLimit {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// `revolute` or `prismatic`.
+        kind: &'static str,
+    },
+    /// `lower > upper`.
+    #[error("{file}: joint `{joint}` has lower limit {lower} above upper limit {upper}")]
+    InvalidLimits {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+    /// A link with negative mass.
+    #[error("{file}: link `{link}` has negative mass {mass} kg; masses must be >= 0")]
+    NegativeMass {
+        /// Source file name.
+        file: String,
+        /// The link.
+        link: String,
+        /// The mass as written.
+        mass: f64,
+    },
+    /// An inertia tensor that is not positive definite (positive semi-definite is allowed for
+    /// massless links only).
+    #[error(
+        "{file}: link `{link}` has an inertia tensor with eigenvalues {eigenvalues:?}; a link \
+         with mass must have a positive-definite inertia (a massless link a positive \
+         semi-definite one)"
+    )]
+    InertiaNotPositiveDefinite {
+        /// Source file name.
+        file: String,
+        /// The link.
+        link: String,
+        /// Eigenvalues of the tensor, kg·m².
+        eigenvalues: [f64; 3],
+    },
+    /// A NaN or infinite number where a finite one is needed.
+    #[error("{file}: {what} of {item} `{name}` is not a finite number")]
+    NonFinite {
+        /// Source file name.
+        file: String,
+        /// `"link"` or `"joint"`.
+        item: &'static str,
+        /// Its name.
+        name: String,
+        /// Which attribute.
+        what: &'static str,
+    },
+    /// A malformed `<rns:armature value=".."/>`.
+    #[error(
+        "{file}: joint `{joint}`: <rns:armature value=\"{value}\"/> must be a finite number >= 0 \
+         (kg·m² for revolute, kg for prismatic joints)"
+    )]
+    InvalidArmature {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// The attribute text.
+        value: String,
+    },
+    /// A visual references a material name that is not defined.
+    #[error(
+        "{file}: a visual of link `{link}` uses material `{material}`, which has no colour \
+         and is not defined at <robot> level"
+    )]
+    UnknownMaterial {
+        /// Source file name.
+        file: String,
+        /// The link.
+        link: String,
+        /// The material name.
+        material: String,
+    },
+    /// [`Model::set_armature`](crate::Model::set_armature) got the wrong number of entries.
+    #[error("{file}: armature has {got} entries but the model has {expected} joints (one per DOF)")]
+    ArmatureLength {
+        /// Source file name.
+        file: String,
+        /// Number of DOFs.
+        expected: usize,
+        /// Number given.
+        got: usize,
+    },
+    /// [`Model::set_armature`](crate::Model::set_armature) got a negative or non-finite value.
+    #[error("{file}: armature {value} for joint `{joint}` must be a finite number >= 0")]
+    ArmatureValue {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// The value given.
+        value: f64,
+    },
+}

@@ -1,0 +1,299 @@
+//! The immutable floating-base rigid-body model built from a URDF tree.
+//!
+//! - The root link (the unique link that is no joint's child) is the 6-DOF floating base,
+//!   body 0.
+//! - Every movable joint (revolute, continuous, prismatic; 1 DOF each) starts a new body; the
+//!   links hanging from it through `fixed` joints are merged into that body (their inertia
+//!   lumped at the right place) and stay available as named [`Frame`]s.
+//! - **DOF order = order of appearance of the movable joints in the URDF file**
+//!   ([`JointIndex`] `k` is `θ[k]`, the column `6 + k` of ν). For HOAP-2 that is RLEG1..6,
+//!   LLEG1..6, RARM1..4, LARM1..4. Bodies are kept in a separate topological order (parents
+//!   before children) so that a file listing a child joint before its parent still works;
+//!   when the file is already topological (HOAP-2), body `k + 1` carries DOF `k`.
+
+use std::path::Path;
+
+use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
+
+use crate::error::ModelError;
+
+/// Index of a rigid body of the model (after fixed-joint merging). Body 0 is the floating base.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LinkId(pub(crate) usize);
+
+impl LinkId {
+    /// Position in [`Model::bodies`] and in [`Data::body_pose`](crate::Data::body_pose).
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// Index of a named frame (one per URDF link).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FrameId(pub(crate) usize);
+
+impl FrameId {
+    /// Position in [`Model::frames`] and in [`Data::frame_pose`](crate::Data::frame_pose).
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// DOF index of a movable joint: its coordinate is `θ[index]`, its velocity `ν[6 + index]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointIndex(pub(crate) usize);
+
+impl JointIndex {
+    /// Index into θ (and into [`Model::joint_names`], [`Model::joint_limits`], ...).
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// A named frame rigidly attached to a body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// The URDF link name.
+    pub name: String,
+    /// The body it is attached to.
+    pub body: LinkId,
+    /// Its placement in the body frame.
+    pub placement: Isometry3<f64>,
+}
+
+/// The joint that connects a body to its parent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    /// The root: 6-DOF free motion, velocity `V_B = [v_B; ω_B]`.
+    Floating,
+    /// Rotation about the axis (URDF `revolute` or `continuous`), rad.
+    Revolute,
+    /// Translation along the axis, m.
+    Prismatic,
+}
+
+/// Geometry of a visual, in the visual's own frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    /// Box centred at the origin with full edge lengths `size`.
+    Box {
+        /// Edge lengths (x, y, z), m.
+        size: Vector3<f64>,
+    },
+    /// Cylinder centred at the origin, along local z.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Length along z, m.
+        length: f64,
+    },
+    /// Capsule centred at the origin along local z (urdf-rs extension): `length` is the
+    /// cylindrical part, the hemispherical caps add `radius` at each end.
+    Capsule {
+        /// Radius, m.
+        radius: f64,
+        /// Length of the cylindrical part along z, m.
+        length: f64,
+    },
+    /// Sphere centred at the origin.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A mesh file (path as written in the URDF, not resolved).
+    Mesh {
+        /// File name as written.
+        filename: String,
+        /// Scale per axis (1, 1, 1 if absent).
+        scale: Vector3<f64>,
+    },
+}
+
+/// A visual shape attached to a body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visual {
+    /// Placement of the geometry in the body frame.
+    pub origin: Isometry3<f64>,
+    /// The shape.
+    pub geometry: Geometry,
+    /// Colour (resolved from the visual's material or the `<robot>`-level named material;
+    /// grey `[0.7, 0.7, 0.7, 1]` when none is given).
+    pub rgba: [f32; 4],
+}
+
+/// A rigid body after fixed-joint merging.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name of the URDF link that starts the body (the movable joint's child, or the root).
+    pub name: String,
+    /// Parent body (`None` for the floating base).
+    pub parent: Option<LinkId>,
+    /// The DOF of the joint to the parent (`None` for the floating base).
+    pub dof: Option<JointIndex>,
+    /// Kind of that joint.
+    pub kind: JointKind,
+    /// Placement of the joint frame (= this body's frame at θ = 0) in the parent body frame.
+    pub joint_placement: Isometry3<f64>,
+    /// Unit joint axis in the joint frame (zero for the floating base).
+    pub axis: Vector3<f64>,
+    /// Mass of the merged body, kg.
+    pub mass: f64,
+    /// CoM in the body frame, m.
+    pub com: Vector3<f64>,
+    /// Rotational inertia about the CoM, body axes, kg·m².
+    pub inertia: Matrix3<f64>,
+    /// Visual shapes, in the body frame.
+    pub visuals: Vec<Visual>,
+}
+
+/// The floating-base model (immutable except for armature and gravity).
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub(crate) source: String,
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) frames: Vec<Frame>,
+    pub(crate) joint_names: Vec<String>,
+    pub(crate) limits: Vec<(f64, f64)>,
+    pub(crate) armature: Vec<f64>,
+    /// DOF index → body index.
+    pub(crate) dof_body: Vec<usize>,
+    pub(crate) gravity: Vector3<f64>,
+    pub(crate) total_mass: f64,
+    // Per-body caches for the algorithms (index = body).
+    pub(crate) place_rot: Vec<UnitQuaternion<f64>>,
+    pub(crate) place_trans: Vec<Vector3<f64>>,
+    /// Velocity column `6 + dof` of each body's joint (unused for body 0).
+    pub(crate) body_col: Vec<usize>,
+    pub(crate) body_armature: Vec<f64>,
+    /// Parent body index (`usize::MAX` for body 0).
+    pub(crate) parent_idx: Vec<usize>,
+}
+
+impl Model {
+    /// Reads and builds a model from a URDF file.
+    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_urdf_str(&xml, &path.display().to_string())
+    }
+
+    /// Builds a model from URDF text; `source` names the file in error messages.
+    pub fn from_urdf_str(xml: &str, source: &str) -> Result<Model, ModelError> {
+        crate::urdf::build_model(xml, source)
+    }
+
+    /// Name of the file (or source) the model was built from.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Size of the velocity vector ν: `6 + n`.
+    pub fn nv(&self) -> usize {
+        6 + self.joint_names.len()
+    }
+
+    /// Number `n` of movable DOFs (20 for HOAP-2).
+    pub fn n_joints(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// The frame of the URDF link `name`.
+    pub fn frame_id(&self, name: &str) -> Option<FrameId> {
+        self.frames.iter().position(|f| f.name == name).map(FrameId)
+    }
+
+    /// A frame by id.
+    ///
+    /// # Panics
+    /// If `id` does not come from this model.
+    pub fn frame(&self, id: FrameId) -> &Frame {
+        &self.frames[id.0]
+    }
+
+    /// All frames, one per URDF link, in file order.
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// DOF index of the movable joint `name`.
+    pub fn joint_index(&self, name: &str) -> Option<JointIndex> {
+        self.joint_names.iter().position(|n| n == name).map(JointIndex)
+    }
+
+    /// Joint names per DOF (file order of the movable joints).
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// `(lower, upper)` per DOF; `±INFINITY` for continuous joints.
+    pub fn joint_limits(&self) -> &[(f64, f64)] {
+        &self.limits
+    }
+
+    /// Unit axis of DOF `j` in its joint frame.
+    ///
+    /// # Panics
+    /// If `j` does not come from this model.
+    pub fn joint_axis(&self, j: JointIndex) -> Vector3<f64> {
+        self.bodies[self.dof_body[j.0]].axis
+    }
+
+    /// The body moved by DOF `j`.
+    ///
+    /// # Panics
+    /// If `j` does not come from this model.
+    pub fn joint_body(&self, j: JointIndex) -> LinkId {
+        LinkId(self.dof_body[j.0])
+    }
+
+    /// Joint armature (reflected rotor inertia) per DOF, added to the diagonal of `M_l` only.
+    pub fn armature(&self) -> &[f64] {
+        &self.armature
+    }
+
+    /// Overrides the armature (one finite value ≥ 0 per DOF).
+    pub fn set_armature(&mut self, a: &[f64]) -> Result<(), ModelError> {
+        if a.len() != self.n_joints() {
+            return Err(ModelError::ArmatureLength {
+                file: self.source.clone(),
+                expected: self.n_joints(),
+                got: a.len(),
+            });
+        }
+        if let Some((k, &value)) = a.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v >= 0.0)) {
+            return Err(ModelError::ArmatureValue {
+                file: self.source.clone(),
+                joint: self.joint_names[k].clone(),
+                value,
+            });
+        }
+        self.armature.copy_from_slice(a);
+        for (dof, &b) in self.dof_body.iter().enumerate() {
+            self.body_armature[b] = a[dof];
+        }
+        Ok(())
+    }
+
+    /// Bodies in topological order (parents first); body 0 is the floating base.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Sum of all link masses, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
+    }
+
+    /// Gravity acceleration in world axes (default `(0, 0, -9.81)` m/s²).
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
+    /// Sets gravity (e.g. zero for free-motion checks).
+    pub fn set_gravity(&mut self, g: Vector3<f64>) {
+        self.gravity = g;
+    }
+}

@@ -1,0 +1,494 @@
+//! Parsing a config: TOML text and `--set` overrides into a validated [`SandboxConfig`].
+//!
+//! The text is parsed into a spanned table, the overrides are inserted into it with spans that
+//! point into a virtual source (the file, then each `--set` argument), and the typed config is
+//! deserialised from that table. Every serde error therefore carries a span, which is mapped back
+//! to the file's line and column or to the `--set` argument that introduced the value.
+
+use std::borrow::Cow;
+use std::ops::Range;
+use std::path::Path;
+
+use serde::Deserialize;
+use toml::de::{DeArray, DeTable, DeValue};
+use toml::Spanned;
+
+use super::{did_you_mean, ConfigError, Location, SandboxConfig};
+
+/// One `--set key.path=value` override, parsed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SetArg {
+    /// The flag it came with (`--set`, `--vary`), for error messages.
+    pub flag: &'static str,
+    /// The argument exactly as given.
+    pub raw: String,
+    /// The dotted key path, split (`["controller", "k_pv"]`).
+    pub key: Vec<String>,
+    /// Byte ranges of each key segment within `raw`.
+    key_spans: Vec<Range<usize>>,
+    /// Byte range of the value within `raw`.
+    value_span: Range<usize>,
+}
+
+impl SetArg {
+    /// The dotted key path as written (`controller.k_pv`).
+    pub fn key_path(&self) -> String {
+        self.key.join(".")
+    }
+
+    /// The value text as written (a TOML value, or a bare word taken as a string).
+    pub fn value_text(&self) -> &str {
+        &self.raw[self.value_span.clone()]
+    }
+}
+
+/// Parse `key.path=value`. Keys are dotted bare TOML keys (`A-Za-z0-9_-`); the value is any TOML
+/// value (`0.002`, `[1, 2, 3]`, `"out dir"`, `{ x = [] }`) or a bare word taken as a string
+/// (`wall.model=rapier-contact`).
+pub fn parse_set_arg(raw: &str) -> Result<SetArg, ConfigError> {
+    let bad = |reason: &str| ConfigError::BadSetArg { arg: raw.to_string(), reason: reason.to_string() };
+    let Some(eq) = raw.find('=') else {
+        return Err(bad("expected `key.path=value`, e.g. `controller.k_d=5`; there is no `=`"));
+    };
+    let mut key = Vec::new();
+    let mut key_spans = Vec::new();
+    let mut start = 0;
+    for part in raw[..eq].split('.') {
+        let trimmed = part.trim();
+        let lead = part.len() - part.trim_start().len();
+        if trimmed.is_empty() {
+            return Err(bad("empty key segment; expected a dotted path like `simulation.dt`"));
+        }
+        if trimmed.contains('[') {
+            return Err(bad(
+                "array elements cannot be set one by one; give the whole array, \
+                 e.g. `controller.k_pv=[100, 50, 100]`",
+            ));
+        }
+        if let Some(c) = trimmed.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-')) {
+            return Err(bad(&format!("`{c}` is not allowed in a key; keys use letters, digits, `_` and `-`")));
+        }
+        key.push(trimmed.to_string());
+        key_spans.push(start + lead..start + lead + trimmed.len());
+        start += part.len() + 1;
+    }
+    let value = &raw[eq + 1..];
+    let lead = value.len() - value.trim_start().len();
+    let value_span = eq + 1 + lead..eq + 1 + value.trim_end().len();
+    if value_span.is_empty() {
+        return Err(bad("the value is missing after `=`"));
+    }
+    Ok(SetArg { flag: "--set", raw: raw.to_string(), key, key_spans, value_span })
+}
+
+/// Load, override, deserialise and validate the config file at `path`. A relative
+/// `robot.urdf` is resolved against the file's folder, the model is built from it and checked
+/// against the config ([`SandboxConfig::check_model`]): the joint count, the task's frame names
+/// and the initial posture inside the joint limits.
+pub fn load_config(path: &Path, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
+    parse_with_sets(&text, &path.display().to_string(), sets, |c| {
+        c.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        if !c.robot.urdf.is_file() {
+            return Err(ConfigError::invalid(
+                "robot.urdf",
+                format!("\"{}\"", c.robot.urdf.display()),
+                "does not exist or is not a file (a relative path is resolved against the config file's folder)",
+            ));
+        }
+        let model = rns_control::Model::from_urdf_file(&c.robot.urdf)
+            .map_err(|e| ConfigError::Model { message: e.to_string(), location: None })?;
+        c.check_model(&model)
+    })
+}
+
+/// Load a config from TOML text; `origin` names it in errors (a file name, `<string>`).
+/// Relative paths are left as written.
+pub fn load_config_str(text: &str, origin: &str, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
+    parse_with_sets(text, origin, sets, |_| Ok(()))
+}
+
+/// The virtual source: the file text at offset 0, then every `--set` argument, each after a
+/// newline, so one byte offset identifies both the origin and the position.
+struct Sources<'a> {
+    origin: &'a str,
+    text: &'a str,
+    sets: Vec<(usize, &'a SetArg)>,
+}
+
+impl<'a> Sources<'a> {
+    fn new(origin: &'a str, text: &'a str, sets: &'a [SetArg]) -> Self {
+        let mut offset = text.len() + 1;
+        let mut placed = Vec::with_capacity(sets.len());
+        for set in sets {
+            placed.push((offset, set));
+            offset += set.raw.len() + 1;
+        }
+        Self { origin, text, sets: placed }
+    }
+
+    fn locate(&self, span: Range<usize>) -> Location {
+        for &(offset, set) in self.sets.iter().rev() {
+            if span.start >= offset {
+                let local = span.start - offset..span.end.saturating_sub(offset);
+                return Location::from_span(&format!("{} {}", set.flag, set.raw), &set.raw, local, true);
+            }
+        }
+        Location::from_span(self.origin, self.text, span, false)
+    }
+}
+
+/// Every key of the parsed document with its key span and value span; array elements are
+/// `path[i]` with no key span.
+struct SpanIndex {
+    entries: Vec<(String, Option<Range<usize>>, Range<usize>)>,
+}
+
+impl SpanIndex {
+    fn build(root: &DeTable<'_>) -> Self {
+        let mut entries = Vec::new();
+        index_table(root, "", &mut entries);
+        Self { entries }
+    }
+
+    /// The path of the key whose key span is `span` (unknown-key errors point at the key).
+    fn key_at(&self, span: &Range<usize>) -> Option<&str> {
+        self.entries.iter().find(|(_, k, _)| k.as_ref() == Some(span)).map(|(p, _, _)| p.as_str())
+    }
+
+    /// The innermost key whose value contains `span`.
+    fn value_containing(&self, span: &Range<usize>) -> Option<&str> {
+        self.entries
+            .iter()
+            .filter(|(_, _, v)| v.start <= span.start && span.end <= v.end)
+            .min_by_key(|(_, _, v)| v.end - v.start)
+            .map(|(p, _, _)| p.as_str())
+    }
+
+    /// The value span of `path`, or of its closest ancestor present in the document.
+    fn value_span(&self, path: &str) -> Option<Range<usize>> {
+        let mut p = path;
+        loop {
+            if let Some((_, _, v)) = self.entries.iter().rev().find(|(q, _, _)| q == p) {
+                return Some(v.clone());
+            }
+            p = match p.rfind(['.', '[']) {
+                Some(i) => &p[..i],
+                None => return None,
+            };
+        }
+    }
+}
+
+fn index_table(table: &DeTable<'_>, prefix: &str, out: &mut Vec<(String, Option<Range<usize>>, Range<usize>)>) {
+    for (k, v) in table.iter() {
+        let path = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
+        out.push((path.clone(), Some(k.span()), v.span()));
+        index_value(v.get_ref(), &path, out);
+    }
+}
+
+fn index_value(value: &DeValue<'_>, path: &str, out: &mut Vec<(String, Option<Range<usize>>, Range<usize>)>) {
+    match value {
+        DeValue::Table(t) => index_table(t, path, out),
+        DeValue::Array(a) => {
+            for (i, item) in a.iter().enumerate() {
+                let p = format!("{path}[{i}]");
+                out.push((p.clone(), None, item.span()));
+                index_value(item.get_ref(), &p, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+fn syntax(location: Location, message: String) -> ConfigError {
+    ConfigError::Syntax { location: Some(Box::new(location)), message }
+}
+
+fn parse_with_sets(
+    text: &str,
+    origin: &str,
+    sets: &[SetArg],
+    resolve: impl FnOnce(&mut SandboxConfig) -> Result<(), ConfigError>,
+) -> Result<SandboxConfig, ConfigError> {
+    let sources = Sources::new(origin, text, sets);
+    let mut root = match DeTable::parse(text) {
+        Ok(root) => root.into_inner(),
+        Err(e) => {
+            let span = e.span().unwrap_or(0..0);
+            return Err(syntax(sources.locate(span), format!("TOML syntax error: {}", e.message().trim_end())));
+        }
+    };
+    for &(offset, set) in &sources.sets {
+        apply_set(&mut root, set, offset, &sources)?;
+    }
+    let index = SpanIndex::build(&root);
+    let total = sources.sets.last().map_or(text.len() + 1, |(o, s)| o + s.raw.len());
+    let de = toml::de::Deserializer::from(Spanned::new(0..total, root));
+    let mut config = SandboxConfig::deserialize(de).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let message = explain_serde_error(e.message(), &span, &index);
+        syntax(sources.locate(span), message)
+    })?;
+    config.validate().map_err(|e| attach_location(e, &index, &sources))?;
+    resolve(&mut config).map_err(|e| attach_location(e, &index, &sources))?;
+    Ok(config)
+}
+
+/// Give a validation error the position of its key, when the key is in the file or a `--set`.
+fn attach_location(e: ConfigError, index: &SpanIndex, sources: &Sources<'_>) -> ConfigError {
+    match e {
+        ConfigError::Invalid { key, value, reason, location: None } => {
+            let location = index.value_span(&key).map(|s| Box::new(sources.locate(s)));
+            ConfigError::Invalid { key, value, reason, location }
+        }
+        ConfigError::Model { message, location: None } => {
+            let location = index.value_span("robot.urdf").map(|s| Box::new(sources.locate(s)));
+            ConfigError::Model { message, location }
+        }
+        ConfigError::Task { message, location: None } => {
+            let location = index.value_span("task").map(|s| Box::new(sources.locate(s)));
+            ConfigError::Task { message, location }
+        }
+        other => other,
+    }
+}
+
+/// Insert one override into the document, with spans shifted into the virtual source.
+fn apply_set<'a>(root: &mut DeTable<'a>, set: &'a SetArg, offset: usize, sources: &Sources<'_>) -> Result<(), ConfigError> {
+    let value_text = &set.raw[set.value_span.clone()];
+    let value_offset = offset + set.value_span.start;
+    let value = match DeValue::parse(value_text) {
+        Ok(v) => shift(v, value_offset),
+        Err(e) if looks_like_bare_word(value_text) => {
+            let _ = e;
+            Spanned::new(value_offset..value_offset + value_text.len(), DeValue::String(Cow::Borrowed(value_text)))
+        }
+        Err(e) => {
+            let span = e.span().map_or(value_offset..value_offset, |s| s.start + value_offset..s.end + value_offset);
+            return Err(syntax(
+                sources.locate(span),
+                format!("`{value_text}` is not a TOML value: {}", e.message().trim_end()),
+            ));
+        }
+    };
+    let mut table = root;
+    let mut path = String::new();
+    let last = set.key.len() - 1;
+    for (i, (key, kspan)) in set.key.iter().zip(&set.key_spans).enumerate() {
+        let kspan = kspan.start + offset..kspan.end + offset;
+        if !path.is_empty() {
+            path.push('.');
+        }
+        path.push_str(key);
+        if i == last {
+            table.remove(key.as_str());
+            table.insert(Spanned::new(kspan, Cow::Borrowed(key.as_str())), value);
+            return Ok(());
+        }
+        if table.get(key.as_str()).is_none() {
+            let empty = Spanned::new(kspan.clone(), DeValue::Table(DeTable::new()));
+            table.insert(Spanned::new(kspan.clone(), Cow::Borrowed(key.as_str())), empty);
+        }
+        let entry = table.get_mut(key.as_str()).expect("inserted above");
+        match entry.get_mut() {
+            DeValue::Table(t) => table = t,
+            other => {
+                return Err(syntax(
+                    sources.locate(kspan),
+                    format!("`{path}` is a {}, not a table; it has no key `{}`", other.type_str(), set.key[i + 1]),
+                ));
+            }
+        }
+    }
+    unreachable!("a SetArg has at least one key segment")
+}
+
+/// A value that is not valid TOML but is obviously meant as a string (`rapier-contact`, `out2`).
+fn looks_like_bare_word(s: &str) -> bool {
+    !s.is_empty()
+        && !s.starts_with(|c: char| c.is_ascii_digit() || c == '+' || c == '-' || c == '.')
+        && s.chars().all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '/' | ':' | '\\'))
+}
+
+fn shift<'a>(v: Spanned<DeValue<'a>>, offset: usize) -> Spanned<DeValue<'a>> {
+    let span = v.span();
+    let span = span.start + offset..span.end + offset;
+    let value = match v.into_inner() {
+        DeValue::Array(items) => {
+            let mut out = DeArray::new();
+            for item in items {
+                out.push(shift(item, offset));
+            }
+            DeValue::Array(out)
+        }
+        DeValue::Table(t) => {
+            let mut out = DeTable::new();
+            for (k, item) in t {
+                let ks = k.span();
+                out.insert(Spanned::new(ks.start + offset..ks.end + offset, k.into_inner()), shift(item, offset));
+            }
+            DeValue::Table(out)
+        }
+        scalar => scalar,
+    };
+    Spanned::new(span, value)
+}
+
+/// The backtick-quoted words of a serde message, in order.
+fn quoted(message: &str) -> Vec<&str> {
+    message.split('`').skip(1).step_by(2).collect()
+}
+
+/// Rewrite serde's messages in the config's terms: the key path, the section, a suggestion.
+fn explain_serde_error(message: &str, span: &Range<usize>, index: &SpanIndex) -> String {
+    let message = message.trim_end();
+    if message.starts_with("unknown field") {
+        let words = quoted(message);
+        let (key, allowed) = match words.split_first() {
+            Some((k, rest)) => (*k, rest),
+            None => return message.to_string(),
+        };
+        let path = index.key_at(span).unwrap_or(key);
+        let section = path.rsplit_once('.').map(|(s, _)| s);
+        let hint = match did_you_mean(key, allowed.iter().copied()) {
+            Some(s) => format!("did you mean `{s}`?"),
+            None if allowed.is_empty() => "this table takes no keys".to_string(),
+            None => format!("allowed keys: {}", list(allowed)),
+        };
+        return match section {
+            Some(section) => format!("unknown key `{key}` in [{section}]; {hint}"),
+            None => format!("unknown section `{key}`; {hint}"),
+        };
+    }
+    let path = index.value_containing(span);
+    if message.starts_with("unknown variant") {
+        let words = quoted(message);
+        if let Some((value, allowed)) = words.split_first() {
+            let hint = match did_you_mean(value, allowed.iter().copied()) {
+                Some(s) => format!("did you mean `{s}`? "),
+                None => String::new(),
+            };
+            let path = path.unwrap_or("value");
+            return format!("{path} = \"{value}\" is not allowed; {hint}allowed values: {}", list(allowed));
+        }
+    }
+    match path {
+        Some(path) => format!("{path}: {message}"),
+        None => message.to_string(),
+    }
+}
+
+fn list(words: &[&str]) -> String {
+    words.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sets(args: &[&str]) -> Vec<SetArg> {
+        args.iter().map(|a| parse_set_arg(a).unwrap()).collect()
+    }
+
+    fn err(text: &str, set: &[&str]) -> ConfigError {
+        load_config_str(text, "test.toml", &sets(set)).expect_err("should be rejected")
+    }
+
+    #[test]
+    fn set_arg_syntax() {
+        let s = parse_set_arg("controller.k_pv = [1, 2, 3] ").unwrap();
+        assert_eq!(s.key, ["controller", "k_pv"]);
+        assert_eq!(s.value_text(), "[1, 2, 3]");
+        assert_eq!(s.key_path(), "controller.k_pv");
+        for bad in ["controller.k_pv", "=1", "a..b=1", "controller.k_pv[1]=3", "a b=1", "simulation.dt="] {
+            let e = parse_set_arg(bad).expect_err(bad);
+            assert!(matches!(e, ConfigError::BadSetArg { .. }), "{bad}: {e}");
+            assert!(e.to_string().contains(bad), "names the argument: {e}");
+        }
+    }
+
+    #[test]
+    fn set_overrides_file_and_default() {
+        let c = load_config_str("[simulation]\ndt = 0.001\n", "t", &sets(&["simulation.dt=0.002", "controller.k_d=3", "wall.model=rapier-contact"]))
+            .unwrap();
+        assert_eq!(c.simulation.dt, 0.002);
+        assert_eq!(c.controller.k_d, 3.0);
+        assert_eq!(c.wall.model, super::super::WallModel::RapierContact);
+        assert_eq!(c.simulation.duration, 12.0, "untouched keys keep their default");
+    }
+
+    #[test]
+    fn unknown_key_did_you_mean_with_line_col() {
+        let e = err("[simulation]\ndt = 0.001\n\n[controller]\nk_pvv = [1, 2, 3]\n", &[]);
+        let s = e.to_string();
+        assert!(s.starts_with("test.toml:5:1: unknown key `k_pvv` in [controller]; did you mean `k_pv`?"), "{s}");
+        assert!(s.contains("    k_pvv = [1, 2, 3]\n    ^^^^^"), "{s}");
+        let loc = e.location().unwrap();
+        assert_eq!((loc.line, loc.col), (5, 1));
+    }
+
+    #[test]
+    fn unknown_key_lists_allowed_when_nothing_is_close() {
+        let s = err("[wall]\nbananas = 1\n", &[]).to_string();
+        assert!(s.contains("unknown key `bananas` in [wall]; allowed keys: `offset`, `stiffness`"), "{s}");
+        let s = err("[controler]\nk_d = 1\n", &[]).to_string();
+        assert!(s.contains("unknown section `controler`; did you mean `controller`?"), "{s}");
+        let s = err("[controller.right_hand]\nk_hpp = [1, 1, 1]\n", &[]).to_string();
+        assert!(s.contains("test.toml:2:1: unknown key `k_hpp` in [controller.right_hand]; did you mean `k_hp`?"), "{s}");
+    }
+
+    #[test]
+    fn set_errors_name_the_argument() {
+        let s = err("", &["controller.k_pvv=1"]).to_string();
+        assert!(s.starts_with("in `--set controller.k_pvv=1`: unknown key `k_pvv` in [controller]; did you mean `k_pv`?"), "{s}");
+        assert!(s.contains("    controller.k_pvv=1\n               ^^^^^"), "caret under the key: {s}");
+        let s = err("", &["simulation.dt=-1"]).to_string();
+        assert!(s.starts_with("in `--set simulation.dt=-1`: simulation.dt = -1"), "{s}");
+        let s = err("", &["simulation.dt=[1,"]).to_string();
+        assert!(s.contains("--set simulation.dt=[1,") && s.contains("is not a TOML value"), "{s}");
+        let s = err("[simulation]\ndt = 0.001\n", &["simulation.dt.x=1"]).to_string();
+        assert!(s.contains("`simulation.dt` is a float, not a table"), "{s}");
+        // Not in the file: the default is a number, and serde says so.
+        let s = err("", &["simulation.dt.x=1"]).to_string();
+        assert!(s.contains("--set simulation.dt.x=1") && s.contains("simulation.dt: invalid type: map, expected f64"), "{s}");
+    }
+
+    #[test]
+    fn syntax_and_type_errors_have_line_col() {
+        let s = err("[simulation]\ndt = = 3\n", &[]).to_string();
+        assert!(s.starts_with("test.toml:2:"), "{s}");
+        assert!(s.contains("TOML syntax error"), "{s}");
+        let s = err("[simulation]\n\nsubsteps = \"many\"\n", &[]).to_string();
+        assert!(s.starts_with("test.toml:3:12: simulation.substeps: invalid type: string \"many\""), "{s}");
+        let s = err("[wall]\nmodel = \"sprng\"\n", &[]).to_string();
+        assert!(s.contains("test.toml:2:9: wall.model = \"sprng\" is not allowed; did you mean `spring`?"), "{s}");
+        let s = err("[controller]\nk_pv = [1, 2]\n", &[]).to_string();
+        assert!(s.starts_with("test.toml:2:8: controller.k_pv: invalid length 2"), "{s}");
+    }
+
+    #[test]
+    fn validation_errors_point_at_the_value() {
+        let s = err("[controller]\nk_pv = [100, -3, 100]\n", &[]).to_string();
+        assert!(s.starts_with("test.toml:2:14: controller.k_pv[1] = -3 is negative; gains must be ≥ 0"), "{s}");
+        let s = err("[simulation]\ndt = 0.5\n", &[]).to_string();
+        assert!(s.starts_with("test.toml:2:6: simulation.dt = 0.5"), "{s}");
+    }
+
+    #[test]
+    fn round_trip_through_to_toml_string() {
+        let mut c = SandboxConfig::default();
+        c.controller.k_pv = [123.456, 0.1 + 0.2, 1e-7];
+        c.wall.model = super::super::WallModel::RapierContact;
+        let text = c.to_toml_string();
+        let back = load_config_str(&text, "config_used.toml", &[]).unwrap();
+        assert_eq!(back, c, "bit-identical after a round trip:\n{text}");
+    }
+
+    #[test]
+    fn empty_file_is_the_default() {
+        assert_eq!(load_config_str("", "t", &[]).unwrap(), SandboxConfig::default());
+    }
+}

@@ -1,0 +1,290 @@
+//! The sandbox configuration: one TOML file, typed, with the shipped values as defaults.
+//!
+//! Every section rejects unknown keys (with a did-you-mean hint) and every missing key takes the
+//! shipped default, so a config file only needs the keys it changes. The shipped, commented file
+//! is `assets/sandbox.toml`; [`SandboxConfig::default`] holds the same values.
+//!
+//! Loading ([`load_config`], [`load_config_str`]) parses, applies `--set key.path=value`
+//! overrides, deserialises and [validates](SandboxConfig::validate); every error names the file
+//! (or the `--set` argument), the line and column, the key path, the value and what is allowed.
+
+mod error;
+mod load;
+mod suggest;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+pub use error::{ConfigError, Location};
+pub use load::{load_config, load_config_str, parse_set_arg, SetArg};
+pub use suggest::{did_you_mean, edit_distance};
+
+/// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).
+pub const N_JOINTS: usize = 20;
+
+/// The whole configuration of one sandbox run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SandboxConfig {
+    /// The robot model and its initial posture.
+    pub robot: RobotConfig,
+    /// Gains of the RNS controller (paper eqs. 8, 9, 11, 12, 14).
+    pub controller: rns_control::controller::Gains,
+    /// The task timelines (CoM, hands, feet).
+    pub task: rns_control::task::TaskSpec,
+    /// The wall the right hand wipes.
+    pub wall: WallConfig,
+    /// Time stepping and the physics engine.
+    pub simulation: SimulationConfig,
+    /// What is written where.
+    pub output: OutputConfig,
+    /// Headless rendering of frames and the contact sheet.
+    pub render: RenderConfig,
+}
+
+/// `[robot]`: the model file, the rotor-inertia scale and the initial posture.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotConfig {
+    /// The URDF file. A relative path is resolved against the folder of the config file when the
+    /// config is loaded (so the shipped `hoap2.urdf` sits next to `assets/sandbox.toml`).
+    pub urdf: PathBuf,
+    /// Factor applied to every joint armature (reflected rotor inertia) read from the URDF:
+    /// 1 = as modelled, 0 = no rotor inertia. One scalar rather than a list of 20 values so that
+    /// `sandbox sweep --vary robot.armature_scale=0,0.5,1` studies its effect.
+    pub armature_scale: f64,
+    /// Joint angles at t = 0.
+    pub initial_posture: InitialPosture,
+}
+
+/// `[robot.initial_posture]`: joint angles at t = 0, rad, in the URDF joint order of each limb.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialPosture {
+    /// RLEG1..6, rad.
+    pub right_leg: [f64; 6],
+    /// LLEG1..6, rad.
+    pub left_leg: [f64; 6],
+    /// RARM1..4, rad.
+    pub right_arm: [f64; 4],
+    /// LARM1..4, rad.
+    pub left_arm: [f64; 4],
+}
+
+/// How the wall pushes back on the hand.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallModel {
+    /// A virtual spring-damper on the hand frame origin along -x while it is past the face.
+    Spring,
+    /// A Rapier collider; the force comes from the contact solver.
+    RapierContact,
+}
+
+/// `[wall]`: the wall plane `x = x_hand(0) + offset` in front of the robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WallConfig {
+    /// Wall face position beyond the right hand's x at t = 0, m (0 = touching).
+    pub offset: f64,
+    /// Spring stiffness of the `spring` model, N/m.
+    pub stiffness: f64,
+    /// Damping of the `spring` model, N·s/m.
+    pub damping: f64,
+    /// Contact model.
+    pub model: WallModel,
+    /// Wall thickness along x, m (collider and rendering).
+    pub thickness: f64,
+    /// Wall extent `[width along y, height along z]`, m, centred on the hand at t = 0.
+    pub size: [f64; 2],
+}
+
+/// `[simulation]`: time stepping and the plant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationConfig {
+    /// Control and physics step, s.
+    pub dt: f64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Physics substeps per control step.
+    pub substeps: u32,
+    /// Rapier solver iterations per substep.
+    pub solver_iterations: u32,
+    /// Gravity magnitude along -z, m/s².
+    pub gravity: f64,
+    /// A run fails when a foot moves farther than this from its initial position, m.
+    pub foot_drift_limit: f64,
+    /// A run warns when a joint comes closer than this to a limit, rad.
+    pub joint_limit_margin: f64,
+}
+
+/// `[output]`: which files a run writes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Output folder, relative to the current directory.
+    pub dir: PathBuf,
+    /// Write the time-series CSV log.
+    pub csv: bool,
+    /// Write `summary.json`.
+    pub summary: bool,
+    /// Write the Fig. 2 style plot `fig2.png`.
+    pub plot: bool,
+    /// Render `frames/` and `contact_sheet.png`.
+    pub frames: bool,
+    /// Log one CSV row every this many control steps.
+    pub log_every: u32,
+}
+
+/// `[render]`: headless wgpu rendering.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderConfig {
+    /// Frame width, px.
+    pub width: u32,
+    /// Frame height, px.
+    pub height: u32,
+    /// Frames per simulated second.
+    pub fps: u32,
+    /// Multisample count (1 or 4).
+    pub msaa: u32,
+    /// Shadow mapping on or off.
+    pub shadows: bool,
+    /// Simulated times shown in `contact_sheet.png`, s.
+    pub contact_sheet_times: Vec<f64>,
+    /// The camera.
+    pub camera: CameraConfig,
+}
+
+/// `[render.camera]`: a perspective camera looking at `target`, z up.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraConfig {
+    /// Eye position, world frame, m.
+    pub eye: [f64; 3],
+    /// Point looked at, world frame, m.
+    pub target: [f64; 3],
+    /// Vertical field of view, degrees.
+    pub fov_deg: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            urdf: PathBuf::from("hoap2.urdf"),
+            armature_scale: 1.0,
+            initial_posture: InitialPosture::default(),
+        }
+    }
+}
+
+impl Default for InitialPosture {
+    /// The laboratory's standing posture (reference README) with the right arm raised in front.
+    fn default() -> Self {
+        let leg = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
+        Self {
+            right_leg: leg,
+            left_leg: leg,
+            right_arm: [0.6, 0.15, 0.0, -1.2],
+            left_arm: [1.745329, 0.0, 0.0, -0.523599],
+        }
+    }
+}
+
+impl InitialPosture {
+    /// The 20 joint angles in URDF order (RLEG1..6, LLEG1..6, RARM1..4, LARM1..4), rad.
+    pub fn joint_angles(&self) -> [f64; N_JOINTS] {
+        let mut q = [0.0; N_JOINTS];
+        q[0..6].copy_from_slice(&self.right_leg);
+        q[6..12].copy_from_slice(&self.left_leg);
+        q[12..16].copy_from_slice(&self.right_arm);
+        q[16..20].copy_from_slice(&self.left_arm);
+        q
+    }
+}
+
+impl Default for WallConfig {
+    fn default() -> Self {
+        Self {
+            offset: 0.0,
+            stiffness: 1000.0,
+            damping: 5.0,
+            model: WallModel::Spring,
+            thickness: 0.02,
+            size: [0.4, 0.4],
+        }
+    }
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.001,
+            duration: 12.0,
+            substeps: 1,
+            solver_iterations: 4,
+            gravity: 9.81,
+            foot_drift_limit: 0.005,
+            joint_limit_margin: 0.02,
+        }
+    }
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            dir: PathBuf::from("out"),
+            csv: true,
+            summary: true,
+            plot: true,
+            frames: true,
+            log_every: 10,
+        }
+    }
+}
+
+impl Default for RenderConfig {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            fps: 30,
+            msaa: 4,
+            shadows: true,
+            contact_sheet_times: vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0],
+            camera: CameraConfig::default(),
+        }
+    }
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        Self { eye: [0.55, -0.75, 0.05], target: [0.05, 0.0, -0.07], fov_deg: 40.0 }
+    }
+}
+
+impl SandboxConfig {
+    /// The config as TOML, every key written out, so that loading it gives back exactly this
+    /// config (floats are written in shortest round-trip form). Written as `config_used.toml`
+    /// beside the outputs of a run.
+    pub fn to_toml_string(&self) -> String {
+        let body = toml::to_string(self).unwrap_or_else(|e| {
+            // Only non-finite floats or non-UTF-8 paths can fail; a validated config has neither.
+            format!("# could not serialise the config: {e}\n")
+        });
+        format!(
+            "# The configuration this run actually used (defaults and --set overrides applied).\n\
+             # Reproduce the run with: sandbox --config <this file>\n\n{body}"
+        )
+    }
+
+    /// Resolve a relative `robot.urdf` against `base_dir` (the config file's folder).
+    pub fn resolve_paths(&mut self, base_dir: &Path) {
+        if self.robot.urdf.is_relative() && !base_dir.as_os_str().is_empty() {
+            self.robot.urdf = base_dir.join(&self.robot.urdf);
+        }
+    }
+}

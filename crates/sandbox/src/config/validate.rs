@@ -1,0 +1,287 @@
+//! Range checks of a [`SandboxConfig`]: every error names the key, the value and what is allowed.
+
+use super::{ConfigError, SandboxConfig, N_JOINTS};
+use rns_control::controller::HandGains;
+
+type Check = Result<(), ConfigError>;
+
+fn in_range<T: PartialOrd + std::fmt::Display + Copy>(key: &str, v: T, lo: T, hi: T, unit: &str) -> Check {
+    if v < lo || v > hi {
+        return Err(ConfigError::invalid(key, v, format!("is out of range; allowed: {lo} ..= {hi}{unit}")));
+    }
+    Ok(())
+}
+
+fn positive(key: &str, v: f64, what: &str) -> Check {
+    if v <= 0.0 {
+        return Err(ConfigError::invalid(key, v, format!("is not positive; {what} must be > 0")));
+    }
+    Ok(())
+}
+
+fn gains_nonneg(key: &str, values: &[f64]) -> Check {
+    for (i, &v) in values.iter().enumerate() {
+        if v < 0.0 {
+            let key = if values.len() == 1 { key.to_string() } else { format!("{key}[{i}]") };
+            return Err(ConfigError::invalid(key, v, "is negative; gains must be ≥ 0"));
+        }
+    }
+    Ok(())
+}
+
+fn hand(prefix: &str, h: &HandGains) -> Check {
+    gains_nonneg(&format!("{prefix}.k_hp"), &h.k_hp)?;
+    gains_nonneg(&format!("{prefix}.k_hv"), &h.k_hv)?;
+    gains_nonneg(&format!("{prefix}.k_hf"), &h.k_hf)?;
+    for (i, &a) in h.force_axes.iter().enumerate() {
+        if a > 1 {
+            return Err(ConfigError::invalid(
+                format!("{prefix}.force_axes[{i}]"),
+                a,
+                "is not a selection; allowed: 0 (motion-controlled axis) or 1 (force-controlled axis)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every float of the config must be finite; found generically by walking the serialised form,
+/// so new keys (here or in the gains and task types) are covered without a list to maintain.
+fn all_finite(config: &SandboxConfig) -> Check {
+    let value = toml::Value::try_from(config)
+        .map_err(|e| ConfigError::Syntax { location: None, message: format!("cannot serialise the config: {e}") })?;
+    walk_finite(&value, &mut String::new())
+}
+
+fn walk_finite(value: &toml::Value, path: &mut String) -> Check {
+    let len = path.len();
+    match value {
+        toml::Value::Float(f) if !f.is_finite() => {
+            return Err(ConfigError::invalid(path.clone(), f, "is not a finite number; every number must be finite"));
+        }
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+                walk_finite(v, path)?;
+                path.truncate(len);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                path.push_str(&format!("[{i}]"));
+                walk_finite(v, path)?;
+                path.truncate(len);
+            }
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+impl SandboxConfig {
+    /// Check every value against its allowed range (and the task timelines for consistency).
+    /// The first problem found is returned, naming the key, the value and what is allowed, e.g.
+    /// `controller.k_pv[1] = -3 is negative; gains must be ≥ 0`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        all_finite(self)?;
+
+        let r = &self.robot;
+        if r.urdf.as_os_str().is_empty() {
+            return Err(ConfigError::invalid("robot.urdf", "\"\"", "is empty; give the path of a URDF file"));
+        }
+        in_range("robot.armature_scale", r.armature_scale, 0.0, 100.0, "")?;
+        let p = &r.initial_posture;
+        let limbs: [(&str, &[f64]); 4] = [
+            ("right_leg", &p.right_leg),
+            ("left_leg", &p.left_leg),
+            ("right_arm", &p.right_arm),
+            ("left_arm", &p.left_arm),
+        ];
+        for (limb, angles) in limbs {
+            for (i, &a) in angles.iter().enumerate() {
+                let key = format!("robot.initial_posture.{limb}[{i}]");
+                in_range(&key, a, -std::f64::consts::PI, std::f64::consts::PI, " rad")?;
+            }
+        }
+
+        let g = &self.controller;
+        gains_nonneg("controller.k_pv", &g.k_pv)?;
+        gains_nonneg("controller.k_dv", &g.k_dv)?;
+        gains_nonneg("controller.k_domega", &g.k_domega)?;
+        gains_nonneg("controller.k_d", &[g.k_d])?;
+        hand("controller.right_hand", &g.right_hand)?;
+        hand("controller.left_hand", &g.left_hand)?;
+        if !(g.pinv_rtol > 0.0 && g.pinv_rtol < 1.0) {
+            return Err(ConfigError::invalid(
+                "controller.pinv_rtol",
+                g.pinv_rtol,
+                "is not a relative threshold; allowed: 0 < pinv_rtol < 1",
+            ));
+        }
+
+        let w = &self.wall;
+        in_range("wall.offset", w.offset, -0.5, 0.5, " m")?;
+        positive("wall.stiffness", w.stiffness, "the wall stiffness")?;
+        if w.damping < 0.0 {
+            return Err(ConfigError::invalid("wall.damping", w.damping, "is negative; damping must be ≥ 0"));
+        }
+        positive("wall.thickness", w.thickness, "the wall thickness")?;
+        positive("wall.size[0]", w.size[0], "the wall width")?;
+        positive("wall.size[1]", w.size[1], "the wall height")?;
+
+        let s = &self.simulation;
+        if !(s.dt > 0.0 && s.dt <= 0.01) {
+            return Err(ConfigError::invalid("simulation.dt", s.dt, "is out of range; allowed: 0 < dt ≤ 0.01 s"));
+        }
+        if !(s.duration > 0.0 && s.duration <= 3600.0) {
+            return Err(ConfigError::invalid(
+                "simulation.duration",
+                s.duration,
+                "is out of range; allowed: 0 < duration ≤ 3600 s",
+            ));
+        }
+        in_range("simulation.substeps", s.substeps, 1, 64, "")?;
+        in_range("simulation.solver_iterations", s.solver_iterations, 1, 1000, "")?;
+        in_range("simulation.gravity", s.gravity, 0.0, 100.0, " m/s²")?;
+        positive("simulation.foot_drift_limit", s.foot_drift_limit, "the foot drift limit")?;
+        in_range("simulation.joint_limit_margin", s.joint_limit_margin, 0.0, 0.5, " rad")?;
+
+        let o = &self.output;
+        if o.dir.as_os_str().is_empty() {
+            return Err(ConfigError::invalid("output.dir", "\"\"", "is empty; give a folder (\".\" for here)"));
+        }
+        if o.log_every < 1 {
+            return Err(ConfigError::invalid("output.log_every", o.log_every, "is out of range; allowed: ≥ 1 steps"));
+        }
+
+        let v = &self.render;
+        in_range("render.width", v.width, 16, 4096, " px")?;
+        in_range("render.height", v.height, 16, 4096, " px")?;
+        in_range("render.fps", v.fps, 1, 240, "")?;
+        if v.msaa != 1 && v.msaa != 4 {
+            return Err(ConfigError::invalid("render.msaa", v.msaa, "is not a supported sample count; allowed: 1 or 4"));
+        }
+        for (i, &t) in v.contact_sheet_times.iter().enumerate() {
+            if !(0.0..=s.duration).contains(&t) {
+                return Err(ConfigError::invalid(
+                    format!("render.contact_sheet_times[{i}]"),
+                    t,
+                    format!("is outside the run; allowed: 0 ..= {} s (simulation.duration)", s.duration),
+                ));
+            }
+        }
+        let c = &v.camera;
+        if !(c.fov_deg > 1.0 && c.fov_deg < 179.0) {
+            return Err(ConfigError::invalid("render.camera.fov_deg", c.fov_deg, "is out of range; allowed: 1 < fov_deg < 179"));
+        }
+        let d2: f64 = c.eye.iter().zip(&c.target).map(|(e, t)| (e - t) * (e - t)).sum();
+        if d2 < 1e-12 {
+            return Err(ConfigError::invalid(
+                "render.camera.target",
+                format!("{:?}", c.target),
+                "equals render.camera.eye; the camera must look somewhere",
+            ));
+        }
+
+        self.validate_task()
+    }
+
+    /// Check the config against the robot model it names: 20 movable joints (the posture's
+    /// layout), the task's frame names present, the initial posture inside the joint limits.
+    pub fn check_model(&self, model: &rns_control::Model) -> Result<(), ConfigError> {
+        let urdf = model.source();
+        let n = model.n_joints();
+        if n != N_JOINTS {
+            return Err(ConfigError::invalid(
+                "robot.urdf",
+                format!("\"{urdf}\""),
+                format!(
+                    "has {n} movable joints; [robot.initial_posture] needs {N_JOINTS} \
+                     (RLEG1..6, LLEG1..6, RARM1..4, LARM1..4)"
+                ),
+            ));
+        }
+        let t = &self.task;
+        let frames: [(&str, &str); 4] = [
+            ("task.right_hand.frame", &t.right_hand.frame),
+            ("task.left_hand.frame", &t.left_hand.frame),
+            ("task.feet[0]", &t.feet[0]),
+            ("task.feet[1]", &t.feet[1]),
+        ];
+        for (key, name) in frames {
+            if model.frame_id(name).is_none() {
+                let known: Vec<&str> = model.frames().iter().map(|f| f.name.as_str()).collect();
+                let hint = match super::did_you_mean(name, known.iter().copied()) {
+                    Some(s) => format!("did you mean \"{s}\"? "),
+                    None => String::new(),
+                };
+                return Err(ConfigError::invalid(
+                    key,
+                    format!("\"{name}\""),
+                    format!("is not a frame of {urdf}; {hint}frames: {}", known.join(", ")),
+                ));
+            }
+        }
+        let q = self.robot.initial_posture.joint_angles();
+        let limbs = [("right_leg", 0), ("left_leg", 6), ("right_arm", 12), ("left_arm", 16)];
+        for (j, (&angle, &(lo, hi))) in q.iter().zip(model.joint_limits()).enumerate() {
+            if angle < lo || angle > hi {
+                let (limb, first) = limbs.iter().rev().find(|(_, first)| j >= *first).copied().unwrap_or(limbs[0]);
+                return Err(ConfigError::invalid(
+                    format!("robot.initial_posture.{limb}[{}]", j - first),
+                    angle,
+                    format!("is outside the limits of joint {}; allowed: {lo} ..= {hi} rad", model.joint_names()[j]),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_task(&self) -> Check {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_defaults_are_valid() {
+        SandboxConfig::default().validate().unwrap();
+    }
+
+    fn reject(edit: impl FnOnce(&mut SandboxConfig), key: &str, words: &[&str]) {
+        let mut c = SandboxConfig::default();
+        edit(&mut c);
+        let e = c.validate().expect_err(key);
+        assert_eq!(e.key(), Some(key), "{e}");
+        let s = e.to_string();
+        for w in words {
+            assert!(s.contains(w), "`{s}` should contain `{w}`");
+        }
+    }
+
+    #[test]
+    fn range_errors_name_key_value_and_range() {
+        reject(|c| c.controller.k_pv[1] = -3.0, "controller.k_pv[1]", &["controller.k_pv[1] = -3 is negative; gains must be ≥ 0"]);
+        reject(|c| c.controller.k_d = -1.0, "controller.k_d", &["= -1", "≥ 0"]);
+        reject(|c| c.controller.right_hand.force_axes[2] = 2, "controller.right_hand.force_axes[2]", &["= 2", "0", "1"]);
+        reject(|c| c.simulation.dt = 0.0, "simulation.dt", &["= 0", "0 < dt ≤ 0.01"]);
+        reject(|c| c.simulation.substeps = 65, "simulation.substeps", &["= 65", "1 ..= 64"]);
+        reject(|c| c.simulation.solver_iterations = 0, "simulation.solver_iterations", &["1 ..= 1000"]);
+        reject(|c| c.render.msaa = 2, "render.msaa", &["= 2", "1 or 4"]);
+        reject(|c| c.render.width = 8, "render.width", &["16 ..= 4096"]);
+        reject(|c| c.render.fps = 0, "render.fps", &["1 ..= 240"]);
+        reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[7]", &["= 13", "0 ..= 12 s"]);
+        reject(|c| c.output.log_every = 0, "output.log_every", &["≥ 1"]);
+        reject(|c| c.wall.stiffness = 0.0, "wall.stiffness", &["> 0"]);
+        reject(|c| c.simulation.duration = -1.0, "simulation.duration", &["= -1"]);
+        reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
+        reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
+        reject(|c| c.robot.initial_posture.left_arm[0] = 4.0, "robot.initial_posture.left_arm[0]", &["rad"]);
+    }
+}

@@ -1,0 +1,8 @@
+//! # sandbox
+//!
+//! HOAP-2 in Rapier under the RNS controller: config and command line, scenario runner, logs and
+//! plots, headless wgpu rendering. Conventions: `docs/conventions.md`.
+
+pub mod config;
+pub mod output;
+pub mod render;

@@ -1,0 +1,158 @@
+//! Run outputs: the per-step time-series recorder (CSV), the run summary (`summary.json`,
+//! one-screen table for `--watch`) and the figures (`fig2.png`, the eight panels of the
+//! paper's Fig. 2, and a metric-vs-key plot for sweeps).
+//!
+//! The closed-loop runner builds one [`Sample`] per 1 ms control step (borrowing its own
+//! buffers, so building it costs nothing) and hands it to [`Recorder::push`]. The recorder
+//!
+//! * writes every `log_every`-th sample (and always the first and the last) as one CSV row,
+//! * updates the summary statistics with **every** sample,
+//! * keeps a 10 ms decimated copy of the series that Fig. 2 needs.
+//!
+//! After the run, [`Recorder::finish`] flushes the CSV and returns a [`RunRecord`]: the
+//! [`RunSummary`] and the [`PlotSeries`] that [`write_fig2`] draws.
+//!
+//! Sign conventions (see `docs/conventions.md`): every vector is in world axes, SI units;
+//! errors are **desired − actual** (the paper's `(·)^err = (·)^des − (·)`), the hand force is
+//! the push force of the right hand on the wall (positive = pressing along +x), so the force
+//! error is `push_des_x − push_x`.
+
+mod fig2;
+mod record;
+mod summary;
+
+pub use fig2::{register_fonts, write_fig2, write_metric_plot, FIG2_HEIGHT, FIG2_WIDTH};
+pub use record::{PlotSeries, Recorder, RunRecord, PLOT_PERIOD_S};
+pub use summary::RunSummary;
+
+/// Names of the logged channels that depend on the robot model.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Channels {
+    /// Joint names in DOF order (URDF order of appearance of the movable joints; for HOAP-2
+    /// RLEG1..6, LLEG1..6, RARM1..4, LARM1..4). They become CSV column names, so they must be
+    /// non-empty, unique and free of `,`, `"` and whitespace. Fig. 2 groups the joint
+    /// velocities by the name prefixes `RLEG`, `LLEG`, `RARM`, `LARM`.
+    pub joint_names: Vec<String>,
+}
+
+impl Channels {
+    /// The 20 HOAP-2 joint names in DOF order (the reference `jointId` order 0..19).
+    pub fn hoap2() -> Self {
+        let mut joint_names = Vec::with_capacity(20);
+        for (limb, count) in [("RLEG", 6), ("LLEG", 6), ("RARM", 4), ("LARM", 4)] {
+            for i in 1..=count {
+                joint_names.push(format!("{limb}{i}"));
+            }
+        }
+        Self { joint_names }
+    }
+
+    /// Number of joints `n`.
+    pub fn len(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// True when there are no joints.
+    pub fn is_empty(&self) -> bool {
+        self.joint_names.is_empty()
+    }
+
+    /// Checks that the names can be CSV column names; the error names the offending joint.
+    pub fn validate(&self) -> std::io::Result<()> {
+        let bad = |msg: String| Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, msg));
+        for (i, name) in self.joint_names.iter().enumerate() {
+            if name.is_empty() {
+                return bad(format!("output channels: joint name #{i} is empty"));
+            }
+            if name.chars().any(|c| c == ',' || c == '"' || c.is_whitespace()) {
+                return bad(format!(
+                    "output channels: joint name #{i} {name:?} contains ',', '\"' or whitespace, \
+                     which cannot appear in a CSV column name"
+                ));
+            }
+            if self.joint_names[..i].contains(name) {
+                return bad(format!(
+                    "output channels: joint name {name:?} appears twice (#{i}); names must be unique"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Everything logged at one control step. World axes, SI units.
+///
+/// The struct only borrows the joint arrays, so the runner can build one per step from its
+/// own buffers without allocating.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Simulated time, s. Must be finite and non-decreasing from one push to the next.
+    pub t: f64,
+    /// Right-hand (RARMEE) position, m.
+    pub hand_position: [f64; 3],
+    /// Desired right-hand position, m.
+    pub hand_position_des: [f64; 3],
+    /// Push force of the right hand on the wall, N (x is the force-controlled axis,
+    /// positive = pressing; the force on the hand is its negative).
+    pub hand_push_force: [f64; 3],
+    /// Desired push force, N.
+    pub hand_push_force_des: [f64; 3],
+    /// The force reference `f_H^ref` of eq. 14, expressed as a push force, N.
+    pub hand_force_ref: [f64; 3],
+    /// Left-hand position error, desired − actual, m.
+    pub left_hand_position_error: [f64; 3],
+    /// Centre of mass, m.
+    pub com: [f64; 3],
+    /// Desired centre of mass, m.
+    pub com_des: [f64; 3],
+    /// Angular momentum about the CoM `l_c` (eq. 7 convention), kg·m²/s.
+    pub angular_momentum_com: [f64; 3],
+    /// Spatial momentum-rate reference `𝓛̇^ref = [ṗ^ref; l̇^ref]` (linear first), N and N·m.
+    pub momentum_rate_ref: [f64; 6],
+    /// Joint positions θ, rad, one per joint in DOF order.
+    pub joint_positions: &'a [f64],
+    /// Joint velocities θ̇, rad/s.
+    pub joint_velocities: &'a [f64],
+    /// Joint torques τ, N·m.
+    pub joint_torques: &'a [f64],
+    /// Reaction wrench of the ground on the right sole `[f; n]`, N and N·m.
+    pub foot_wrench_right: [f64; 6],
+    /// Reaction wrench of the ground on the left sole `[f; n]`, N and N·m.
+    pub foot_wrench_left: [f64; 6],
+    /// Largest displacement of either sole from its t = 0 pose, m.
+    pub foot_drift: f64,
+    /// Number of joints beyond their position limit at this step.
+    pub joint_limit_margin_violations: u32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hoap2_names_are_valid_and_in_dof_order() {
+        let c = Channels::hoap2();
+        assert_eq!(c.len(), 20);
+        assert_eq!(c.joint_names[0], "RLEG1");
+        assert_eq!(c.joint_names[6], "LLEG1");
+        assert_eq!(c.joint_names[12], "RARM1");
+        assert_eq!(c.joint_names[19], "LARM4");
+        c.validate().unwrap();
+    }
+
+    #[test]
+    fn bad_names_are_rejected_with_the_name() {
+        for (names, needle) in [
+            (vec!["A", ""], "#1 is empty"),
+            (vec!["A", "B,C"], "\"B,C\""),
+            (vec!["A B"], "\"A B\""),
+            (vec!["A", "B", "A"], "\"A\" appears twice"),
+        ] {
+            let c = Channels {
+                joint_names: names.into_iter().map(String::from).collect(),
+            };
+            let err = c.validate().unwrap_err().to_string();
+            assert!(err.contains(needle), "{err:?} should contain {needle:?}");
+        }
+    }
+}

@@ -1,0 +1,626 @@
+//! Summary statistics over every sample of a run, and their JSON / table forms.
+
+use std::collections::VecDeque;
+use std::fmt::Write as _;
+use std::io;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::Sample;
+
+/// Width of the window of `max_joint_speed_last_second_rad_s`, s.
+const LAST_WINDOW_S: f64 = 1.0;
+/// Slack on the window start: `t = k·dt` accumulates rounding, and a sample that is nominally
+/// exactly 1 s before the last one belongs to the window. 1 ns is far below any control period.
+const WINDOW_SLACK_S: f64 = 1e-9;
+
+/// One-line statistics of a run, written to `summary.json` and compared between runs.
+///
+/// All errors are desired − actual; norms are Euclidean over x, y, z. "final" is the last
+/// sample, "peak" the maximum over every sample, "rms" the root mean square over every sample
+/// (uniform steps assumed). Non-finite values (a diverged run) are counted in
+/// `non_finite_steps` and left out of peaks and RMS; a non-finite number is written to JSON as
+/// `null` and read back as NaN.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Number of samples pushed (control steps).
+    pub steps: u64,
+    /// Simulated time of the last sample, s.
+    #[serde(with = "f64_or_null")]
+    pub sim_time_s: f64,
+    /// Wall-clock time of the run, s, as given to `finish`.
+    #[serde(with = "f64_or_null")]
+    pub wall_time_s: f64,
+    /// `sim_time_s / wall_time_s` (NaN when the wall time is not positive).
+    #[serde(with = "f64_or_null")]
+    pub real_time_factor: f64,
+
+    /// |hand position error| at the last sample, mm.
+    #[serde(with = "f64_or_null")]
+    pub final_hand_position_error_mm: f64,
+    /// Right-hand position error x, y, z at the last sample, mm.
+    #[serde(with = "vec3_or_null")]
+    pub final_hand_position_error_xyz_mm: [f64; 3],
+    /// |push_des_x − push_x| at the last sample, N.
+    #[serde(with = "f64_or_null")]
+    pub final_hand_force_error_n: f64,
+    /// |CoM error| at the last sample, mm.
+    #[serde(with = "f64_or_null")]
+    pub final_com_error_mm: f64,
+    /// CoM error x, y, z at the last sample, mm.
+    #[serde(with = "vec3_or_null")]
+    pub final_com_error_xyz_mm: [f64; 3],
+    /// |l_c| at the last sample, kg·m²/s.
+    #[serde(with = "f64_or_null")]
+    pub final_angular_momentum: f64,
+    /// l_c x, y, z at the last sample, kg·m²/s.
+    #[serde(with = "vec3_or_null")]
+    pub final_angular_momentum_xyz: [f64; 3],
+    /// |left-hand position error| at the last sample, mm.
+    #[serde(with = "f64_or_null")]
+    pub final_left_hand_position_error_mm: f64,
+
+    /// Largest |θ̇| over all joints and the samples with `t ≥ t_last − 1 s`, rad/s.
+    #[serde(with = "f64_or_null")]
+    pub max_joint_speed_last_second_rad_s: f64,
+    /// The joint that reached `max_joint_speed_last_second_rad_s`.
+    pub max_joint_speed_last_second_joint: String,
+
+    /// Largest |hand position error| over the run, mm.
+    #[serde(with = "f64_or_null")]
+    pub peak_hand_position_error_mm: f64,
+    /// Time of `peak_hand_position_error_mm`, s.
+    #[serde(with = "f64_or_null")]
+    pub peak_hand_position_error_t_s: f64,
+    /// Largest |hand force error| over the run, N.
+    #[serde(with = "f64_or_null")]
+    pub peak_hand_force_error_n: f64,
+    /// Time of `peak_hand_force_error_n`, s.
+    #[serde(with = "f64_or_null")]
+    pub peak_hand_force_error_t_s: f64,
+    /// Largest |CoM error| over the run, mm.
+    #[serde(with = "f64_or_null")]
+    pub peak_com_error_mm: f64,
+    /// Time of `peak_com_error_mm`, s.
+    #[serde(with = "f64_or_null")]
+    pub peak_com_error_t_s: f64,
+    /// Largest |l_c| over the run, kg·m²/s.
+    #[serde(with = "f64_or_null")]
+    pub peak_angular_momentum: f64,
+    /// Largest |θ̇| over the run and all joints, rad/s.
+    #[serde(with = "f64_or_null")]
+    pub peak_joint_speed_rad_s: f64,
+    /// Largest |τ| over the run and all joints, N·m.
+    #[serde(with = "f64_or_null")]
+    pub peak_joint_torque_nm: f64,
+
+    /// RMS of |hand position error| over the run, mm.
+    #[serde(with = "f64_or_null")]
+    pub rms_hand_position_error_mm: f64,
+    /// RMS of the hand force error over the run, N.
+    #[serde(with = "f64_or_null")]
+    pub rms_hand_force_error_n: f64,
+    /// RMS of |CoM error| over the run, mm.
+    #[serde(with = "f64_or_null")]
+    pub rms_com_error_mm: f64,
+
+    /// Largest sole displacement from its t = 0 pose over the run, mm.
+    #[serde(with = "f64_or_null")]
+    pub max_foot_drift_mm: f64,
+    /// Smallest ground normal force (z of the reaction) on either sole over the run, N; a
+    /// value near or below zero means a foot (nearly) lifted or is held by a constraint.
+    #[serde(with = "f64_or_null")]
+    pub min_foot_normal_force_n: f64,
+    /// Sum over steps of the number of joints beyond their limits (steps × joints).
+    pub joint_limit_violations: u64,
+    /// Number of samples that held a non-finite number.
+    pub non_finite_steps: u64,
+    /// Time of the first sample that held a non-finite number, s.
+    pub first_non_finite_t_s: Option<f64>,
+}
+
+/// Running statistics, updated with every sample without allocating (the last-second window
+/// is a monotonic deque whose length is bounded by the samples in one second; it is
+/// preallocated for a 1 ms step and only grows, amortised, for a finer one).
+#[derive(Debug, Clone)]
+pub(crate) struct Stats {
+    steps: u64,
+    t_last: f64,
+    final_hand: [f64; 3],
+    final_force: f64,
+    final_com: [f64; 3],
+    final_lc: [f64; 3],
+    final_left_hand: [f64; 3],
+    peak_hand: Peak,
+    peak_force: Peak,
+    peak_com: Peak,
+    peak_lc: f64,
+    peak_speed: f64,
+    peak_torque: f64,
+    sum_sq_hand: f64,
+    sum_sq_force: f64,
+    sum_sq_com: f64,
+    finite_steps: u64,
+    max_drift_mm: f64,
+    min_normal_force: f64,
+    violations: u64,
+    non_finite_steps: u64,
+    first_non_finite_t: Option<f64>,
+    /// (t, max |θ̇| at t, joint index), values strictly decreasing from front to back, so the
+    /// front is the maximum over the window.
+    window: VecDeque<(f64, f64, usize)>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Peak {
+    value: f64,
+    t: f64,
+}
+
+impl Peak {
+    const NONE: Peak = Peak {
+        value: f64::NAN,
+        t: f64::NAN,
+    };
+
+    /// Keeps the first occurrence of the maximum; ignores non-finite values.
+    fn update(&mut self, value: f64, t: f64) {
+        if value.is_finite() && (self.value.is_nan() || value > self.value) {
+            *self = Peak { value, t };
+        }
+    }
+}
+
+/// Maximum that ignores NaN and starts from NaN ("no finite value yet").
+fn fmax(acc: f64, v: f64) -> f64 {
+    if v.is_finite() && (acc.is_nan() || v > acc) {
+        v
+    } else {
+        acc
+    }
+}
+
+fn fmin(acc: f64, v: f64) -> f64 {
+    if v.is_finite() && (acc.is_nan() || v < acc) {
+        v
+    } else {
+        acc
+    }
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn sub_mm(des: [f64; 3], act: [f64; 3]) -> [f64; 3] {
+    [
+        (des[0] - act[0]) * 1e3,
+        (des[1] - act[1]) * 1e3,
+        (des[2] - act[2]) * 1e3,
+    ]
+}
+
+/// Derived per-sample error channels shared by the CSV, the statistics and the plot series.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Errors {
+    pub hand_mm: [f64; 3],
+    pub force_n: f64,
+    pub com_mm: [f64; 3],
+    pub left_hand_mm: [f64; 3],
+}
+
+impl Errors {
+    pub fn of(s: &Sample) -> Self {
+        Self {
+            hand_mm: sub_mm(s.hand_position_des, s.hand_position),
+            force_n: s.hand_push_force_des[0] - s.hand_push_force[0],
+            com_mm: sub_mm(s.com_des, s.com),
+            left_hand_mm: [
+                s.left_hand_position_error[0] * 1e3,
+                s.left_hand_position_error[1] * 1e3,
+                s.left_hand_position_error[2] * 1e3,
+            ],
+        }
+    }
+}
+
+fn sample_is_finite(s: &Sample) -> bool {
+    let arrays3 = [
+        s.hand_position,
+        s.hand_position_des,
+        s.hand_push_force,
+        s.hand_push_force_des,
+        s.hand_force_ref,
+        s.left_hand_position_error,
+        s.com,
+        s.com_des,
+        s.angular_momentum_com,
+    ];
+    arrays3.iter().flatten().all(|v| v.is_finite())
+        && s.momentum_rate_ref.iter().all(|v| v.is_finite())
+        && s.foot_wrench_right.iter().all(|v| v.is_finite())
+        && s.foot_wrench_left.iter().all(|v| v.is_finite())
+        && s.foot_drift.is_finite()
+        && s.joint_positions.iter().all(|v| v.is_finite())
+        && s.joint_velocities.iter().all(|v| v.is_finite())
+        && s.joint_torques.iter().all(|v| v.is_finite())
+}
+
+impl Stats {
+    pub fn new() -> Self {
+        Self {
+            steps: 0,
+            t_last: f64::NAN,
+            final_hand: [f64::NAN; 3],
+            final_force: f64::NAN,
+            final_com: [f64::NAN; 3],
+            final_lc: [f64::NAN; 3],
+            final_left_hand: [f64::NAN; 3],
+            peak_hand: Peak::NONE,
+            peak_force: Peak::NONE,
+            peak_com: Peak::NONE,
+            peak_lc: f64::NAN,
+            peak_speed: f64::NAN,
+            peak_torque: f64::NAN,
+            sum_sq_hand: 0.0,
+            sum_sq_force: 0.0,
+            sum_sq_com: 0.0,
+            finite_steps: 0,
+            max_drift_mm: f64::NAN,
+            min_normal_force: f64::NAN,
+            violations: 0,
+            non_finite_steps: 0,
+            first_non_finite_t: None,
+            // 1 s of 1 ms steps plus slack.
+            window: VecDeque::with_capacity(1024),
+        }
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Time of the last sample, NaN before the first.
+    pub fn t_last(&self) -> f64 {
+        self.t_last
+    }
+
+    /// Adds one sample; `e` are its derived errors. `t` has been checked finite and
+    /// non-decreasing by the caller.
+    pub fn push(&mut self, s: &Sample, e: &Errors) {
+        let t = s.t;
+        self.steps += 1;
+        self.t_last = t;
+        self.final_hand = e.hand_mm;
+        self.final_force = e.force_n;
+        self.final_com = e.com_mm;
+        self.final_lc = s.angular_momentum_com;
+        self.final_left_hand = e.left_hand_mm;
+
+        let finite = sample_is_finite(s);
+        if !finite {
+            self.non_finite_steps += 1;
+            self.first_non_finite_t.get_or_insert(t);
+        }
+
+        let hand = norm(e.hand_mm);
+        let com = norm(e.com_mm);
+        self.peak_hand.update(hand, t);
+        self.peak_force.update(e.force_n.abs(), t);
+        self.peak_com.update(com, t);
+        self.peak_lc = fmax(self.peak_lc, norm(s.angular_momentum_com));
+        if finite {
+            // RMS only over fully finite samples so one NaN does not poison the whole run.
+            self.finite_steps += 1;
+            self.sum_sq_hand += hand * hand;
+            self.sum_sq_force += e.force_n * e.force_n;
+            self.sum_sq_com += com * com;
+        }
+        self.max_drift_mm = fmax(self.max_drift_mm, s.foot_drift * 1e3);
+        self.min_normal_force = fmin(
+            self.min_normal_force,
+            fmin(s.foot_wrench_right[2], s.foot_wrench_left[2]),
+        );
+        self.violations += u64::from(s.joint_limit_margin_violations);
+
+        let mut speed = f64::NAN;
+        let mut joint = 0;
+        for (i, dq) in s.joint_velocities.iter().enumerate() {
+            let a = dq.abs();
+            if a.is_finite() && (speed.is_nan() || a > speed) {
+                speed = a;
+                joint = i;
+            }
+        }
+        for tau in s.joint_torques {
+            self.peak_torque = fmax(self.peak_torque, tau.abs());
+        }
+        self.peak_speed = fmax(self.peak_speed, speed);
+
+        let start = t - LAST_WINDOW_S - WINDOW_SLACK_S;
+        while self.window.front().is_some_and(|&(tf, _, _)| tf < start) {
+            self.window.pop_front();
+        }
+        if speed.is_finite() {
+            // Older entries that are not larger can never be the window maximum again: the
+            // new one outlives them.
+            while self.window.back().is_some_and(|&(_, v, _)| v <= speed) {
+                self.window.pop_back();
+            }
+            self.window.push_back((t, speed, joint));
+        }
+    }
+
+    /// The summary so far; `None` before the first sample.
+    pub fn summary(&self, joint_names: &[String], wall_time_s: f64) -> Option<RunSummary> {
+        if self.steps == 0 {
+            return None;
+        }
+        let rms = |sum: f64| {
+            if self.finite_steps == 0 {
+                f64::NAN
+            } else {
+                (sum / self.finite_steps as f64).sqrt()
+            }
+        };
+        let (last_speed, last_joint) = match self.window.front() {
+            Some(&(_, v, j)) => (v, joint_names.get(j).cloned().unwrap_or_default()),
+            None => (f64::NAN, String::new()),
+        };
+        Some(RunSummary {
+            steps: self.steps,
+            sim_time_s: self.t_last,
+            wall_time_s,
+            real_time_factor: if wall_time_s > 0.0 {
+                self.t_last / wall_time_s
+            } else {
+                f64::NAN
+            },
+            final_hand_position_error_mm: norm(self.final_hand),
+            final_hand_position_error_xyz_mm: self.final_hand,
+            final_hand_force_error_n: self.final_force.abs(),
+            final_com_error_mm: norm(self.final_com),
+            final_com_error_xyz_mm: self.final_com,
+            final_angular_momentum: norm(self.final_lc),
+            final_angular_momentum_xyz: self.final_lc,
+            final_left_hand_position_error_mm: norm(self.final_left_hand),
+            max_joint_speed_last_second_rad_s: last_speed,
+            max_joint_speed_last_second_joint: last_joint,
+            peak_hand_position_error_mm: self.peak_hand.value,
+            peak_hand_position_error_t_s: self.peak_hand.t,
+            peak_hand_force_error_n: self.peak_force.value,
+            peak_hand_force_error_t_s: self.peak_force.t,
+            peak_com_error_mm: self.peak_com.value,
+            peak_com_error_t_s: self.peak_com.t,
+            peak_angular_momentum: self.peak_lc,
+            peak_joint_speed_rad_s: self.peak_speed,
+            peak_joint_torque_nm: self.peak_torque,
+            rms_hand_position_error_mm: rms(self.sum_sq_hand),
+            rms_hand_force_error_n: rms(self.sum_sq_force),
+            rms_com_error_mm: rms(self.sum_sq_com),
+            max_foot_drift_mm: self.max_drift_mm,
+            min_foot_normal_force_n: self.min_normal_force,
+            joint_limit_violations: self.violations,
+            non_finite_steps: self.non_finite_steps,
+            first_non_finite_t_s: self.first_non_finite_t,
+        })
+    }
+}
+
+/// Whether a smaller value of a table row is better (errors) or the row is neutral.
+#[derive(Clone, Copy, PartialEq)]
+enum Sense {
+    LowerIsBetter,
+    HigherIsBetter,
+    Neutral,
+}
+
+impl RunSummary {
+    /// Writes the summary as pretty JSON (one trailing newline).
+    pub fn write_summary_json(&self, path: &Path) -> io::Result<()> {
+        let mut text = serde_json::to_string_pretty(self).map_err(io::Error::other)?;
+        text.push('\n');
+        std::fs::write(path, text).map_err(|e| {
+            io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display()))
+        })
+    }
+
+    /// Reads a summary written by [`RunSummary::write_summary_json`] (e.g. the previous run
+    /// for `--watch`); the error names the file.
+    pub fn read_summary_json(path: &Path) -> io::Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            io::Error::new(e.kind(), format!("reading summary {}: {e}", path.display()))
+        })?;
+        serde_json::from_str(&text).map_err(|e| {
+            io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!("summary {} is not a run summary: {e}", path.display()),
+            )
+        })
+    }
+
+    fn table_rows(&self) -> Vec<(&'static str, f64, Sense)> {
+        use Sense::*;
+        vec![
+            ("sim time [s]", self.sim_time_s, Neutral),
+            ("steps", self.steps as f64, Neutral),
+            ("wall time [s]", self.wall_time_s, LowerIsBetter),
+            ("real-time factor", self.real_time_factor, HigherIsBetter),
+            (
+                "final hand pos err [mm]",
+                self.final_hand_position_error_mm,
+                LowerIsBetter,
+            ),
+            (
+                "final hand force err [N]",
+                self.final_hand_force_error_n,
+                LowerIsBetter,
+            ),
+            ("final CoM err [mm]", self.final_com_error_mm, LowerIsBetter),
+            (
+                "final |l_c| [kg m2/s]",
+                self.final_angular_momentum,
+                LowerIsBetter,
+            ),
+            (
+                "final left-hand err [mm]",
+                self.final_left_hand_position_error_mm,
+                LowerIsBetter,
+            ),
+            (
+                "max |dq| last 1 s [rad/s]",
+                self.max_joint_speed_last_second_rad_s,
+                LowerIsBetter,
+            ),
+            (
+                "peak hand pos err [mm]",
+                self.peak_hand_position_error_mm,
+                LowerIsBetter,
+            ),
+            (
+                "peak hand force err [N]",
+                self.peak_hand_force_error_n,
+                LowerIsBetter,
+            ),
+            ("peak CoM err [mm]", self.peak_com_error_mm, LowerIsBetter),
+            (
+                "peak |l_c| [kg m2/s]",
+                self.peak_angular_momentum,
+                LowerIsBetter,
+            ),
+            (
+                "peak |dq| [rad/s]",
+                self.peak_joint_speed_rad_s,
+                LowerIsBetter,
+            ),
+            ("peak |tau| [N m]", self.peak_joint_torque_nm, LowerIsBetter),
+            (
+                "rms hand pos err [mm]",
+                self.rms_hand_position_error_mm,
+                LowerIsBetter,
+            ),
+            (
+                "rms hand force err [N]",
+                self.rms_hand_force_error_n,
+                LowerIsBetter,
+            ),
+            ("rms CoM err [mm]", self.rms_com_error_mm, LowerIsBetter),
+            ("max foot drift [mm]", self.max_foot_drift_mm, LowerIsBetter),
+            (
+                "min foot normal force [N]",
+                self.min_foot_normal_force_n,
+                Neutral,
+            ),
+            (
+                "joint-limit violations",
+                self.joint_limit_violations as f64,
+                LowerIsBetter,
+            ),
+            (
+                "non-finite steps",
+                self.non_finite_steps as f64,
+                LowerIsBetter,
+            ),
+        ]
+    }
+
+    /// A one-screen table of the metrics, with the change from `previous` when given (used by
+    /// `--watch`). Each line is `metric  value  [previous  change  better|worse]`.
+    pub fn print_table(&self, previous: Option<&RunSummary>) -> String {
+        let rows = self.table_rows();
+        let prev_rows = previous.map(|p| p.table_rows());
+        let mut out = String::new();
+        match prev_rows {
+            Some(_) => {
+                let _ = writeln!(
+                    out,
+                    "{:<27} {:>12} {:>12} {:>12} {:>9}",
+                    "metric", "value", "previous", "change", ""
+                );
+            }
+            None => {
+                let _ = writeln!(out, "{:<27} {:>12}", "metric", "value");
+            }
+        }
+        for (i, &(label, value, sense)) in rows.iter().enumerate() {
+            let _ = write!(out, "{label:<27} {:>12}", fmt_num(value));
+            if let Some(prev) = &prev_rows {
+                let old = prev[i].1;
+                let delta = value - old;
+                let verdict = if !delta.is_finite() || delta == 0.0 || sense == Sense::Neutral {
+                    ""
+                } else if (delta < 0.0) == (sense == Sense::LowerIsBetter) {
+                    "better"
+                } else {
+                    "worse"
+                };
+                let change = if delta.is_finite() {
+                    format!("{delta:+.4}")
+                } else {
+                    "-".to_string()
+                };
+                let _ = write!(out, " {:>12} {change:>12} {verdict:>9}", fmt_num(old));
+            }
+            out.push('\n');
+        }
+        if self.max_joint_speed_last_second_joint.is_empty() {
+            out.push_str("fastest joint in last 1 s: -\n");
+        } else {
+            let _ = writeln!(
+                out,
+                "fastest joint in last 1 s: {}",
+                self.max_joint_speed_last_second_joint
+            );
+        }
+        if let Some(t) = self.first_non_finite_t_s {
+            let _ = writeln!(out, "WARNING: first non-finite value at t = {t:.4} s");
+        }
+        out
+    }
+}
+
+fn fmt_num(v: f64) -> String {
+    if !v.is_finite() {
+        return if v.is_nan() { "-".into() } else { format!("{v}") };
+    }
+    if v == v.trunc() && v.abs() < 1e9 {
+        format!("{v:.0}")
+    } else if v.abs() >= 1e5 || v.abs() < 1e-3 {
+        format!("{v:.4e}")
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+/// Serde for an `f64` that may be NaN/inf: written as `null`, read back as NaN.
+mod f64_or_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+}
+
+/// Serde for a `[f64; 3]` whose entries may be non-finite (see [`f64_or_null`]).
+mod vec3_or_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64; 3], s: S) -> Result<S::Ok, S::Error> {
+        let o = v.map(|x| x.is_finite().then_some(x));
+        o.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+        let o = <[Option<f64>; 3]>::deserialize(d)?;
+        Ok(o.map(|x| x.unwrap_or(f64::NAN)))
+    }
+}

@@ -1,0 +1,821 @@
+//! The wgpu side: device, pipelines, reusable buffers, the frame and the readback.
+
+use std::sync::mpsc;
+
+use nalgebra::{Matrix4, Point3, Vector3};
+use wgpu::util::DeviceExt;
+
+use super::meshes::{self, Mesh, Vertex};
+use super::scene::{InstanceLists, InstanceRaw, MESH_KINDS};
+use super::{Camera, RenderError, RenderSettings, Scene};
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Checker tile of the floor (m): a few tiles under the robot make sideways motion readable.
+const CHECKER_TILE: f32 = 0.1;
+/// Unit vector towards the light (before normalisation): high, from the camera's side
+/// (front-right of the robot) so the lit faces are the visible ones and the shadow falls on
+/// the floor behind-left, where it is seen past the robot.
+const LIGHT_TOWARDS: [f32; 3] = [0.35, -0.55, 1.0];
+/// Smallest instance-buffer capacity (instances): one robot with arrows and a stripe fits.
+const MIN_INSTANCE_CAPACITY: usize = 256;
+
+/// Uniforms shared by every pass (layout mirrored by `Globals` in the WGSL files).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Globals {
+    view_proj: [[f32; 4]; 4],
+    inv_view_proj: [[f32; 4]; 4],
+    light_view_proj: [[f32; 4]; 4],
+    eye: [f32; 4],
+    light_dir: [f32; 4],
+    floor: [f32; 4],
+}
+
+fn cols(m: &Matrix4<f32>) -> [[f32; 4]; 4] {
+    let mut out = [[0.0; 4]; 4];
+    for (c, col) in out.iter_mut().enumerate() {
+        for (r, v) in col.iter_mut().enumerate() {
+            *v = m[(r, c)];
+        }
+    }
+    out
+}
+
+struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+}
+
+impl GpuMesh {
+    fn new(device: &wgpu::Device, mesh: &Mesh, label: &str) -> Self {
+        GpuMesh {
+            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(&mesh.vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            }),
+            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(&mesh.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            }),
+            index_count: mesh.indices.len() as u32,
+        }
+    }
+}
+
+/// Offscreen renderer. Create once, render many frames: GPU buffers, targets and the
+/// readback buffer are reused, the instance buffer grows only when a frame needs more.
+pub struct Renderer {
+    settings: RenderSettings,
+    adapter_info: wgpu::AdapterInfo,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    globals: wgpu::Buffer,
+    main_bind_group: wgpu::BindGroup,
+    shadow_bind_group: wgpu::BindGroup,
+    sky_pipeline: wgpu::RenderPipeline,
+    floor_pipeline: wgpu::RenderPipeline,
+    mesh_pipeline: wgpu::RenderPipeline,
+    shadow_pipeline: wgpu::RenderPipeline,
+    meshes: [GpuMesh; 4],
+    instance_buffer: wgpu::Buffer,
+    instance_capacity: usize,
+    /// CPU copy of the instance buffer, concatenated per mesh kind (reused).
+    staging: Vec<InstanceRaw>,
+    lists: InstanceLists,
+    msaa_view: Option<wgpu::TextureView>,
+    color_texture: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    shadow_view: wgpu::TextureView,
+    shadow_map_size: u32,
+    readback: wgpu::Buffer,
+    padded_row_bytes: u32,
+}
+
+fn new_instance_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("instances"),
+        size: (capacity * std::mem::size_of::<InstanceRaw>()) as u64,
+        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn request_adapter() -> Result<(wgpu::Instance, wgpu::Adapter), RenderError> {
+    let backends = wgpu::Backends::all().with_env();
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends,
+        ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+    });
+    let mut details = String::new();
+    // A real GPU first; then explicitly a fallback (software) adapter such as llvmpipe.
+    for force_fallback_adapter in [false, true] {
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        };
+        match pollster::block_on(instance.request_adapter(&options)) {
+            Ok(adapter) => return Ok((instance, adapter)),
+            Err(e) => details = format!("force_fallback_adapter = {force_fallback_adapter}: {e}"),
+        }
+    }
+    Err(RenderError::NoAdapter {
+        tried: format!("{backends:?}"),
+        details,
+    })
+}
+
+fn describe(info: &wgpu::AdapterInfo) -> String {
+    format!(
+        "{} ({:?}, {:?}, driver {} {})",
+        info.name, info.backend, info.device_type, info.driver, info.driver_info
+    )
+}
+
+fn validate_settings(
+    s: &RenderSettings,
+    adapter: &wgpu::Adapter,
+    limits: &wgpu::Limits,
+) -> Result<(), RenderError> {
+    let max = limits.max_texture_dimension_2d;
+    for (field, v) in [("width", s.width), ("height", s.height)] {
+        if v == 0 || v > max {
+            return Err(RenderError::InvalidSettings {
+                field,
+                reason: format!("{v} must be in 1..={max} on this adapter"),
+            });
+        }
+    }
+    if s.shadows && (s.shadow_map_size < 16 || s.shadow_map_size > max) {
+        return Err(RenderError::InvalidSettings {
+            field: "shadow_map_size",
+            reason: format!("{} must be in 16..={max}", s.shadow_map_size),
+        });
+    }
+    let color_ok = adapter
+        .get_texture_format_features(COLOR_FORMAT)
+        .flags
+        .sample_count_supported(s.msaa);
+    let depth_ok = adapter
+        .get_texture_format_features(DEPTH_FORMAT)
+        .flags
+        .sample_count_supported(s.msaa);
+    if !(s.msaa == 1 || s.msaa == 4 || (color_ok && depth_ok)) {
+        return Err(RenderError::InvalidSettings {
+            field: "msaa",
+            reason: format!(
+                "{} samples are not supported by this adapter; 1 and 4 always are",
+                s.msaa
+            ),
+        });
+    }
+    Ok(())
+}
+
+fn mesh_vertex_layouts() -> [Option<wgpu::VertexBufferLayout<'static>>; 2] {
+    const VERTEX_ATTRS: [wgpu::VertexAttribute; 2] =
+        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+    const INSTANCE_ATTRS: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+        2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+    ];
+    [
+        Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &VERTEX_ATTRS,
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<InstanceRaw>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &INSTANCE_ATTRS,
+        }),
+    ]
+}
+
+impl Renderer {
+    /// Opens a headless adapter (any backend, software ones allowed) and builds pipelines and
+    /// targets for `settings`.
+    ///
+    /// # Errors
+    /// [`RenderError::NoAdapter`] when no adapter exists (the message says how to install
+    /// Mesa's llvmpipe), [`RenderError::InvalidSettings`] for sizes or MSAA counts the adapter
+    /// cannot do, [`RenderError::RequestDevice`] when the device is refused.
+    pub fn new(settings: &RenderSettings) -> Result<Renderer, RenderError> {
+        let (_instance, adapter) = request_adapter()?;
+        let adapter_info = adapter.get_info();
+        let adapter_limits = adapter.limits();
+        // The weakest profile (WebGL2-level) is enough; only texture size is raised to what the
+        // adapter has, so big frames work where the hardware allows.
+        let required_limits = wgpu::Limits::downlevel_webgl2_defaults()
+            .using_resolution(adapter_limits.clone())
+            .using_alignment(adapter_limits.clone());
+        validate_settings(settings, &adapter, &required_limits)?;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("sandbox renderer"),
+            required_features: wgpu::Features::empty(),
+            required_limits,
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| RenderError::RequestDevice {
+            adapter: describe(&adapter_info),
+            reason: e.to_string(),
+        })?;
+
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let renderer = Self::build(settings, adapter_info, device, queue);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu(format!("creating the renderer: {e}")));
+        }
+        Ok(renderer)
+    }
+
+    fn build(
+        settings: &RenderSettings,
+        adapter_info: wgpu::AdapterInfo,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+    ) -> Renderer {
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let uniform_entry = wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let main_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("main"),
+            entries: &[
+                uniform_entry,
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow"),
+            entries: &[uniform_entry],
+        });
+
+        let shadow_map_size = if settings.shadows {
+            settings.shadow_map_size
+        } else {
+            1
+        };
+        let shadow_texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d {
+                width: shadow_map_size,
+                height: shadow_map_size,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let shadow_view = shadow_texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let main_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("main"),
+            layout: &main_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: globals.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&shadow_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
+                },
+            ],
+        });
+        let shadow_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow"),
+            layout: &shadow_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+
+        let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
+        });
+        let shadow_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shadow.wgsl").into()),
+        });
+        let main_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("main"),
+            bind_group_layouts: &[Some(&main_layout)],
+            immediate_size: 0,
+        });
+        let shadow_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow"),
+            bind_group_layouts: &[Some(&shadow_layout)],
+            immediate_size: 0,
+        });
+
+        let msaa = wgpu::MultisampleState {
+            count: settings.msaa,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        };
+        let depth = |write: bool, compare: wgpu::CompareFunction| wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(write),
+            depth_compare: Some(compare),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        };
+        let color_targets = [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let pipeline = |label: &str,
+                        vs: &str,
+                        fs: &str,
+                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                        cull: Option<wgpu::Face>,
+                        depth_state: wgpu::DepthStencilState| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&main_pl),
+                vertex: wgpu::VertexState {
+                    module: &scene_shader,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: cull,
+                    ..Default::default()
+                },
+                depth_stencil: Some(depth_state),
+                multisample: msaa,
+                fragment: Some(wgpu::FragmentState {
+                    module: &scene_shader,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &color_targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let layouts = mesh_vertex_layouts();
+        let sky_pipeline = pipeline(
+            "sky",
+            "vs_sky",
+            "fs_sky",
+            &[],
+            None,
+            depth(false, wgpu::CompareFunction::Always),
+        );
+        let floor_pipeline = pipeline(
+            "floor",
+            "vs_floor",
+            "fs_floor",
+            &[],
+            None,
+            depth(true, wgpu::CompareFunction::Less),
+        );
+        let mesh_pipeline = pipeline(
+            "meshes",
+            "vs_mesh",
+            "fs_mesh",
+            &layouts,
+            Some(wgpu::Face::Back),
+            depth(true, wgpu::CompareFunction::Less),
+        );
+        let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&shadow_pl),
+            vertex: wgpu::VertexState {
+                module: &shadow_shader,
+                entry_point: Some("vs_shadow"),
+                compilation_options: Default::default(),
+                buffers: &layouts,
+            },
+            // No culling: thin plates must cast from both sides.
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                // Slope-scaled bias against acne; the normal offset in the shader does the rest.
+                bias: wgpu::DepthBiasState {
+                    constant: 2,
+                    slope_scale: 2.0,
+                    clamp: 0.0,
+                },
+                ..depth(true, wgpu::CompareFunction::LessEqual)
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+
+        let meshes = [
+            GpuMesh::new(&device, &meshes::unit_box(), "box"),
+            GpuMesh::new(&device, &meshes::unit_cylinder(), "cylinder"),
+            GpuMesh::new(&device, &meshes::unit_cone(), "cone"),
+            GpuMesh::new(&device, &meshes::unit_sphere(), "sphere"),
+        ];
+        let instance_buffer = new_instance_buffer(&device, MIN_INSTANCE_CAPACITY);
+
+        let extent = wgpu::Extent3d {
+            width: settings.width,
+            height: settings.height,
+            depth_or_array_layers: 1,
+        };
+        let target = |label: &str, samples: u32, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color_texture = target(
+            "color",
+            1,
+            COLOR_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let color_view = color_texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let msaa_view = (settings.msaa > 1).then(|| {
+            target(
+                "color msaa",
+                settings.msaa,
+                COLOR_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+            .create_view(&wgpu::TextureViewDescriptor::default())
+        });
+        let depth_view = target(
+            "depth",
+            settings.msaa,
+            DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        )
+        .create_view(&wgpu::TextureViewDescriptor::default());
+
+        let padded_row_bytes = (settings.width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded_row_bytes) * u64::from(settings.height),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+
+        Renderer {
+            settings: *settings,
+            adapter_info,
+            device,
+            queue,
+            globals,
+            main_bind_group,
+            shadow_bind_group,
+            sky_pipeline,
+            floor_pipeline,
+            mesh_pipeline,
+            shadow_pipeline,
+            meshes,
+            instance_buffer,
+            instance_capacity: MIN_INSTANCE_CAPACITY,
+            staging: Vec::with_capacity(MIN_INSTANCE_CAPACITY),
+            lists: InstanceLists::default(),
+            msaa_view,
+            color_texture,
+            color_view,
+            depth_view,
+            shadow_view,
+            shadow_map_size,
+            readback,
+            padded_row_bytes,
+        }
+    }
+
+    /// The adapter in use: name, backend, device type and driver.
+    pub fn adapter_info(&self) -> String {
+        describe(&self.adapter_info)
+    }
+
+    /// The settings this renderer was made for.
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// Capacity of the GPU instance buffer (instances). Grows only when a frame needs more.
+    pub fn instance_capacity(&self) -> usize {
+        self.instance_capacity
+    }
+
+    /// Renders one frame and reads it back.
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidScene`] for non-finite or negative values (named), or
+    /// [`RenderError::Gpu`] when the device fails.
+    pub fn render(&mut self, scene: &Scene, camera: &Camera) -> Result<image::RgbaImage, RenderError> {
+        let mut img = image::RgbaImage::new(self.settings.width, self.settings.height);
+        self.render_into(scene, camera, &mut img)?;
+        Ok(img)
+    }
+
+    /// Like [`Renderer::render`] but writes into `out` (resized if needed), so a video loop
+    /// reuses one image.
+    ///
+    /// # Errors
+    /// As [`Renderer::render`].
+    pub fn render_into(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        out: &mut image::RgbaImage,
+    ) -> Result<(), RenderError> {
+        self.submit(scene, camera, true)?;
+        self.read_back(out)
+    }
+
+    /// Renders and resolves one frame and waits for the GPU, without reading it back
+    /// (benchmarks; warming up).
+    ///
+    /// # Errors
+    /// As [`Renderer::render`].
+    pub fn draw(&mut self, scene: &Scene, camera: &Camera) -> Result<(), RenderError> {
+        self.submit(scene, camera, false)?;
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Gpu(format!("waiting for the frame: {e}")))?;
+        Ok(())
+    }
+
+    fn globals_for(&self, camera: &Camera) -> Globals {
+        let aspect = self.settings.width as f32 / self.settings.height as f32;
+        let view_proj = camera.view_proj(aspect);
+        let inv_view_proj = view_proj.try_inverse().unwrap_or_else(Matrix4::identity);
+        let l = Vector3::from(LIGHT_TOWARDS).normalize();
+
+        // Orthographic light frustum around what casts shadows, snapped (radius to 5 cm,
+        // centre to shadow texels in light space) so the map does not shimmer when the
+        // robot moves a little.
+        let (centre, radius) = if self.lists.any {
+            let c = 0.5 * (self.lists.bounds_min + self.lists.bounds_max);
+            let r = 0.5 * (self.lists.bounds_max - self.lists.bounds_min).norm();
+            (c, r)
+        } else {
+            (Vector3::zeros(), 1.0)
+        };
+        let radius = ((radius + 0.02) / 0.05).ceil() * 0.05;
+        let light_view = Matrix4::look_at_rh(
+            &Point3::from(l * (radius + 1.0)),
+            &Point3::origin(),
+            &if l.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() },
+        );
+        let texel = 2.0 * radius / self.shadow_map_size as f32;
+        let c_light = light_view.transform_point(&Point3::from(centre));
+        let snap = |v: f32| (v / texel).round() * texel;
+        let (cx, cy, cz) = (snap(c_light.x), snap(c_light.y), c_light.z);
+        // wgpu ortho: x, y to [-1, 1], view z in [cz + r, cz - r] (looking down -z) to [0, 1].
+        let (near, far) = (-(cz + radius), -(cz - radius));
+        #[rustfmt::skip]
+        let ortho = Matrix4::new(
+            1.0 / radius, 0.0, 0.0, -cx / radius,
+            0.0, 1.0 / radius, 0.0, -cy / radius,
+            0.0, 0.0, -1.0 / (far - near), -near / (far - near),
+            0.0, 0.0, 0.0, 1.0,
+        );
+        let light_view_proj = ortho * light_view;
+
+        Globals {
+            view_proj: cols(&view_proj),
+            inv_view_proj: cols(&inv_view_proj),
+            light_view_proj: cols(&light_view_proj),
+            eye: [camera.eye.x, camera.eye.y, camera.eye.z, 1.0],
+            light_dir: [l.x, l.y, l.z, if self.settings.shadows { 1.0 } else { 0.0 }],
+            floor: [0.0, CHECKER_TILE, 1.0 / self.shadow_map_size as f32, texel],
+        }
+    }
+
+    fn upload_instances(&mut self) -> [std::ops::Range<u32>; 4] {
+        self.staging.clear();
+        let mut ranges: [std::ops::Range<u32>; 4] = Default::default();
+        for kind in MESH_KINDS {
+            let start = self.staging.len() as u32;
+            self.staging.extend_from_slice(&self.lists.lists[kind as usize]);
+            ranges[kind as usize] = start..self.staging.len() as u32;
+        }
+        if self.staging.len() > self.instance_capacity {
+            self.instance_capacity = self.staging.len().next_power_of_two();
+            self.instance_buffer = new_instance_buffer(&self.device, self.instance_capacity);
+        }
+        if !self.staging.is_empty() {
+            self.queue
+                .write_buffer(&self.instance_buffer, 0, bytemuck::cast_slice(&self.staging));
+        }
+        ranges
+    }
+
+    fn submit(&mut self, scene: &Scene, camera: &Camera, copy_out: bool) -> Result<(), RenderError> {
+        camera.validate()?;
+        self.lists.build(scene)?;
+        let mut globals = self.globals_for(camera);
+        globals.floor[0] = scene.floor_height;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        self.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        let ranges = self.upload_instances();
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+
+        if self.settings.shadows {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.shadow_pipeline);
+            pass.set_bind_group(0, &self.shadow_bind_group, &[]);
+            self.draw_meshes(&mut pass, &ranges);
+        }
+        {
+            let (view, resolve_target) = match &self.msaa_view {
+                Some(msaa) => (msaa, Some(&self.color_view)),
+                None => (&self.color_view, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("main"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        // The multisampled image is only needed until it is resolved.
+                        store: if resolve_target.is_some() {
+                            wgpu::StoreOp::Discard
+                        } else {
+                            wgpu::StoreOp::Store
+                        },
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.main_bind_group, &[]);
+            pass.set_pipeline(&self.sky_pipeline);
+            pass.draw(0..3, 0..1);
+            pass.set_pipeline(&self.mesh_pipeline);
+            self.draw_meshes(&mut pass, &ranges);
+            // Floor last: the robot occludes most of it, so early depth rejects those pixels.
+            pass.set_pipeline(&self.floor_pipeline);
+            pass.draw(0..6, 0..1);
+        }
+        if copy_out {
+            encoder.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.color_texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &self.readback,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(self.padded_row_bytes),
+                        rows_per_image: Some(self.settings.height),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: self.settings.width,
+                    height: self.settings.height,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        self.queue.submit(Some(encoder.finish()));
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(RenderError::Gpu(format!("rendering the frame: {e}"))),
+            None => Ok(()),
+        }
+    }
+
+    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[std::ops::Range<u32>; 4]) {
+        for kind in MESH_KINDS {
+            let range = ranges[kind as usize].clone();
+            if range.is_empty() {
+                continue;
+            }
+            let mesh = &self.meshes[kind as usize];
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_vertex_buffer(1, self.instance_buffer.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, range);
+        }
+    }
+
+    fn read_back(&mut self, out: &mut image::RgbaImage) -> Result<(), RenderError> {
+        let (w, h) = (self.settings.width, self.settings.height);
+        let (tx, rx) = mpsc::channel();
+        self.readback
+            .map_async(wgpu::MapMode::Read, .., move |r| {
+                // The receiver lives until after the poll below; a send error cannot happen.
+                let _ = tx.send(r);
+            });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Gpu(format!("waiting for the readback: {e}")))?;
+        rx.recv()
+            .map_err(|_| RenderError::Gpu("readback callback never ran".to_string()))?
+            .map_err(|e| RenderError::Gpu(format!("mapping the readback buffer: {e}")))?;
+        if out.width() != w || out.height() != h {
+            *out = image::RgbaImage::new(w, h);
+        }
+        {
+            let data = self
+                .readback
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Gpu(format!("reading the readback buffer: {e}")))?;
+            let row = (w * 4) as usize;
+            let dst: &mut [u8] = out;
+            for (y, chunk) in dst.chunks_exact_mut(row).enumerate() {
+                let start = y * self.padded_row_bytes as usize;
+                chunk.copy_from_slice(&data[start..start + row]);
+            }
+        }
+        self.readback.unmap();
+        Ok(())
+    }
+}

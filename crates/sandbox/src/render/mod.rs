@@ -1,0 +1,70 @@
+//! Headless (offscreen) wgpu renderer: no window, no surface, pixels come back as an
+//! [`image::RgbaImage`].
+//!
+//! The renderer draws a [`Scene`], a plain description that knows nothing about the physics:
+//! solid [`Instance`]s (boxes, cylinders, spheres with a world pose and a colour), a floor plane,
+//! force [`Arrow`]s, [`Polyline`] tubes (the wiped stripe) and [`FloorMarker`] discs (the CoM
+//! projection). Frames follow `docs/conventions.md`: world z up, +x forward, metres.
+//! [`robot_instances`] turns the HOAP-2 model's visuals and body poses into instances.
+//!
+//! Look: one directional light (Lambert + hemisphere ambient + a little Blinn-Phong specular),
+//! shadow mapping from the light with 3×3 PCF, 4× MSAA resolved before readback, a sky
+//! gradient, and a floor with a subtle, filtered 10 cm checker that fades into the horizon.
+//!
+//! GPU: any wgpu backend (Vulkan, GL, Metal, DX12). Without a GPU, Mesa's software Vulkan
+//! driver (llvmpipe) works: `apt-get install mesa-vulkan-drivers`. The same inputs on the same
+//! machine give bit-identical images.
+//!
+//! [`contact_sheet`] tiles keyframes with their time printed on each tile (embedded bitmap
+//! font, no system font), [`compare`] holds the tolerant image metric of the visual tests.
+
+pub mod compare;
+mod gpu;
+mod meshes;
+mod robot;
+mod scene;
+mod text;
+
+pub use gpu::Renderer;
+pub use robot::robot_instances;
+pub use scene::{Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Scene, Shape};
+pub use text::{contact_sheet, draw_text, text_width};
+
+/// Everything that can go wrong when making or using a [`Renderer`].
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No wgpu adapter on any backend, not even a software one.
+    #[error(
+        "no GPU adapter found (tried backends: {tried}; first with force_fallback_adapter = false, \
+         then = true). For headless rendering without a GPU, install Mesa's software Vulkan \
+         driver: apt-get install mesa-vulkan-drivers (Debian/Ubuntu). Details: {details}"
+    )]
+    NoAdapter {
+        /// The backends that were asked for.
+        tried: String,
+        /// wgpu's own explanation of the last failed request.
+        details: String,
+    },
+    /// The adapter refused to give a device.
+    #[error("the GPU adapter '{adapter}' refused to create a device: {reason}")]
+    RequestDevice {
+        /// The adapter's name and backend.
+        adapter: String,
+        /// wgpu's reason.
+        reason: String,
+    },
+    /// A [`RenderSettings`] field is out of range for this adapter.
+    #[error("invalid render setting `{field}`: {reason}")]
+    InvalidSettings {
+        /// The offending field of [`RenderSettings`].
+        field: &'static str,
+        /// What is allowed.
+        reason: String,
+    },
+    /// A [`Scene`] or [`Camera`] value that cannot be drawn (NaN, negative size, ...).
+    #[error("invalid scene: {0}")]
+    InvalidScene(String),
+    /// The GPU reported an error while drawing or reading back.
+    #[error("GPU error: {0}")]
+    Gpu(String),
+}

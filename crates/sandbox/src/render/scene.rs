@@ -1,0 +1,522 @@
+//! Scene description (what to draw) and its lowering to per-mesh instance lists.
+
+use nalgebra::{Isometry3, Matrix4, Point3, Translation3, UnitQuaternion, Vector3};
+
+use super::RenderError;
+
+/// A solid primitive, centred on its pose origin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// Axis-aligned box in the local frame, `half_extents` along local x, y, z (m).
+    Box {
+        /// Half sizes along local x, y, z (m), each ≥ 0.
+        half_extents: Vector3<f32>,
+    },
+    /// Cylinder along local z, from `-half_length` to `+half_length` (m).
+    Cylinder {
+        /// Radius (m), ≥ 0.
+        radius: f32,
+        /// Half of the length along local z (m), ≥ 0.
+        half_length: f32,
+    },
+    /// Sphere.
+    Sphere {
+        /// Radius (m), ≥ 0.
+        radius: f32,
+    },
+}
+
+/// One solid object: a robot link visual, the wall, a table...
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Instance {
+    /// Geometry in the local frame.
+    pub shape: Shape,
+    /// Local frame in the world.
+    pub pose: Isometry3<f32>,
+    /// sRGB colour in 0..1; alpha is ignored (everything is opaque).
+    pub color: [f32; 4],
+}
+
+/// A straight arrow from `origin` to `origin + vector`: cylinder shaft plus cone head.
+///
+/// The caller chooses the scale: for a force `f` (N) drawn at `s` m/N, pass `vector = s f`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arrow {
+    /// Tail of the arrow, world (m).
+    pub origin: Point3<f32>,
+    /// Tail to tip, world (m). A zero vector draws nothing.
+    pub vector: Vector3<f32>,
+    /// Shaft radius (m); the head is 2.2× wider and at most 6 shaft radii long (and at most
+    /// half the arrow).
+    pub radius: f32,
+    /// sRGB colour in 0..1.
+    pub color: [f32; 4],
+}
+
+/// A tube through `points` (segments joined by spheres), e.g. the wiped stripe on the wall.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polyline {
+    /// Vertices, world (m). Fewer than one point draws nothing; one point draws a sphere.
+    pub points: Vec<Point3<f32>>,
+    /// Tube radius (m).
+    pub radius: f32,
+    /// sRGB colour in 0..1.
+    pub color: [f32; 4],
+}
+
+/// A flat disc lying on the floor, e.g. the CoM ground projection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloorMarker {
+    /// Centre (x, y) on the floor, world (m).
+    pub xy: [f32; 2],
+    /// Disc radius (m).
+    pub radius: f32,
+    /// sRGB colour in 0..1.
+    pub color: [f32; 4],
+}
+
+/// Everything one frame shows. World frame of `docs/conventions.md` (z up, metres).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// Solid objects.
+    pub instances: Vec<Instance>,
+    /// z of the infinite floor plane (m); about -0.21 for HOAP-2 standing (feet below the
+    /// waist, which is the world origin at t = 0).
+    pub floor_height: f32,
+    /// Arrows (forces, velocities...).
+    pub arrows: Vec<Arrow>,
+    /// Tubes (trajectories, the wiped stripe).
+    pub polylines: Vec<Polyline>,
+    /// Discs on the floor.
+    pub floor_markers: Vec<FloorMarker>,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            instances: Vec::new(),
+            floor_height: -0.21,
+            arrows: Vec::new(),
+            polylines: Vec::new(),
+            floor_markers: Vec::new(),
+        }
+    }
+}
+
+/// A pinhole camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position, world (m).
+    pub eye: Point3<f32>,
+    /// Looked-at point, world (m).
+    pub target: Point3<f32>,
+    /// Up direction, world (need not be unit, must not be parallel to `target - eye`).
+    pub up: Vector3<f32>,
+    /// Vertical field of view (degrees), in (0, 180).
+    pub fov_y_deg: f32,
+}
+
+impl Default for Camera {
+    /// Front-right of HOAP-2, slightly above the waist: the whole robot, the wall at x ≈ 0.2 m
+    /// and the floor at z ≈ -0.21 m are in frame.
+    fn default() -> Self {
+        Camera {
+            eye: Point3::new(0.55, -0.75, 0.05),
+            target: Point3::new(0.05, 0.0, -0.07),
+            up: Vector3::z(),
+            fov_y_deg: 40.0,
+        }
+    }
+}
+
+impl Camera {
+    /// Near clip distance (m): close enough for a camera 5 cm from the robot.
+    pub const NEAR: f32 = 0.01;
+    /// Far clip distance (m): the floor is faded into the sky long before.
+    pub const FAR: f32 = 60.0;
+
+    /// World-to-clip matrix for wgpu's clip space (depth in [0, 1]), right-handed view.
+    pub(crate) fn view_proj(&self, aspect: f32) -> Matrix4<f32> {
+        let view = Matrix4::look_at_rh(&self.eye, &self.target, &self.up);
+        let f = 1.0 / (0.5 * self.fov_y_deg.to_radians()).tan();
+        let (n, fa) = (Self::NEAR, Self::FAR);
+        #[rustfmt::skip]
+        let proj = Matrix4::new(
+            f / aspect, 0.0, 0.0, 0.0,
+            0.0, f, 0.0, 0.0,
+            0.0, 0.0, fa / (n - fa), n * fa / (n - fa),
+            0.0, 0.0, -1.0, 0.0,
+        );
+        proj * view
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), RenderError> {
+        let finite = self.eye.coords.iter().all(|v| v.is_finite())
+            && self.target.coords.iter().all(|v| v.is_finite())
+            && self.up.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(RenderError::InvalidScene(format!(
+                "camera eye/target/up must be finite, got {self:?}"
+            )));
+        }
+        if !(self.fov_y_deg > 0.5 && self.fov_y_deg < 179.0) {
+            return Err(RenderError::InvalidScene(format!(
+                "camera fov_y_deg = {} must be in (0.5, 179) degrees",
+                self.fov_y_deg
+            )));
+        }
+        let forward = self.target - self.eye;
+        if forward.norm() < 1e-6 {
+            return Err(RenderError::InvalidScene(
+                "camera eye and target coincide".to_string(),
+            ));
+        }
+        if forward.cross(&self.up).norm() < 1e-6 * forward.norm() * self.up.norm().max(1e-30) {
+            return Err(RenderError::InvalidScene(
+                "camera up is zero or parallel to the viewing direction".to_string(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Output size and quality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// Image width (px).
+    pub width: u32,
+    /// Image height (px).
+    pub height: u32,
+    /// MSAA sample count: 1 or 4 (guaranteed on every backend); others if the adapter has them.
+    pub msaa: u32,
+    /// Shadow mapping on/off.
+    pub shadows: bool,
+    /// Side of the square shadow map (px).
+    pub shadow_map_size: u32,
+}
+
+impl Default for RenderSettings {
+    /// 640×480, 4× MSAA, 2048² shadow map.
+    fn default() -> Self {
+        RenderSettings {
+            width: 640,
+            height: 480,
+            msaa: 4,
+            shadows: true,
+            shadow_map_size: 2048,
+        }
+    }
+}
+
+/// Mesh kinds, in instance-buffer order. One draw call each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum MeshKind {
+    Box = 0,
+    Cylinder = 1,
+    Cone = 2,
+    Sphere = 3,
+}
+
+pub(crate) const MESH_KINDS: [MeshKind; 4] = [
+    MeshKind::Box,
+    MeshKind::Cylinder,
+    MeshKind::Cone,
+    MeshKind::Sphere,
+];
+
+/// Per-instance GPU data: model matrix columns (unit mesh → world) and linear colour.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct InstanceRaw {
+    pub model: [[f32; 4]; 4],
+    pub color: [f32; 4],
+}
+
+/// Reusable per-kind instance lists (cleared, never shrunk, so steady-state frames do not
+/// allocate) plus the bounds of what casts shadows.
+#[derive(Default)]
+pub(crate) struct InstanceLists {
+    pub lists: [Vec<InstanceRaw>; 4],
+    pub bounds_min: Vector3<f32>,
+    pub bounds_max: Vector3<f32>,
+    pub any: bool,
+}
+
+fn srgb_to_linear(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn check_color(what: &str, c: &[f32; 4]) -> Result<[f32; 4], RenderError> {
+    if c.iter().all(|v| v.is_finite()) {
+        Ok([
+            srgb_to_linear(c[0]),
+            srgb_to_linear(c[1]),
+            srgb_to_linear(c[2]),
+            1.0,
+        ])
+    } else {
+        Err(RenderError::InvalidScene(format!(
+            "{what}: colour {c:?} must be finite"
+        )))
+    }
+}
+
+fn check_len(what: &str, name: &str, v: f32) -> Result<(), RenderError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(RenderError::InvalidScene(format!(
+            "{what}: {name} = {v} must be finite and >= 0"
+        )))
+    }
+}
+
+fn check_point(what: &str, p: &Point3<f32>) -> Result<(), RenderError> {
+    if p.coords.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(RenderError::InvalidScene(format!(
+            "{what}: point {:?} must be finite",
+            p.coords.as_slice()
+        )))
+    }
+}
+
+/// Rotation taking local +z to the unit vector `dir`.
+fn z_to(dir: &Vector3<f32>) -> UnitQuaternion<f32> {
+    UnitQuaternion::rotation_between(&Vector3::z(), dir).unwrap_or_else(|| {
+        // Only fails for dir ≈ -z.
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f32::consts::PI)
+    })
+}
+
+impl InstanceLists {
+    pub fn clear(&mut self) {
+        for l in &mut self.lists {
+            l.clear();
+        }
+        self.any = false;
+        self.bounds_min = Vector3::repeat(f32::MAX);
+        self.bounds_max = Vector3::repeat(f32::MIN);
+    }
+
+    /// Adds a unit mesh scaled by `scale` (local axes) then posed by `pose`.
+    /// `radius` bounds the scaled mesh around the pose origin (for the shadow frustum).
+    fn push(
+        &mut self,
+        kind: MeshKind,
+        pose: &Isometry3<f32>,
+        scale: Vector3<f32>,
+        radius: f32,
+        color: [f32; 4],
+    ) {
+        if scale.iter().any(|s| *s <= 0.0) {
+            return; // degenerate: nothing visible
+        }
+        let m = pose.to_homogeneous() * Matrix4::new_nonuniform_scaling(&scale);
+        let mut model = [[0.0; 4]; 4];
+        for (c, col) in model.iter_mut().enumerate() {
+            for (r, v) in col.iter_mut().enumerate() {
+                *v = m[(r, c)];
+            }
+        }
+        self.lists[kind as usize].push(InstanceRaw { model, color });
+        let t = pose.translation.vector;
+        let r = Vector3::repeat(radius);
+        self.bounds_min = self.bounds_min.inf(&(t - r));
+        self.bounds_max = self.bounds_max.sup(&(t + r));
+        self.any = true;
+    }
+
+    /// Lowers a scene to instance lists; validates every number first so a bad value is
+    /// reported by name instead of drawing garbage.
+    pub fn build(&mut self, scene: &Scene) -> Result<(), RenderError> {
+        self.clear();
+        if !scene.floor_height.is_finite() {
+            return Err(RenderError::InvalidScene(format!(
+                "floor_height = {} must be finite",
+                scene.floor_height
+            )));
+        }
+        for (i, inst) in scene.instances.iter().enumerate() {
+            let what = format!("instances[{i}]");
+            let color = check_color(&what, &inst.color)?;
+            let p = &inst.pose;
+            if !(p.translation.vector.iter().all(|v| v.is_finite())
+                && p.rotation.coords.iter().all(|v| v.is_finite()))
+            {
+                return Err(RenderError::InvalidScene(format!(
+                    "{what}: pose must be finite, got {p:?}"
+                )));
+            }
+            match inst.shape {
+                Shape::Box { half_extents: h } => {
+                    for (name, v) in ["half_extents.x", "half_extents.y", "half_extents.z"]
+                        .iter()
+                        .zip(h.iter())
+                    {
+                        check_len(&what, name, *v)?;
+                    }
+                    self.push(MeshKind::Box, p, h, h.norm(), color);
+                }
+                Shape::Cylinder {
+                    radius,
+                    half_length,
+                } => {
+                    check_len(&what, "radius", radius)?;
+                    check_len(&what, "half_length", half_length)?;
+                    let s = Vector3::new(radius, radius, half_length);
+                    self.push(MeshKind::Cylinder, p, s, s.norm(), color);
+                }
+                Shape::Sphere { radius } => {
+                    check_len(&what, "radius", radius)?;
+                    self.push(MeshKind::Sphere, p, Vector3::repeat(radius), radius, color);
+                }
+            }
+        }
+        for (i, a) in scene.arrows.iter().enumerate() {
+            let what = format!("arrows[{i}]");
+            let color = check_color(&what, &a.color)?;
+            check_point(&what, &a.origin)?;
+            check_point(&what, &Point3::from(a.vector))?;
+            check_len(&what, "radius", a.radius)?;
+            let len = a.vector.norm();
+            if len < 1e-7 || a.radius <= 0.0 {
+                continue;
+            }
+            let dir = a.vector / len;
+            let rot = z_to(&dir);
+            let head_len = (6.0 * a.radius).min(0.5 * len);
+            let head_r = 2.2 * a.radius;
+            let shaft_len = len - head_len;
+            if shaft_len > 0.0 {
+                let c = a.origin + dir * (0.5 * shaft_len);
+                let pose = Isometry3::from_parts(Translation3::from(c.coords), rot);
+                let s = Vector3::new(a.radius, a.radius, 0.5 * shaft_len);
+                self.push(MeshKind::Cylinder, &pose, s, s.norm(), color);
+            }
+            // Unit cone: base radius 1 at z = 0, apex at z = 1.
+            let base = a.origin + dir * shaft_len;
+            let pose = Isometry3::from_parts(Translation3::from(base.coords), rot);
+            let s = Vector3::new(head_r, head_r, head_len);
+            self.push(MeshKind::Cone, &pose, s, s.norm(), color);
+        }
+        for (i, pl) in scene.polylines.iter().enumerate() {
+            let what = format!("polylines[{i}]");
+            let color = check_color(&what, &pl.color)?;
+            check_len(&what, "radius", pl.radius)?;
+            for p in &pl.points {
+                check_point(&what, p)?;
+            }
+            if pl.radius <= 0.0 {
+                continue;
+            }
+            let r = pl.radius;
+            for p in &pl.points {
+                let pose = Isometry3::translation(p.x, p.y, p.z);
+                self.push(MeshKind::Sphere, &pose, Vector3::repeat(r), r, color);
+            }
+            for w in pl.points.windows(2) {
+                let d = w[1] - w[0];
+                let len = d.norm();
+                if len < 1e-7 {
+                    continue;
+                }
+                let c = w[0] + 0.5 * d;
+                let pose = Isometry3::from_parts(Translation3::from(c.coords), z_to(&(d / len)));
+                let s = Vector3::new(r, r, 0.5 * len);
+                self.push(MeshKind::Cylinder, &pose, s, s.norm(), color);
+            }
+        }
+        for (i, m) in scene.floor_markers.iter().enumerate() {
+            let what = format!("floor_markers[{i}]");
+            let color = check_color(&what, &m.color)?;
+            check_len(&what, "radius", m.radius)?;
+            if !(m.xy[0].is_finite() && m.xy[1].is_finite()) {
+                return Err(RenderError::InvalidScene(format!(
+                    "{what}: xy {:?} must be finite",
+                    m.xy
+                )));
+            }
+            // A 2 mm thick disc resting on the floor: thick enough to win the depth test
+            // against the floor at any sensible distance, thin enough to look flat.
+            let half = 0.001;
+            let pose = Isometry3::translation(m.xy[0], m.xy[1], scene.floor_height + half);
+            let s = Vector3::new(m.radius, m.radius, half);
+            self.push(MeshKind::Cylinder, &pose, s, m.radius, color);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arrow_lowers_to_shaft_and_head_with_the_right_length() {
+        let scene = Scene {
+            arrows: vec![Arrow {
+                origin: Point3::new(0.1, 0.2, 0.3),
+                vector: Vector3::new(0.0, 0.0, -0.2),
+                radius: 0.005,
+                color: [1.0, 0.0, 0.0, 1.0],
+            }],
+            ..Scene::default()
+        };
+        let mut l = InstanceLists::default();
+        l.build(&scene).unwrap();
+        assert_eq!(l.lists[MeshKind::Cylinder as usize].len(), 1);
+        assert_eq!(l.lists[MeshKind::Cone as usize].len(), 1);
+        // Cone apex = base + model * (0,0,1): must land on the arrow tip (0.1, 0.2, 0.1).
+        let cone = l.lists[MeshKind::Cone as usize][0].model;
+        let apex: Vec<f32> = (0..3).map(|r| cone[3][r] + cone[2][r]).collect();
+        for (a, e) in apex.iter().zip([0.1, 0.2, 0.1]) {
+            assert!((a - e).abs() < 1e-6, "apex {apex:?}"); // f32 rounding only
+        }
+        // Shaft ends where the head starts: 0.2 - 6 * 0.005 = 0.17 m long.
+        let shaft = l.lists[MeshKind::Cylinder as usize][0].model;
+        let half = (shaft[2][0].powi(2) + shaft[2][1].powi(2) + shaft[2][2].powi(2)).sqrt();
+        assert!((half - 0.085).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_numbers_are_named() {
+        let scene = Scene {
+            instances: vec![Instance {
+                shape: Shape::Sphere { radius: -1.0 },
+                pose: Isometry3::identity(),
+                color: [1.0; 4],
+            }],
+            ..Scene::default()
+        };
+        let err = InstanceLists::default().build(&scene).unwrap_err().to_string();
+        assert!(err.contains("instances[0]") && err.contains("radius"), "{err}");
+    }
+
+    #[test]
+    fn polyline_has_a_sphere_per_point_and_a_cylinder_per_segment() {
+        let scene = Scene {
+            polylines: vec![Polyline {
+                points: vec![
+                    Point3::new(0.0, 0.0, 0.0),
+                    Point3::new(0.0, 0.1, 0.0),
+                    Point3::new(0.0, 0.1, 0.0), // repeated: no segment
+                    Point3::new(0.0, 0.2, 0.1),
+                ],
+                radius: 0.004,
+                color: [0.0, 0.0, 1.0, 1.0],
+            }],
+            ..Scene::default()
+        };
+        let mut l = InstanceLists::default();
+        l.build(&scene).unwrap();
+        assert_eq!(l.lists[MeshKind::Sphere as usize].len(), 4);
+        assert_eq!(l.lists[MeshKind::Cylinder as usize].len(), 2);
+    }
+}

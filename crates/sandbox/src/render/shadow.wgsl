@@ -1,0 +1,28 @@
+// Shadow pass: depth of the instanced meshes seen from the light (orthographic).
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    inv_view_proj: mat4x4<f32>,
+    light_view_proj: mat4x4<f32>,
+    eye: vec4<f32>,
+    light_dir: vec4<f32>,
+    floor: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> g: Globals;
+
+struct MeshIn {
+    @location(0) pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) m0: vec4<f32>,
+    @location(3) m1: vec4<f32>,
+    @location(4) m2: vec4<f32>,
+    @location(5) m3: vec4<f32>,
+    @location(6) color: vec4<f32>,
+};
+
+@vertex
+fn vs_shadow(in: MeshIn) -> @builtin(position) vec4<f32> {
+    let model = mat4x4<f32>(in.m0, in.m1, in.m2, in.m3);
+    return g.light_view_proj * (model * vec4<f32>(in.pos, 1.0));
+}
