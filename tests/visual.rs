@@ -1,37 +1,419 @@
-use nalgebra::{Isometry3, Point3, Vector3, Translation3, UnitQuaternion};
-use sandbox::render::*;
+//! Visual regression tests of the offscreen renderer (`sandbox::render`).
+//!
+//! Each case in [`CASES`] renders a small frame ([`SETTINGS`]: 160×120, 4× MSAA, shadows) and
+//! compares it with `tests/golden/<name>.png` through `sandbox::render::compare` (3×3 box blur
+//! of both images, a pixel is bad when a channel differs by more than 24/255, the case fails
+//! when more than 0.2 % of the pixels are bad). The metric is calibrated below: it tolerates
+//! sub-pixel differences (antialiasing, rounding of another GPU or driver) and fails on a 3°
+//! change of RARM1 or a 1 cm camera move — `perturbed_*` tests prove both against the golden.
+//!
+//! * **Regenerate the goldens**: `UPDATE_GOLDENS=1 cargo test -p sandbox --test visual`
+//!   (then look at the PNGs before committing them).
+//! * **On failure** `target/visual-failures/<name>_actual.png` and `<name>_diff.png` (red: bad
+//!   pixels, yellow: visible but tolerated) are written and their paths printed.
+//! * **Adding a scene** is one line in [`CASES`]: a name and a function from the [`Fixture`]
+//!   to a scene and a camera, e.g. a closed-loop frame
+//!   `("closed_loop_t2_50", |f| (f.scene(&poses_at(2.5), true), Camera::default()))` where
+//!   `poses_at` returns the body poses (world) at that time.
+//! * Needs a wgpu adapter; without a GPU install Mesa's llvmpipe:
+//!   `apt-get install mesa-vulkan-drivers`.
 
-fn bx(x: f32, y: f32, z: f32, hx: f32, hy: f32, hz: f32, c: [f32; 4]) -> Instance {
-    Instance { shape: Shape::Box { half_extents: Vector3::new(hx, hy, hz) }, pose: Isometry3::translation(x, y, z), color: c }
+use std::path::PathBuf;
+use std::sync::{Mutex, OnceLock};
+
+use image::RgbaImage;
+use nalgebra::{DVector, Isometry3, Point3, Vector3};
+use rns_control::{forward_kinematics, Configuration, Data, Model};
+use sandbox::render::compare::{compare, diff_image, Comparison, Tolerance};
+use sandbox::render::{
+    robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Renderer, Scene, Shape,
+};
+
+/// Size of the compared frames: small enough for llvmpipe in CI, large enough that a 3°
+/// shoulder change moves the arm by a few pixels.
+const SETTINGS: RenderSettings =
+    RenderSettings { width: 160, height: 120, msaa: 4, shadows: true, shadow_map_size: 1024 };
+
+/// Standing posture, DOF order RLEG1..6, LLEG1..6, RARM1..4, LARM1..4 (rad): knees bent, right
+/// hand forward on the wall, left arm hanging.
+const STANDING: [f64; 20] = [
+    0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, // right leg
+    0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, // left leg
+    0.5, 0.2, 0.0, -1.0, // right arm
+    1.745329, 0.0, 0.0, -0.523599, // left arm
+];
+/// DOF index of RARM1 (right shoulder pitch).
+const RARM1: usize = 12;
+
+type Build = fn(&Fixture) -> (Scene, Camera);
+
+/// The regression scenes: one line each.
+const CASES: &[(&str, Build)] = &[
+    ("standing", |f| (f.standing(&STANDING, false), Camera::default())),
+    ("standing_overlays", |f| (f.standing(&STANDING, true), Camera::default())),
+    ("standing_side", |f| (f.standing(&STANDING, true), side_camera())),
+];
+
+/// A view from the robot's right, level with the chest: the hand on the wall in profile.
+fn side_camera() -> Camera {
+    Camera {
+        eye: Point3::new(0.10, -0.95, 0.06),
+        target: Point3::new(0.06, -0.02, -0.03),
+        up: Vector3::z(),
+        fov_y_deg: 40.0,
+    }
+}
+
+/// The HOAP-2 model and the wall, placed once from the t = 0 standing posture (so a perturbed
+/// arm moves against a wall that stays put).
+pub struct Fixture {
+    model: Model,
+    /// Right hand (RARMEE) at t = 0 in the standing posture, world.
+    hand0: Point3<f32>,
+}
+
+impl Fixture {
+    fn new() -> Fixture {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf");
+        let model = Model::from_urdf_file(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let (_, hand0) = fk(&model, &STANDING);
+        Fixture { model, hand0 }
+    }
+
+    /// Body poses (world) for joint angles `joints` with the waist at the origin.
+    pub fn body_poses(&self, joints: &[f64; 20]) -> Vec<Isometry3<f64>> {
+        fk(&self.model, joints).0
+    }
+
+    /// Robot at `body_poses` in front of the wall; `overlays` adds the hand-force arrow, a
+    /// wiped stripe on the wall and the CoM floor marker.
+    pub fn scene(&self, body_poses: &[Isometry3<f64>], overlays: bool) -> Scene {
+        let h = self.hand0;
+        let mut s = Scene { floor_height: -0.2102, ..Scene::default() };
+        robot_instances(&self.model, body_poses, &mut s.instances);
+        // The default wall of the sandbox config: 0.4 × 0.4 m, 2 cm thick, face through the
+        // hand at t = 0, centred on it.
+        s.instances.push(Instance {
+            shape: Shape::Box { half_extents: Vector3::new(0.01, 0.2, 0.2) },
+            pose: Isometry3::translation(h.x + 0.01, h.y, h.z),
+            color: [0.86, 0.82, 0.72, 1.0],
+        });
+        if overlays {
+            // Push of 8 N drawn at 1 cm/N, on the hand along -x (force on the robot).
+            s.arrows.push(Arrow {
+                origin: h - Vector3::new(0.005, 0.0, 0.0),
+                vector: Vector3::new(-0.08, 0.0, 0.0),
+                radius: 0.003,
+                color: [0.9, 0.12, 0.08, 1.0],
+            });
+            s.polylines.push(Polyline {
+                points: (0..=40)
+                    .map(|i| {
+                        let t = i as f32 / 40.0;
+                        Point3::new(h.x - 0.002, h.y + 0.08 * (t * std::f32::consts::TAU).sin(), h.z - 0.06 * t)
+                    })
+                    .collect(),
+                radius: 0.003,
+                color: [0.1, 0.55, 0.95, 1.0],
+            });
+            s.floor_markers.push(FloorMarker { xy: [0.01, 0.0], radius: 0.015, color: [1.0, 0.6, 0.0, 1.0] });
+        }
+        s
+    }
+
+    /// [`Fixture::scene`] for a static posture.
+    pub fn standing(&self, joints: &[f64; 20], overlays: bool) -> Scene {
+        self.scene(&self.body_poses(joints), overlays)
+    }
+}
+
+fn fk(model: &Model, joints: &[f64; 20]) -> (Vec<Isometry3<f64>>, Point3<f32>) {
+    let mut data = Data::new(model);
+    let mut q = Configuration::neutral(model);
+    q.joints = DVector::from_row_slice(joints);
+    forward_kinematics(model, &mut data, &q, &DVector::zeros(model.nv()));
+    let hand = model.frame_id("RARMEE").expect("RARMEE frame in hoap2.urdf");
+    let h = data.frame_pose[hand.index()].translation.vector.cast::<f32>();
+    (data.body_pose.clone(), Point3::from(h))
+}
+
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(Fixture::new)
+}
+
+/// One renderer for all tests (creating one costs ~0.5 s on llvmpipe).
+fn render(scene: &Scene, camera: &Camera) -> RgbaImage {
+    static R: OnceLock<Mutex<Renderer>> = OnceLock::new();
+    let r = R.get_or_init(|| {
+        let r = Renderer::new(&SETTINGS).unwrap_or_else(|e| panic!("{e}"));
+        eprintln!("visual tests on {}", r.adapter_info());
+        Mutex::new(r)
+    });
+    let mut r = r.lock().unwrap_or_else(|p| p.into_inner());
+    r.render(scene, camera).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn updating() -> bool {
+    std::env::var_os("UPDATE_GOLDENS").is_some_and(|v| v != "0" && !v.is_empty())
+}
+
+fn golden_path(name: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/golden")).join(format!("{name}.png"))
+}
+
+fn golden(name: &str) -> RgbaImage {
+    let p = golden_path(name);
+    match image::open(&p) {
+        Ok(img) => img.to_rgba8(),
+        Err(e) => panic!(
+            "golden {} cannot be read ({e}); create it with UPDATE_GOLDENS=1 cargo test -p sandbox --test visual",
+            p.display()
+        ),
+    }
+}
+
+/// `target/` of this build (the test binary is `target/<profile>/deps/visual-*`).
+fn failure_dir() -> PathBuf {
+    let from_exe = std::env::current_exe().ok().and_then(|e| e.ancestors().nth(3).map(PathBuf::from));
+    from_exe
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../target")))
+        .join("visual-failures")
+}
+
+fn score(expected: &RgbaImage, actual: &RgbaImage) -> Comparison {
+    compare(expected, actual, Tolerance::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn write_failure(name: &str, expected: &RgbaImage, actual: &RgbaImage) -> String {
+    let dir = failure_dir();
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let a = dir.join(format!("{name}_actual.png"));
+    let d = dir.join(format!("{name}_diff.png"));
+    actual.save(&a).unwrap_or_else(|e| panic!("{}: {e}", a.display()));
+    diff_image(expected, actual, Tolerance::default()).save(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display()));
+    format!("{} and {}", a.display(), d.display())
 }
 
 #[test]
-fn scratch() {
-    let grey = [0.8, 0.8, 0.82, 1.0];
-    let blue = [0.2, 0.35, 0.75, 1.0];
-    let mut s = Scene::default();
-    s.instances.push(bx(0.0, 0.0, 0.0, 0.04, 0.07, 0.03, grey));
-    s.instances.push(bx(0.0, 0.0, 0.12, 0.05, 0.08, 0.09, blue));
-    s.instances.push(Instance { shape: Shape::Sphere { radius: 0.05 }, pose: Isometry3::translation(0.0, 0.0, 0.27), color: grey });
-    for y in [-0.04f32, 0.04] {
-        s.instances.push(Instance { shape: Shape::Cylinder { radius: 0.022, half_length: 0.09 }, pose: Isometry3::translation(0.0, y, -0.11), color: grey });
-        s.instances.push(bx(0.01, y, -0.2, 0.05, 0.03, 0.01, blue));
+fn goldens_match() {
+    let f = fixture();
+    let mut failures = Vec::new();
+    for (name, build) in CASES {
+        let (scene, camera) = build(f);
+        let actual = render(&scene, &camera);
+        if updating() {
+            let p = golden_path(name);
+            actual.save(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            eprintln!("updated {}", p.display());
+            continue;
+        }
+        let expected = golden(name);
+        let c = score(&expected, &actual);
+        eprintln!(
+            "{name}: {:.4} % bad pixels (limit {:.2} %), max delta {}",
+            100.0 * c.fraction,
+            100.0 * c.tolerance.max_fraction,
+            c.max_delta
+        );
+        if !c.passes() {
+            let files = write_failure(name, &expected, &actual);
+            eprintln!("{name}: FAILED, wrote {files}");
+            failures.push(format!("{name} ({:.3} % bad; {files})", 100.0 * c.fraction));
+        }
     }
-    let rot = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 1.3);
-    s.instances.push(Instance { shape: Shape::Cylinder { radius: 0.018, half_length: 0.08 }, pose: Isometry3::from_parts(Translation3::new(0.08, -0.1, 0.17), rot), color: grey });
-    s.instances.push(bx(0.23, 0.0, 0.1, 0.01, 0.4, 0.35, [0.85, 0.8, 0.7, 1.0]));
-    s.arrows.push(Arrow { origin: Point3::new(0.16, -0.1, 0.19), vector: Vector3::new(-0.1, 0.0, 0.0), radius: 0.004, color: [0.9, 0.1, 0.1, 1.0] });
-    s.polylines.push(Polyline { points: (0..20).map(|i| Point3::new(0.218, -0.15 + 0.01 * i as f32, 0.15 + 0.03 * (i as f32 * 0.5).sin())).collect(), radius: 0.004, color: [0.1, 0.7, 0.2, 1.0] });
-    s.floor_markers.push(FloorMarker { xy: [0.0, 0.02], radius: 0.015, color: [0.95, 0.6, 0.0, 1.0] });
-    let settings = RenderSettings::default();
-    let mut r = Renderer::new(&settings).unwrap();
-    println!("{}", r.adapter_info());
-    let t = std::time::Instant::now();
-    let img = r.render(&s, &Camera::default()).unwrap();
-    println!("first {:?}", t.elapsed());
-    let t = std::time::Instant::now();
-    let img2 = r.render(&s, &Camera::default()).unwrap();
-    println!("second {:?}", t.elapsed());
-    assert_eq!(img, img2);
-    img.save("/tmp/scratch.png").unwrap();
+    assert!(failures.is_empty(), "visual regressions: {}", failures.join("; "));
+}
+
+/// The reference the perturbation tests must fail against: the committed golden, or the fresh
+/// render while goldens are being regenerated (so UPDATE_GOLDENS runs do not race the file).
+fn standing_reference() -> RgbaImage {
+    if updating() {
+        render(&fixture().standing(&STANDING, false), &Camera::default())
+    } else {
+        golden("standing")
+    }
+}
+
+#[test]
+fn perturbed_rarm1_by_3_degrees_fails_and_sub_degree_noise_passes() {
+    let f = fixture();
+    let reference = standing_reference();
+    let mut fails_at = Vec::new();
+    for deg in [0.25, 1.0, 3.0, -3.0] {
+        let mut q = STANDING;
+        q[RARM1] += f64::to_radians(deg);
+        let img = render(&f.standing(&q, false), &Camera::default());
+        let c = score(&reference, &img);
+        eprintln!("RARM1 {deg:+}°: {:.4} % bad pixels, max delta {}", 100.0 * c.fraction, c.max_delta);
+        if !c.passes() {
+            fails_at.push(deg);
+        }
+    }
+    assert!(
+        fails_at.contains(&3.0) && fails_at.contains(&-3.0),
+        "a 3° shoulder change must fail: failed only at {fails_at:?}"
+    );
+    assert!(!fails_at.contains(&0.25), "a 0.25° change (sub-pixel) must pass");
+}
+
+#[test]
+fn camera_moved_by_1_cm_fails_and_by_0_5_mm_passes() {
+    let f = fixture();
+    let reference = standing_reference();
+    let scene = f.standing(&STANDING, false);
+    for axis in [Vector3::x(), Vector3::y(), Vector3::z(), -Vector3::x(), -Vector3::y(), -Vector3::z()] {
+        for (dist, must_fail) in [(0.0005_f32, false), (0.01, true)] {
+            let base = Camera::default();
+            let moved = Camera { eye: base.eye + axis * dist, target: base.target + axis * dist, ..base };
+            let c = score(&reference, &render(&scene, &moved));
+            eprintln!(
+                "camera {:+.4} m along {:?}: {:.4} % bad pixels, max delta {}",
+                dist,
+                axis.as_slice(),
+                100.0 * c.fraction,
+                c.max_delta
+            );
+            assert_eq!(!c.passes(), must_fail, "camera moved {dist} m along {:?}: {c:?}", axis.as_slice());
+        }
+    }
+}
+
+#[test]
+fn same_inputs_give_identical_pixels() {
+    let (scene, camera) = CASES[1].1(fixture());
+    let a = render(&scene, &camera);
+    let b = render(&scene, &camera);
+    assert!(a == b, "two renders of the same scene differ");
+}
+
+#[test]
+fn frame_shows_robot_wall_floor_and_sky() {
+    // Coarse content checks that survive any GPU: the sky (top rows) is brighter and bluer
+    // than black, and the scene is not one flat colour.
+    let (scene, camera) = CASES[0].1(fixture());
+    let img = render(&scene, &camera);
+    let top = img.get_pixel(2, 2).0;
+    assert!(top[2] > 150 && top[2] >= top[0], "sky colour {top:?}");
+    let distinct: std::collections::BTreeSet<[u8; 4]> = img.pixels().map(|p| p.0).collect();
+    assert!(distinct.len() > 500, "only {} distinct colours", distinct.len());
+}
+
+#[test]
+fn no_backend_gives_the_install_hint() {
+    let err = Renderer::with_backends(&SETTINGS, wgpu::Backends::empty())
+        .err()
+        .expect("no backend cannot give an adapter");
+    let msg = err.to_string();
+    assert!(matches!(err, RenderError::NoAdapter { .. }), "{msg}");
+    assert!(msg.contains("apt-get install mesa-vulkan-drivers"), "{msg}");
+}
+
+#[test]
+fn bad_settings_and_scenes_are_errors_naming_the_field() {
+    for (s, field) in [
+        (RenderSettings { width: 0, ..SETTINGS }, "width"),
+        (RenderSettings { msaa: 3, ..SETTINGS }, "msaa"),
+        (RenderSettings { shadow_map_size: 4, ..SETTINGS }, "shadow_map_size"),
+    ] {
+        match Renderer::new(&s) {
+            Err(RenderError::InvalidSettings { field: f, .. }) => assert_eq!(f, field),
+            Err(e) => panic!("{field}: unexpected error {e}"),
+            Ok(_) => panic!("{field}: accepted {s:?}"),
+        }
+    }
+    let mut r = Renderer::new(&SETTINGS).unwrap_or_else(|e| panic!("{e}"));
+    let nan_cam = Camera {
+        fov_y_deg: f32::NAN,
+        ..Camera::default()
+    };
+    let err = r.render(&Scene::default(), &nan_cam).unwrap_err().to_string();
+    assert!(err.contains("fov_y_deg"), "{err}");
+    let mut scene = Scene::default();
+    scene.arrows.push(Arrow {
+        origin: Point3::new(0.0, f32::INFINITY, 0.0),
+        vector: Vector3::x(),
+        radius: 0.01,
+        color: [1.0; 4],
+    });
+    let err = r.render(&scene, &Camera::default()).unwrap_err().to_string();
+    assert!(err.contains("arrows[0]"), "{err}");
+}
+
+#[test]
+fn instance_buffer_grows_only_when_needed() {
+    let mut r = Renderer::new(&SETTINGS).unwrap_or_else(|e| panic!("{e}"));
+    let small = fixture().standing(&STANDING, true);
+    let first = r.render(&small, &Camera::default()).unwrap();
+    let cap0 = r.instance_capacity();
+    // 2000 spheres on a grid: more than the initial capacity.
+    let mut big = small.clone();
+    for i in 0..2000 {
+        big.instances.push(Instance {
+            shape: Shape::Sphere { radius: 0.004 },
+            pose: Isometry3::translation(0.3 + 0.01 * (i % 40) as f32, -0.2 + 0.01 * (i / 40) as f32, -0.2),
+            color: [0.2, 0.8, 0.2, 1.0],
+        });
+    }
+    r.render(&big, &Camera::default()).unwrap();
+    let cap1 = r.instance_capacity();
+    assert!(cap1 > cap0 && cap1 >= 2000, "{cap0} -> {cap1}");
+    // Back to the small scene: same capacity, same pixels as before the big frame.
+    let again = r.render(&small, &Camera::default()).unwrap();
+    assert_eq!(r.instance_capacity(), cap1);
+    assert!(again == first, "a reused, larger buffer changed the image");
+}
+
+/// Not a check: writes every case at 640×480 and at test size to
+/// `target/visual-preview/` for a human to look at
+/// (`cargo test -p sandbox --test visual -- --ignored preview`).
+#[test]
+#[ignore]
+fn preview() {
+    let dir = failure_dir().with_file_name("visual-preview");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut big = Renderer::new(&RenderSettings::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut frames = Vec::new();
+    for (i, (name, build)) in CASES.iter().enumerate() {
+        let (scene, camera) = build(fixture());
+        let img = big.render(&scene, &camera).unwrap();
+        img.save(dir.join(format!("{name}.png"))).unwrap();
+        render(&scene, &camera).save(dir.join(format!("{name}_small.png"))).unwrap();
+        frames.push((i as f64, img));
+    }
+    sandbox::render::contact_sheet(&frames, 2).save(dir.join("sheet.png")).unwrap();
+    eprintln!("wrote {}", dir.display());
+}
+
+#[test]
+fn tolerates_what_another_gpu_changes_but_not_a_pixel_shift() {
+    // Proxies for driver differences: a 2× finer shadow map (other PCF / depth rounding) and a
+    // quarter-pixel camera jitter (other rasteriser snapping and sample positions) must pass;
+    // a whole-pixel shift must not. No MSAA at all is reported for the record (≈ 0.19 % here,
+    // just inside the limit: antialiasing alone does not break the goldens).
+    let f = fixture();
+    let reference = standing_reference();
+    let scene = f.standing(&STANDING, false);
+    let base = Camera::default();
+    let report = |what: &str, c: &Comparison| {
+        eprintln!("{what}: {:.4} % bad pixels, max delta {}", 100.0 * c.fraction, c.max_delta);
+    };
+    let mut fine =
+        Renderer::new(&RenderSettings { shadow_map_size: 2048, ..SETTINGS }).unwrap_or_else(|e| panic!("{e}"));
+    let c = score(&reference, &fine.render(&scene, &base).unwrap());
+    report("shadow map 2048 instead of 1024", &c);
+    assert!(c.passes(), "{c:?}");
+    let mut no_msaa = Renderer::new(&RenderSettings { msaa: 1, ..SETTINGS }).unwrap_or_else(|e| panic!("{e}"));
+    report("no MSAA instead of 4x", &score(&reference, &no_msaa.render(&scene, &base).unwrap()));
+    // One pixel at the target distance: 2 d tan(fov/2) / height.
+    let d = (base.target - base.eye).norm();
+    let pixel = 2.0 * d * (0.5 * base.fov_y_deg.to_radians()).tan() / SETTINGS.height as f32;
+    let right = (base.target - base.eye).cross(&base.up).normalize();
+    for (px, must_pass) in [(0.25_f32, true), (1.0, false)] {
+        let shift = right * (px * pixel);
+        let moved = Camera { eye: base.eye + shift, target: base.target + shift, ..base };
+        let c = score(&reference, &render(&scene, &moved));
+        report(&format!("camera shifted {px} px sideways"), &c);
+        assert_eq!(c.passes(), must_pass, "{px} px: {c:?}");
+    }
 }

@@ -18,10 +18,8 @@ impl Configuration {
     /// Base at the world origin with identity rotation, every joint at 0 (clamped into its
     /// limits when 0 lies outside them).
     pub fn neutral(model: &Model) -> Self {
-        let joints = DVector::from_iterator(
-            model.n_joints(),
-            model.joint_limits().iter().map(|&(lo, hi)| 0.0f64.clamp(lo, hi)),
-        );
+        let joints =
+            DVector::from_iterator(model.n_joints(), model.joint_limits().iter().map(|&(lo, hi)| 0.0f64.clamp(lo, hi)));
         Self { base: Isometry3::identity(), joints }
     }
 

@@ -48,7 +48,9 @@ fn write_base_block(c: &SpatialInertia, m: &mut nalgebra::DMatrix<f64>) {
     for i in 0..3 {
         m[(i, i)] = c.mass;
         for k in 0..3 {
-            m[(3 + i, 3 + k)] = c.ibar[(i, k)];
+            // Average the two triangles: R I Rᵀ is symmetric only up to rounding, and M must
+            // be exactly symmetric.
+            m[(3 + i, 3 + k)] = 0.5 * (c.ibar[(i, k)] + c.ibar[(k, i)]);
         }
     }
     let hx = crate::spatial::skew(&h);

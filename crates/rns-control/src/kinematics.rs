@@ -33,8 +33,11 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &Configuration, v: 
     data.v[0] = v0;
     data.a_bias[0] = stack(&lin(&v0).cross(&ang(&v0)), &nalgebra::Vector3::zeros());
     data.body_velocity[0] = v0;
-    data.inertia[0] =
-        SpatialInertia::from_mass_com_inertia(b0.mass, &(data.rot[0] * b0.com), &(data.rot[0] * b0.inertia * data.rot[0].transpose()));
+    data.inertia[0] = SpatialInertia::from_mass_com_inertia(
+        b0.mass,
+        &(data.rot[0] * b0.com),
+        &(data.rot[0] * b0.inertia * data.rot[0].transpose()),
+    );
 
     for b in 1..model.bodies.len() {
         let body = &model.bodies[b];
@@ -47,7 +50,9 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &Configuration, v: 
         let joint_pos = data.pos[p] + data.rot[p] * model.place_trans[b];
         let axis_world = joint_rot * body.axis;
         let (rot, pos, s) = match body.kind {
-            JointKind::Prismatic => (joint_rot, joint_pos + axis_world * theta, stack(&axis_world, &nalgebra::Vector3::zeros())),
+            JointKind::Prismatic => {
+                (joint_rot, joint_pos + axis_world * theta, stack(&axis_world, &nalgebra::Vector3::zeros()))
+            }
             _ => {
                 let r = joint_rot * UnitQuaternion::from_axis_angle(&Unit::new_unchecked(body.axis), theta);
                 (r, joint_pos, stack(&joint_pos.cross(&axis_world), &axis_world))
@@ -64,7 +69,11 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &Configuration, v: 
         data.a_bias[b] = data.a_bias[p] + motion_cross(&vb, &s) * qd;
         let w = ang(&vb);
         data.body_velocity[b] = stack(&(lin(&vb) + w.cross(&pos)), &w);
-        data.inertia[b] = SpatialInertia::from_mass_com_inertia(body.mass, &(pos + rm * body.com), &(rm * body.inertia * rm.transpose()));
+        data.inertia[b] = SpatialInertia::from_mass_com_inertia(
+            body.mass,
+            &(pos + rm * body.com),
+            &(rm * body.inertia * rm.transpose()),
+        );
     }
 
     for (k, frame) in model.frames.iter().enumerate() {

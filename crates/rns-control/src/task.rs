@@ -34,8 +34,9 @@ pub struct AxesSpec {
     pub z: Vec<SegmentSpec>,
 }
 
-/// A hand task: which frame, the position offsets and the push force timelines.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// A hand task: which frame, the position offsets and the push force timelines. The default has
+/// an empty frame name and no segments.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HandTaskSpec {
     /// Name of the hand frame in the model (`RARMEE`, `LARMEE`).
@@ -59,17 +60,8 @@ pub struct TaskSpec {
     pub feet: [String; 2],
 }
 
-impl Default for HandTaskSpec {
-    fn default() -> Self {
-        Self { frame: String::new(), position: AxesSpec::default(), push_force: AxesSpec::default() }
-    }
-}
-
 fn out_and_back(amplitude: f64) -> Vec<SegmentSpec> {
-    vec![
-        SegmentSpec { start: 0.0, end: 5.0, to: amplitude },
-        SegmentSpec { start: 5.0, end: 10.0, to: 0.0 },
-    ]
+    vec![SegmentSpec { start: 0.0, end: 5.0, to: amplitude }, SegmentSpec { start: 5.0, end: 10.0, to: 0.0 }]
 }
 
 impl Default for TaskSpec {
@@ -281,7 +273,13 @@ impl TaskTimeline {
 
     /// The last segment end over all axes, s (0 when no axis has a segment).
     pub fn end_time(&self) -> f64 {
-        let all = [&self.com, &self.hands[0].position, &self.hands[0].push_force, &self.hands[1].position, &self.hands[1].push_force];
+        let all = [
+            &self.com,
+            &self.hands[0].position,
+            &self.hands[0].push_force,
+            &self.hands[1].position,
+            &self.hands[1].push_force,
+        ];
         all.iter().filter_map(|a| a.end_time()).fold(0.0, f64::max)
     }
 
@@ -291,6 +289,9 @@ impl TaskTimeline {
     }
 
     /// The timelines of hand `i` (0 = right, 1 = left).
+    ///
+    /// # Panics
+    /// If `i > 1`.
     pub fn hand(&self, i: usize) -> &HandTimeline {
         &self.hands[i]
     }
@@ -331,9 +332,7 @@ fn axis(key: &str, segments: &[SegmentSpec]) -> Result<Timeline, TaskError> {
         }
         // Finite, contiguous, positive duration, starting at the chain's final value: everything
         // `push_rest_to_rest` checks has been checked above under the key.
-        timeline
-            .push_rest_to_rest(seg.start, seg.end, seg.to)
-            .expect("segment validated above");
+        timeline.push_rest_to_rest(seg.start, seg.end, seg.to).expect("segment validated above");
     }
     Ok(timeline)
 }
@@ -450,7 +449,10 @@ mod tests {
         assert!(e.to_string().contains("positive duration"), "{e}");
         spec.left_hand.position.z = vec![seg(0.0, 2.0, 0.01), seg(2.0, 1.0, 0.0)];
         let e = err(&spec);
-        assert_eq!(e, TaskError::NonPositiveDuration { key: "task.left_hand.position.z[1]".into(), start: 2.0, end: 1.0 });
+        assert_eq!(
+            e,
+            TaskError::NonPositiveDuration { key: "task.left_hand.position.z[1]".into(), start: 2.0, end: 1.0 }
+        );
         assert_eq!(
             e.to_string(),
             "task.left_hand.position.z[1]: ends at 1.0 s, not after its start at 2.0 s (a segment \

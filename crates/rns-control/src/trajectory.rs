@@ -26,10 +26,6 @@ impl Sample {
     pub const fn at_rest(position: f64) -> Self {
         Self { position, velocity: 0.0, acceleration: 0.0 }
     }
-
-    fn is_finite(&self) -> bool {
-        self.position.is_finite() && self.velocity.is_finite() && self.acceleration.is_finite()
-    }
 }
 
 /// Position, velocity and acceleration of three axes (world axes) at one instant.
@@ -174,11 +170,7 @@ impl Quintic {
         let p = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
         let dp = c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
         let ddp = 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]));
-        Sample {
-            position: p,
-            velocity: dp / self.duration,
-            acceleration: ddp / (self.duration * self.duration),
-        }
+        Sample { position: p, velocity: dp / self.duration, acceleration: ddp / (self.duration * self.duration) }
     }
 }
 
@@ -218,10 +210,7 @@ impl PiecewiseQuintic {
         }
         let previous_value = self.final_value();
         if segment.start().position != previous_value {
-            return Err(TrajectoryError::Discontinuous {
-                start_value: segment.start().position,
-                previous_value,
-            });
+            return Err(TrajectoryError::Discontinuous { start_value: segment.start().position, previous_value });
         }
         self.segments.push(segment);
         Ok(())
@@ -471,19 +460,13 @@ mod tests {
     fn piecewise_refuses_gaps_overlaps_and_jumps() {
         let mut tl = PiecewiseQuintic::new(0.0);
         tl.push_rest_to_rest(0.0, 1.0, 2.0).unwrap();
-        assert_eq!(
-            tl.push_rest_to_rest(1.5, 2.0, 0.0),
-            Err(TrajectoryError::Gap { start: 1.5, previous_end: 1.0 })
-        );
+        assert_eq!(tl.push_rest_to_rest(1.5, 2.0, 0.0), Err(TrajectoryError::Gap { start: 1.5, previous_end: 1.0 }));
         assert_eq!(
             tl.push_rest_to_rest(0.5, 2.0, 0.0),
             Err(TrajectoryError::Overlap { start: 0.5, previous_end: 1.0 })
         );
         let jump = Quintic::rest_to_rest(1.0, 2.0, 1.0, 0.0).unwrap();
-        assert_eq!(
-            tl.push(jump),
-            Err(TrajectoryError::Discontinuous { start_value: 1.0, previous_value: 2.0 })
-        );
+        assert_eq!(tl.push(jump), Err(TrajectoryError::Discontinuous { start_value: 1.0, previous_value: 2.0 }));
         // Refused segments leave the chain unchanged.
         assert_eq!(tl.segments().len(), 1);
         tl.push_rest_to_rest(1.0, 2.0, 0.0).unwrap();

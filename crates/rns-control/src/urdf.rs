@@ -28,10 +28,8 @@ struct JointExtras {
 
 fn read_extras(xml: &str, file: &str) -> Result<HashMap<String, JointExtras>, ModelError> {
     let options = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
-    let doc = roxmltree::Document::parse_with_options(xml, options).map_err(|e| ModelError::Parse {
-        file: file.to_string(),
-        message: e.to_string(),
-    })?;
+    let doc = roxmltree::Document::parse_with_options(xml, options)
+        .map_err(|e| ModelError::Parse { file: file.to_string(), message: e.to_string() })?;
     let mut out = HashMap::new();
     for joint in doc.root_element().children().filter(|n| n.is_element() && n.has_tag_name("joint")) {
         let name = joint.attribute("name").unwrap_or_default().to_string();
@@ -94,9 +92,10 @@ fn check_inertial(link: &urdf_rs::Link, file: &str) -> Result<Matrix3<f64>, Mode
     let scale = eig.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let min = eig.min();
     // A link with mass needs a positive-definite tensor (a point mass has none and makes M
-    // singular for some joints); a massless link may have a zero tensor. The tolerance only
-    // absorbs the eigen-solver's rounding.
-    let ok = if m > 0.0 { min > 0.0 } else { min >= -1e-12 * scale };
+    // singular for some joints); "positive" means above 1e-9 of the largest eigenvalue, so that
+    // a singular tensor is refused even when the eigen-solver rounds its zero eigenvalue up.
+    // A massless link may have a zero tensor; that tolerance only absorbs rounding.
+    let ok = if m > 0.0 { min > 1e-9 * scale } else { min >= -1e-12 * scale };
     if !ok {
         return Err(ModelError::InertiaNotPositiveDefinite {
             file: file.to_string(),
@@ -178,7 +177,8 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         if !joint_names_seen.insert(j.name.as_str()) {
             return Err(ModelError::DuplicateJoint { file: f(), joint: j.name.clone() });
         }
-        let unsupported = |kind: &str| ModelError::UnsupportedJoint { file: f(), joint: j.name.clone(), kind: kind.into() };
+        let unsupported =
+            |kind: &str| ModelError::UnsupportedJoint { file: f(), joint: j.name.clone(), kind: kind.into() };
         match j.joint_type {
             urdf_rs::JointType::Revolute
             | urdf_rs::JointType::Continuous
@@ -306,7 +306,12 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         } else {
             let p = joint_parent_link[k];
             if !pose_finite(&robot.joints[k].origin) {
-                return Err(ModelError::NonFinite { file: f(), item: "joint", name: robot.joints[k].name.clone(), what: "origin" });
+                return Err(ModelError::NonFinite {
+                    file: f(),
+                    item: "joint",
+                    name: robot.joints[k].name.clone(),
+                    what: "origin",
+                });
             }
             link_body[l] = link_body[p];
             link_place[l] = link_place[p] * pose_to_isometry(&robot.joints[k].origin);

@@ -124,10 +124,12 @@ fn wrench_distribution_identities() {
     for _ in 0..20 {
         let (q, v) = random_state(&model, &mut rng);
         let push = [Vector3::new(rng.random_range(0.0..4.0), 0.0, 0.0), Vector3::zeros()];
-        let r = ctl.step(&model, &mut data, 4.0, &MeasuredState { q: &q, v: &v, hand_push_force: push }).unwrap().clone();
+        let r =
+            ctl.step(&model, &mut data, 4.0, &MeasuredState { q: &q, v: &v, hand_push_force: push }).unwrap().clone();
         let frames = ctl.frames();
         let rb = q.base.translation.vector;
-        let pos: [Vector3<f64>; 4] = std::array::from_fn(|k| data.frame_pose[frames[k].index()].translation.vector - rb);
+        let pos: [Vector3<f64>; 4] =
+            std::array::from_fn(|k| data.frame_pose[frames[k].index()].translation.vector - rb);
         let e = internal_force_map(&pos);
         for c in 0..6 {
             let (mut f, mut n) = (Vector3::zeros(), Vector3::zeros());
@@ -140,8 +142,18 @@ fn wrench_distribution_identities() {
         }
         // Σ [f; n + r × f] over the end links = 𝓕_imp.
         let mut w = Vector6::zeros();
-        let forces = [r.foot_wrench_ref[0].fixed_rows::<3>(0).into_owned(), r.foot_wrench_ref[1].fixed_rows::<3>(0).into_owned(), r.hand_force_ref[0], r.hand_force_ref[1]];
-        let moments = [r.foot_wrench_ref[0].fixed_rows::<3>(3).into_owned(), r.foot_wrench_ref[1].fixed_rows::<3>(3).into_owned(), Vector3::zeros(), Vector3::zeros()];
+        let forces = [
+            r.foot_wrench_ref[0].fixed_rows::<3>(0).into_owned(),
+            r.foot_wrench_ref[1].fixed_rows::<3>(0).into_owned(),
+            r.hand_force_ref[0],
+            r.hand_force_ref[1],
+        ];
+        let moments = [
+            r.foot_wrench_ref[0].fixed_rows::<3>(3).into_owned(),
+            r.foot_wrench_ref[1].fixed_rows::<3>(3).into_owned(),
+            Vector3::zeros(),
+            Vector3::zeros(),
+        ];
         for k in 0..4 {
             let top = w.fixed_rows::<3>(0) + forces[k];
             w.fixed_rows_mut::<3>(0).copy_from(&top);
@@ -168,7 +180,10 @@ fn static_holding_torque_at_rest() {
     let mut ctl = controller(&model, &mut data, Gains::default());
     let q = posture(&model);
     let v = DVector::zeros(model.nv());
-    let r = ctl.step(&model, &mut data, 0.0, &MeasuredState { q: &q, v: &v, hand_push_force: [Vector3::zeros(); 2] }).unwrap().clone();
+    let r = ctl
+        .step(&model, &mut data, 0.0, &MeasuredState { q: &q, v: &v, hand_push_force: [Vector3::zeros(); 2] })
+        .unwrap()
+        .clone();
     assert!(r.momentum_rate_ref.amax() < 1e-12);
     assert!(r.acceleration_ref.amax() < 1e-12);
     rnea(&model, &mut data, &q, &v, &DVector::zeros(model.nv()));
@@ -194,12 +209,13 @@ fn bad_gains_and_states_are_errors() {
     let q0 = posture(&model);
     let v0 = DVector::zeros(model.nv());
     let spec = TaskSpec::default();
-    let build = |gains: Gains, spec: &TaskSpec, data: &mut Data| RnsController::new(&model, data, gains, spec, &q0, &v0).err().map(|e| e.to_string());
+    let build = |gains: Gains, spec: &TaskSpec, data: &mut Data| {
+        RnsController::new(&model, data, gains, spec, &q0, &v0).err().map(|e| e.to_string())
+    };
     let mut g = Gains::default();
     g.k_pv[1] = -3.0;
     assert!(build(g, &spec, &mut data).unwrap().contains("controller.k_pv[1] = -3"));
-    let mut g = Gains::default();
-    g.k_d = f64::NAN;
+    let g = Gains { k_d: f64::NAN, ..Gains::default() };
     assert!(build(g, &spec, &mut data).unwrap().contains("controller.k_d = NaN"));
     let mut g = Gains::default();
     g.right_hand.force_axes[2] = 2;
@@ -216,10 +232,14 @@ fn bad_gains_and_states_are_errors() {
     let mut ctl = controller(&model, &mut data, Gains::default());
     let mut v = v0.clone();
     v[8] = f64::NAN;
-    let err = ctl.step(&model, &mut data, 1.5, &MeasuredState { q: &q0, v: &v, hand_push_force: [Vector3::zeros(); 2] }).unwrap_err();
+    let err = ctl
+        .step(&model, &mut data, 1.5, &MeasuredState { q: &q0, v: &v, hand_push_force: [Vector3::zeros(); 2] })
+        .unwrap_err();
     assert_eq!(err, ControllerError::NonFiniteState { t: 1.5, what: "velocity" });
     assert!(err.to_string().contains("t = 1.5 s"));
     let short = DVector::zeros(3);
-    let err = ctl.step(&model, &mut data, 0.0, &MeasuredState { q: &q0, v: &short, hand_push_force: [Vector3::zeros(); 2] }).unwrap_err();
+    let err = ctl
+        .step(&model, &mut data, 0.0, &MeasuredState { q: &q0, v: &short, hand_push_force: [Vector3::zeros(); 2] })
+        .unwrap_err();
     assert!(matches!(err, ControllerError::StateSize { .. }));
 }

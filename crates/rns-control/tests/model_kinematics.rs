@@ -6,8 +6,8 @@ mod model_support;
 use model_support::*;
 use nalgebra::{DVector, Matrix3xX, Matrix6xX, Vector3, Vector6};
 use rns_control::{
-    center_of_mass, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_v, frame_velocity, Configuration, Data,
-    Geometry, JointKind, Model,
+    center_of_mass, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_v, frame_velocity, Configuration,
+    Data, Geometry, JointKind, Model,
 };
 
 /// Central-difference step. The truncation error is ε²/6 · |third derivative| (≲ 1e-12 for
@@ -157,12 +157,12 @@ fn com_jacobian_matches_finite_differences_hoap2() {
 fn synthetic_tree_order_frames_and_merging() {
     let m = synthetic();
     // DOF order = file order of the movable joints, although j_a2's parent joint comes later.
-    assert_eq!(m.joint_names(), ["j_a2", "j_a1", "j_b1", "j_b2"]);
-    assert_eq!(m.nv(), 10);
-    assert_eq!(m.n_joints(), 4);
+    assert_eq!(m.joint_names(), ["j_a2", "j_a1", "j_b1", "j_b2", "j_c1"]);
+    assert_eq!(m.nv(), 11);
+    assert_eq!(m.n_joints(), 5);
     // Bodies: base, then parents before children.
     let names: Vec<&str> = m.bodies().iter().map(|b| b.name.as_str()).collect();
-    assert_eq!(names, ["base", "a1", "a2", "b1", "b2"]);
+    assert_eq!(names, ["base", "a1", "a2", "b1", "b2", "c1"]);
     for (k, b) in m.bodies().iter().enumerate().skip(1) {
         assert!(b.parent.unwrap().index() < k);
     }
@@ -173,9 +173,9 @@ fn synthetic_tree_order_frames_and_merging() {
     assert_eq!(m.bodies()[3].kind, JointKind::Prismatic);
     assert_eq!(m.joint_limits()[0], (f64::NEG_INFINITY, f64::INFINITY));
     assert_eq!(m.joint_limits()[1], (-1.5, 1.0));
-    assert_eq!(m.armature(), [0.01, 0.02, 0.0, 0.005]);
-    // Total mass: 3 + 0.7 + 0.4 + 0.25 + 0.5 + 0.3.
-    assert!((m.total_mass() - 5.15).abs() < 1e-12);
+    assert_eq!(m.armature(), [0.01, 0.02, 0.0, 0.005, 0.0]);
+    // Total mass: 3 + 0.7 + 0.4 + 0.25 + 0.5 + 0.3 + 0.2.
+    assert!((m.total_mass() - 5.35).abs() < 1e-12);
     // a2_tool (0.25 kg) is merged into body a2: 0.4 + 0.25.
     assert!((m.bodies()[2].mass - 0.65).abs() < 1e-15);
     // Frames: one per link, in file order; tip = a2_tool ∘ j_tip, in body a2.
@@ -193,7 +193,17 @@ fn synthetic_tree_order_frames_and_merging() {
             nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.3, 0.0),
         );
     assert!((tip.placement.to_homogeneous() - expect_tip.to_homogeneous()).abs().max() < 1e-15);
-    assert_eq!(m.frames().len(), 8);
+    assert_eq!(m.frames().len(), 9);
+    // A movable joint hanging from a merged link: its placement in body a2 is
+    // a2_tool's placement ∘ the joint origin.
+    let c1 = &m.bodies()[5];
+    assert_eq!(c1.parent.unwrap().index(), 2);
+    let expect_c1 = expect_tool
+        * nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(0.01, 0.02, -0.04),
+            nalgebra::UnitQuaternion::from_euler_angles(0.3, 0.0, 0.0),
+        );
+    assert!((c1.joint_placement.to_homogeneous() - expect_c1.to_homogeneous()).abs().max() < 1e-15);
     // Visuals: materials by name, inline, default; merged visual placed through the fixed joint.
     let base = &m.bodies()[0];
     assert_eq!(base.visuals[0].rgba, [1.0, 0.0, 0.0, 1.0]);
@@ -214,13 +224,14 @@ fn merged_com_equals_mass_weighted_link_coms() {
     // Independent of the lumping code: place each URDF link's CoM with the frame poses and the
     // inertial origins written in SYNTHETIC, weight by the link masses.
     let m = synthetic();
-    let links: [(&str, f64, [f64; 3]); 6] = [
+    let links: [(&str, f64, [f64; 3]); 7] = [
         ("base", 3.0, [0.02, -0.01, 0.05]),
         ("a1", 0.7, [0.01, 0.0, -0.08]),
         ("a2", 0.4, [0.03, 0.01, -0.05]),
         ("a2_tool", 0.25, [0.0, 0.02, 0.01]),
         ("b1", 0.5, [0.0, 0.01, -0.02]),
         ("b2", 0.3, [0.05, 0.0, 0.0]),
+        ("c1", 0.2, [0.02, 0.0, -0.03]),
     ];
     let mut r = rng(7);
     let mut data = Data::new(&m);
@@ -234,7 +245,7 @@ fn merged_com_equals_mass_weighted_link_coms() {
             let pose = data.frame_pose[m.frame_id(name).unwrap().index()];
             sum += pose.transform_point(&nalgebra::Point3::from(Vector3::from(c))).coords * mass;
         }
-        let com = sum / 5.15;
+        let com = sum / 5.35;
         assert!((data.com - com).norm() < 1e-14, "{:e}", (data.com - com).norm());
     }
 }

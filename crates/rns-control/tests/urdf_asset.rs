@@ -17,8 +17,8 @@ fn robot() -> Robot {
 
 /// The movable joints in reference `jointId` order (docs/conventions.md).
 const JOINTS: [&str; 20] = [
-    "RLEG1", "RLEG2", "RLEG3", "RLEG4", "RLEG5", "RLEG6", "LLEG1", "LLEG2", "LLEG3", "LLEG4",
-    "LLEG5", "LLEG6", "RARM1", "RARM2", "RARM3", "RARM4", "LARM1", "LARM2", "LARM3", "LARM4",
+    "RLEG1", "RLEG2", "RLEG3", "RLEG4", "RLEG5", "RLEG6", "LLEG1", "LLEG2", "LLEG3", "LLEG4", "LLEG5", "LLEG6",
+    "RARM1", "RARM2", "RARM3", "RARM4", "LARM1", "LARM2", "LARM3", "LARM4",
 ];
 
 /// The reference standing posture (reference README), same order as `JOINTS`, rad.
@@ -30,11 +30,7 @@ const STANDING: [f64; 20] = [
 ];
 
 fn movable(robot: &Robot) -> Vec<&urdf_rs::Joint> {
-    robot
-        .joints
-        .iter()
-        .filter(|j| j.joint_type != JointType::Fixed)
-        .collect()
+    robot.joints.iter().filter(|j| j.joint_type != JointType::Fixed).collect()
 }
 
 #[test]
@@ -49,12 +45,7 @@ fn movable_joints_are_the_reference_twenty_in_order() {
         let a = *j.axis.xyz;
         let unit_count = a.iter().filter(|&&c| c == 1.0).count();
         let zero_count = a.iter().filter(|&&c| c == 0.0).count();
-        assert!(
-            unit_count == 1 && zero_count == 2,
-            "{}: axis {:?} not a unit x/y/z",
-            j.name,
-            a
-        );
+        assert!(unit_count == 1 && zero_count == 2, "{}: axis {:?} not a unit x/y/z", j.name, a);
         assert!(j.limit.effort > 0.0 && j.limit.velocity > 0.0, "{}", j.name);
     }
 }
@@ -62,24 +53,12 @@ fn movable_joints_are_the_reference_twenty_in_order() {
 #[test]
 fn tree_base_and_end_frames() {
     let robot = robot();
-    let parent_of: HashMap<&str, &str> = robot
-        .joints
-        .iter()
-        .map(|j| (j.child.link.as_str(), j.parent.link.as_str()))
-        .collect();
+    let parent_of: HashMap<&str, &str> =
+        robot.joints.iter().map(|j| (j.child.link.as_str(), j.parent.link.as_str())).collect();
     // ROOT is the only link that is nobody's child.
-    let roots: Vec<&str> = robot
-        .links
-        .iter()
-        .map(|l| l.name.as_str())
-        .filter(|n| !parent_of.contains_key(n))
-        .collect();
+    let roots: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).filter(|n| !parent_of.contains_key(n)).collect();
     assert_eq!(roots, ["ROOT"]);
-    assert_eq!(
-        robot.links.len(),
-        25,
-        "ROOT + 20 joint links + 4 end frames"
-    );
+    assert_eq!(robot.links.len(), 25, "ROOT + 20 joint links + 4 end frames");
     for (ee, parent, xyz) in [
         ("RLEGEE", "RLEG6", [0.0, 0.0, -0.037]),
         ("LLEGEE", "LLEG6", [0.0, 0.0, -0.037]),
@@ -92,10 +71,7 @@ fn tree_base_and_end_frames() {
         assert_eq!(*j.origin.xyz, xyz, "{ee}");
         let link = robot.links.iter().find(|l| l.name == ee).unwrap();
         assert_eq!(link.inertial.mass.value, 0.0, "{ee} is massless");
-        assert!(
-            !link.visual.is_empty(),
-            "{ee} carries the foot / hand visual"
-        );
+        assert!(!link.visual.is_empty(), "{ee} carries the foot / hand visual");
     }
     // Each joint link is named like its joint.
     for j in movable(&robot) {
@@ -111,10 +87,7 @@ fn masses_sum_to_the_reference_total() {
     // copies the figures verbatim, so only decimal round-off can differ.
     const REFERENCE_TOTAL_KG: f64 = 6.2431648;
     let total: f64 = robot.links.iter().map(|l| l.inertial.mass.value).sum();
-    assert!(
-        (total - REFERENCE_TOTAL_KG).abs() < 1e-9,
-        "total mass {total}"
-    );
+    assert!((total - REFERENCE_TOTAL_KG).abs() < 1e-9, "total mass {total}");
     let root = robot.links.iter().find(|l| l.name == "ROOT").unwrap();
     assert_eq!(root.inertial.mass.value, 2.1792978);
 }
@@ -124,24 +97,14 @@ fn every_inertia_is_positive_definite_and_physical() {
     let robot = robot();
     for link in robot.links.iter().filter(|l| l.inertial.mass.value > 0.0) {
         let i = &link.inertial.inertia;
-        let m = Matrix3::new(
-            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-        );
+        let m = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
         let mut e: Vec<f64> = m.symmetric_eigen().eigenvalues.iter().copied().collect();
         e.sort_by(f64::total_cmp);
-        assert!(
-            e[0] > 0.0,
-            "{}: inertia not positive definite, eigenvalues {e:?}",
-            link.name
-        );
+        assert!(e[0] > 0.0, "{}: inertia not positive definite, eigenvalues {e:?}", link.name);
         // A real body's principal moments obey the triangle inequality (small slack for
         // the 6-digit rounding of the reference figures).
         assert!(e[0] + e[1] >= e[2] * (1.0 - 1e-6), "{}: {e:?}", link.name);
-        assert_eq!(
-            *link.inertial.origin.rpy, [0.0; 3],
-            "{}: inertia in link axes",
-            link.name
-        );
+        assert_eq!(*link.inertial.origin.rpy, [0.0; 3], "{}: inertia in link axes", link.name);
     }
 }
 
@@ -152,25 +115,12 @@ const RNS_NS: &str = "urn:rns-control:urdf";
 fn armatures(text: &str) -> HashMap<String, f64> {
     let doc = roxmltree::Document::parse(text).expect("well-formed XML");
     let mut out = HashMap::new();
-    for el in doc
-        .descendants()
-        .filter(|n| n.has_tag_name((RNS_NS, "armature")))
-    {
+    for el in doc.descendants().filter(|n| n.has_tag_name((RNS_NS, "armature"))) {
         let joint = el.parent_element().expect("armature has a parent");
-        assert!(
-            joint.has_tag_name("joint"),
-            "rns:armature outside a <joint>"
-        );
+        assert!(joint.has_tag_name("joint"), "rns:armature outside a <joint>");
         let name = joint.attribute("name").expect("joint name").to_owned();
-        let value: f64 = el
-            .attribute("value")
-            .expect("value attribute")
-            .parse()
-            .unwrap();
-        assert!(
-            out.insert(name, value).is_none(),
-            "two armature elements in one joint"
-        );
+        let value: f64 = el.attribute("value").expect("value attribute").parse().unwrap();
+        assert!(out.insert(name, value).is_none(), "two armature elements in one joint");
     }
     out
 }
@@ -183,11 +133,7 @@ fn armature_extension_on_every_movable_joint() {
     assert_eq!(arm.len(), 20, "only the movable joints carry armature");
     for name in JOINTS {
         // Reference rotorInertia: 0.0240 on hip roll (LEG2) and knee (LEG4), 0.0187 elsewhere.
-        let expected = if name.ends_with("LEG2") || name.ends_with("LEG4") {
-            0.0240
-        } else {
-            0.0187
-        };
+        let expected = if name.ends_with("LEG2") || name.ends_with("LEG4") { 0.0240 } else { 0.0187 };
         assert_eq!(arm.get(name), Some(&expected), "{name}");
     }
 }
@@ -214,10 +160,7 @@ fn limits_contain_the_reference_standing_posture() {
 }
 
 /// World pose of every link frame in the ROOT frame at joint angles `q` (JOINTS order).
-fn forward_kinematics(
-    robot: &Robot,
-    q: &[f64; 20],
-) -> HashMap<String, (Rotation3<f64>, Vector3<f64>)> {
+fn forward_kinematics(robot: &Robot, q: &[f64; 20]) -> HashMap<String, (Rotation3<f64>, Vector3<f64>)> {
     let angle: HashMap<&str, f64> = JOINTS.iter().copied().zip(q.iter().copied()).collect();
     let mut pose = HashMap::new();
     pose.insert("ROOT".to_owned(), (Rotation3::identity(), Vector3::zeros()));
@@ -243,14 +186,8 @@ fn standing_posture_puts_the_soles_at_the_reference_root_height() {
     for (sole, y) in [("RLEGEE", -0.039), ("LLEGEE", 0.039)] {
         let (r, p) = pose[sole];
         assert!((p.z + 0.21019).abs() < 1e-4, "{sole} z = {}", p.z);
-        assert!(
-            p.x.abs() < 1e-6 && (p.y - y).abs() < 1e-6,
-            "{sole} at {p:?}"
-        );
-        assert!(
-            (r.matrix() - Matrix3::identity()).norm() < 1e-5,
-            "{sole} sole is level"
-        );
+        assert!(p.x.abs() < 1e-6 && (p.y - y).abs() < 1e-6, "{sole} at {p:?}");
+        assert!((r.matrix() - Matrix3::identity()).norm() < 1e-5, "{sole} sole is level");
     }
     // Arms hang: at 100 deg shoulder pitch the upper arm points down and slightly back, the
     // elbow bent 30 deg forward; both hands end below the shoulders (z = 0.145 m).

@@ -7,8 +7,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
 use sandbox::render::{
-    robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Renderer,
-    Scene, Shape,
+    robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Renderer, Scene, Shape,
 };
 
 /// Standing posture, DOF order RLEG1..6, LLEG1..6, RARM1..4, LARM1..4 (rad).
@@ -31,9 +30,7 @@ fn scene() -> Scene {
     let mut s = Scene::default();
     robot_instances(&model, &data.body_pose, &mut s.instances);
     s.instances.push(Instance {
-        shape: Shape::Box {
-            half_extents: Vector3::new(0.01, 0.2, 0.2),
-        },
+        shape: Shape::Box { half_extents: Vector3::new(0.01, 0.2, 0.2) },
         pose: Isometry3::translation(h.x + 0.01, h.y, h.z),
         color: [0.85, 0.82, 0.74, 1.0],
     });
@@ -44,17 +41,11 @@ fn scene() -> Scene {
         color: [0.9, 0.15, 0.1, 1.0],
     });
     s.polylines.push(Polyline {
-        points: (0..=40)
-            .map(|i| Point3::new(h.x - 0.002, h.y + 0.08 * (i as f32 * 0.157).sin(), h.z))
-            .collect(),
+        points: (0..=40).map(|i| Point3::new(h.x - 0.002, h.y + 0.08 * (i as f32 * 0.157).sin(), h.z)).collect(),
         radius: 0.003,
         color: [0.1, 0.6, 0.9, 1.0],
     });
-    s.floor_markers.push(FloorMarker {
-        xy: [0.0, 0.0],
-        radius: 0.012,
-        color: [0.95, 0.6, 0.0, 1.0],
-    });
+    s.floor_markers.push(FloorMarker { xy: [0.0, 0.0], radius: 0.012, color: [0.95, 0.6, 0.0, 1.0] });
     s
 }
 
@@ -76,8 +67,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             r.render_into(&scene, &camera, &mut img).expect("render");
             png.clear();
-            img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-                .expect("png");
+            img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).expect("png");
             png.len()
         })
     });

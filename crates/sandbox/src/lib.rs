@@ -5,4 +5,9 @@
 
 pub mod config;
 pub mod output;
+pub mod plant;
 pub mod render;
+pub mod cli;
+pub mod scenario;
+pub mod sweep;
+pub mod watch;

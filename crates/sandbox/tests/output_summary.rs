@@ -15,10 +15,7 @@ fn bump(t: f64, c: f64, w: f64) -> f64 {
 const TOL: f64 = 1e-9;
 
 fn assert_close(what: &str, got: f64, want: f64) {
-    assert!(
-        (got - want).abs() <= TOL * want.abs().max(1.0),
-        "{what}: got {got}, want {want}"
-    );
+    assert!((got - want).abs() <= TOL * want.abs().max(1.0), "{what}: got {got}, want {want}");
 }
 
 /// 3 s at 1 ms (3001 samples, t = 0 … 3 s) with peaks and finals placed by hand.
@@ -37,7 +34,7 @@ fn known_run() -> RunSummary {
         let ef = 0.25 - 2.0 * bump(t, 1.2, 0.05);
         f.push_des = [5.0, 0.0, 0.0];
         f.push = [5.0 - ef, 0.3, 0.0]; // y is not the force axis: ignored by the error.
-        // CoM error (0.2, 6·bump(2 s), 0) mm.
+                                       // CoM error (0.2, 6·bump(2 s), 0) mm.
         f.com = [0.01, 0.02, -0.02];
         let ec = [2e-4, 6e-3 * bump(t, 2.0, 0.1), 0.0];
         f.com_des = [f.com[0] + ec[0], f.com[1] + ec[1], f.com[2] + ec[2]];
@@ -84,21 +81,13 @@ fn finals_and_peaks_match_the_construction() {
     assert_close("final lc z", s.final_angular_momentum_xyz[2], 0.003);
     assert_close("final left hand", s.final_left_hand_position_error_mm, 1.2);
 
-    assert_close(
-        "peak hand",
-        s.peak_hand_position_error_mm,
-        (4.3f64 * 4.3 + 0.4 * 0.4).sqrt(),
-    );
+    assert_close("peak hand", s.peak_hand_position_error_mm, (4.3f64 * 4.3 + 0.4 * 0.4).sqrt());
     assert_close("peak hand t", s.peak_hand_position_error_t_s, 0.7);
     assert_close("peak force", s.peak_hand_force_error_n, 1.75);
     assert_close("peak force t", s.peak_hand_force_error_t_s, 1.2);
     assert_close("peak com", s.peak_com_error_mm, (0.04f64 + 36.0).sqrt());
     assert_close("peak com t", s.peak_com_error_t_s, 2.0);
-    assert_close(
-        "peak lc",
-        s.peak_angular_momentum,
-        (1e-4f64 + 9e-6).sqrt(),
-    );
+    assert_close("peak lc", s.peak_angular_momentum, (1e-4f64 + 9e-6).sqrt());
     assert_close("peak speed", s.peak_joint_speed_rad_s, 5.0);
     assert_close("peak torque", s.peak_joint_torque_nm, 12.5);
 
@@ -227,6 +216,7 @@ fn table_compares_with_the_previous_run() {
     prev.final_hand_position_error_mm = 0.75;
     prev.peak_com_error_mm = 1.0;
     let table = s.print_table(Some(&prev));
+    eprintln!("{table}");
     // One screen: a header, 23 metrics and the fastest-joint line.
     assert!(table.lines().count() <= 30, "{table}");
     let line = |label: &str| {
@@ -238,11 +228,11 @@ fn table_compares_with_the_previous_run() {
     };
     let hand = line("final hand pos err [mm]");
     assert!(hand.contains("0.5000") && hand.contains("0.7500"), "{hand}");
-    assert!(hand.contains("-0.2500") && hand.ends_with("better"), "{hand}");
+    assert!(hand.contains("-0.2500 (-33%)") && hand.ends_with("better"), "{hand}");
     let com = line("peak CoM err [mm]");
     assert!(com.ends_with("worse"), "{com}");
     let steps = line("steps");
-    assert!(steps.contains("3001") && !steps.contains("better"), "{steps}");
+    assert!(steps.ends_with("3001        3001                    ="), "{steps}");
     assert!(table.contains("fastest joint in last 1 s: RARM1"));
     let alone = s.print_table(None);
     assert!(!alone.contains("previous") && alone.contains("final CoM err [mm]"));

@@ -68,7 +68,8 @@ impl Gains {
         fn check(key: &str, values: &[f64]) -> Result<(), ControllerError> {
             for (i, &v) in values.iter().enumerate() {
                 if !v.is_finite() || v < 0.0 {
-                    let key = if values.len() > 1 { format!("controller.{key}[{i}]") } else { format!("controller.{key}") };
+                    let key =
+                        if values.len() > 1 { format!("controller.{key}[{i}]") } else { format!("controller.{key}") };
                     return Err(ControllerError::BadGain { key, value: v });
                 }
             }
@@ -84,7 +85,10 @@ impl Gains {
             check(&format!("{name}.k_hf"), &h.k_hf)?;
             for (i, &s) in h.force_axes.iter().enumerate() {
                 if s > 1 {
-                    return Err(ControllerError::BadSelection { key: format!("controller.{name}.force_axes[{i}]"), value: s });
+                    return Err(ControllerError::BadSelection {
+                        key: format!("controller.{name}.force_axes[{i}]"),
+                        value: s,
+                    });
                 }
             }
         }

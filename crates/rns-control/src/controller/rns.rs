@@ -97,7 +97,10 @@ impl RnsController {
         }
         update_all(model, data, initial_q, initial_v);
         let com0 = data.com;
-        let hand0 = [data.frame_pose[frames[RH].index()].translation.vector, data.frame_pose[frames[LH].index()].translation.vector];
+        let hand0 = [
+            data.frame_pose[frames[RH].index()].translation.vector,
+            data.frame_pose[frames[LH].index()].translation.vector,
+        ];
         let sel = |a: [u8; 3]| Vector3::new(a[0] as f64, a[1] as f64, a[2] as f64);
         let select = [sel(gains.right_hand.force_axes), sel(gains.left_hand.force_axes)];
         let ws = Workspace {
@@ -146,7 +149,13 @@ impl RnsController {
     /// CoM, momentum), then computes in the paper's order 𝓛̇^ref (8)(9), the acceleration
     /// references (5) with the null-space vector (11)(12), the end-link wrench distribution
     /// (13)(14) and the joint torques (15). Allocates nothing.
-    pub fn step(&mut self, model: &Model, data: &mut Data, t: f64, state: &MeasuredState) -> Result<&StepReport, ControllerError> {
+    pub fn step(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        t: f64,
+        state: &MeasuredState,
+    ) -> Result<&StepReport, ControllerError> {
         let (nv, n) = (model.nv(), model.n_joints());
         if state.q.joints.len() != n {
             return Err(ControllerError::StateSize { what: "joint angles", got: state.q.joints.len(), expected: n });
@@ -181,7 +190,8 @@ impl RnsController {
         let drbc = data.com_velocity - v_b;
         let l_c = data.angular_momentum_com;
         // l_c^des = 0 and l̇_c^des = 0 (section 4).
-        let mut ldot_b_ref = k(g.k_domega).component_mul(&(-l_c)) + m * drbc.cross(&data.com_velocity) + m * data.r_bc.cross(&rc_ddot);
+        let mut ldot_b_ref =
+            k(g.k_domega).component_mul(&(-l_c)) + m * drbc.cross(&data.com_velocity) + m * data.r_bc.cross(&rc_ddot);
         // (9) is the true time derivative of l_b about the moving waist origin; the momentum rate of
         // the equation of motion (eq. 4) adds v_B × p (docs/conventions.md).
         ldot_b_ref += v_b.cross(&p);
@@ -234,7 +244,8 @@ impl RnsController {
             let x = data.frame_pose[self.frames[RH + h].index()].translation.vector;
             let vel = ws.jac[RH + h].fixed_rows::<3>(0) * v;
             let e_x = x_des - x;
-            let acc = des.acceleration + k(hg.k_hv).component_mul(&(des.velocity - vel)) + k(hg.k_hp).component_mul(&e_x);
+            let acc =
+                des.acceleration + k(hg.k_hv).component_mul(&(des.velocity - vel)) + k(hg.k_hp).component_mul(&e_x);
             vdot_h.fixed_rows_mut::<3>(3 * h).copy_from(&acc);
             r.hand_acceleration_ref[h] = acc;
             r.hand_position_desired[h] = x_des;
@@ -275,14 +286,15 @@ impl RnsController {
         for (e, p_e) in pos.iter_mut().enumerate() {
             *p_e = data.frame_pose[self.frames[e].index()].translation.vector - r_b;
         }
-        for e in 0..4 {
+        for (e, p_e) in pos.iter().enumerate() {
             ws.p_f.fixed_view_mut::<3, 3>(0, 3 * e).copy_from(&Matrix3::identity());
-            ws.p_f.fixed_view_mut::<3, 3>(3, 3 * e).copy_from(&skew(&pos[e]));
+            ws.p_f.fixed_view_mut::<3, 3>(3, 3 * e).copy_from(&skew(p_e));
         }
         pinv_6xn(&ws.p_f, g.pinv_rtol, &mut ws.p_f_pinv);
         let f_imp = ldot_ref + data.bias_gravity.fixed_rows::<6>(0);
         r.impressed_wrench = f_imp;
-        let f0: SMatrix<f64, 12, 1> = SMatrix::from_iterator((0..12).map(|i| ws.p_f_pinv.row(i).dot(&f_imp.transpose())));
+        let f0: SMatrix<f64, 12, 1> =
+            SMatrix::from_iterator((0..12).map(|i| ws.p_f_pinv.row(i).dot(&f_imp.transpose())));
         let e_mat = internal_force_map(&pos);
         // −P_f⁺ P_m restricted to the foot moments (no internal moment at the point-contact
         // hands): every P_m block is [0; I], so each foot's columns are −P_f⁺[:, 3..6].

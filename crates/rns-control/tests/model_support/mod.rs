@@ -10,7 +10,8 @@ use rns_control::{bias_terms, forward_kinematics, mass_matrix, Configuration, Da
 
 /// A small tree with every feature: joints listed before their parent joint (file order is
 /// not topological), revolute / continuous / prismatic joints with oblique non-unit axes,
-/// rotated joint origins (rpy), a massive link and a massless one merged by fixed joints,
+/// rotated joint origins (rpy), a massive link and a massless one merged by fixed joints, a
+/// movable joint hanging from a merged link,
 /// a rotated inertial frame, off-diagonal inertias, armature, named and inline materials.
 pub const SYNTHETIC: &str = r#"<?xml version="1.0"?>
 <robot name="synthetic" xmlns:rns="urn:rns-control:urdf">
@@ -97,10 +98,23 @@ pub const SYNTHETIC: &str = r#"<?xml version="1.0"?>
     <limit lower="-2" upper="2" effort="10" velocity="5"/>
     <rns:armature value="0.005"/>
   </joint>
+  <link name="c1">
+    <inertial>
+      <origin xyz="0.02 0 -0.03"/>
+      <mass value="0.2"/>
+      <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0002" iyz="0" izz="0.00015"/>
+    </inertial>
+  </link>
   <link name="b_ee"/>
   <joint name="j_b_ee" type="fixed">
     <parent link="b2"/><child link="b_ee"/>
     <origin xyz="0.1 0 0" rpy="0 0 0"/>
+  </joint>
+  <joint name="j_c1" type="revolute">
+    <parent link="a2_tool"/><child link="c1"/>
+    <origin xyz="0.01 0.02 -0.04" rpy="0.3 0 0"/>
+    <axis xyz="1 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
   </joint>
 </robot>
 "#;
@@ -142,10 +156,7 @@ pub fn random_configuration(model: &Model, rng: &mut ChaCha8Rng) -> Configuratio
             rng.random_range(lo..=hi)
         }),
     );
-    Configuration {
-        base: Isometry3::from_parts(Translation3::from(t), UnitQuaternion::new_normalize(quat)),
-        joints,
-    }
+    Configuration { base: Isometry3::from_parts(Translation3::from(t), UnitQuaternion::new_normalize(quat)), joints }
 }
 
 /// A random vector of length `nv` with entries in `[-scale, scale]`.
@@ -154,7 +165,13 @@ pub fn random_vector(n: usize, scale: f64, rng: &mut ChaCha8Rng) -> DVector<f64>
 }
 
 /// `ν̇ = M⁻¹(τ − C − G)` at `(q, ν)` for a free-floating robot (no external wrench).
-pub fn forward_dynamics(model: &Model, data: &mut Data, q: &Configuration, v: &DVector<f64>, tau: &DVector<f64>) -> DVector<f64> {
+pub fn forward_dynamics(
+    model: &Model,
+    data: &mut Data,
+    q: &Configuration,
+    v: &DVector<f64>,
+    tau: &DVector<f64>,
+) -> DVector<f64> {
     forward_kinematics(model, data, q, v);
     mass_matrix(model, data);
     bias_terms(model, data);
@@ -176,7 +193,12 @@ pub struct State {
 
 impl State {
     pub fn new(q: &Configuration, v: &DVector<f64>) -> Self {
-        Self { r: q.base.translation.vector, quat: *q.base.rotation.quaternion(), theta: q.joints.clone(), v: v.clone() }
+        Self {
+            r: q.base.translation.vector,
+            quat: *q.base.rotation.quaternion(),
+            theta: q.joints.clone(),
+            v: v.clone(),
+        }
     }
 
     pub fn configuration(&self) -> Configuration {
@@ -202,7 +224,12 @@ impl State {
     }
 
     fn axpy(&self, k: &State, h: f64) -> State {
-        State { r: self.r + k.r * h, quat: self.quat + k.quat * h, theta: &self.theta + &k.theta * h, v: &self.v + &k.v * h }
+        State {
+            r: self.r + k.r * h,
+            quat: self.quat + k.quat * h,
+            theta: &self.theta + &k.theta * h,
+            v: &self.v + &k.v * h,
+        }
     }
 
     /// One classical RK4 step of the torque-free, contact-free dynamics.

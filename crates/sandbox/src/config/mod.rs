@@ -153,7 +153,8 @@ pub struct RenderConfig {
     pub msaa: u32,
     /// Shadow mapping on or off.
     pub shadows: bool,
-    /// Simulated times shown in `contact_sheet.png`, s.
+    /// Simulated times shown in `contact_sheet.png`, s; each inside `[0, duration]` (checked
+    /// only when `output.frames` is on).
     pub contact_sheet_times: Vec<f64>,
     /// The camera.
     pub camera: CameraConfig,
@@ -286,5 +287,36 @@ impl SandboxConfig {
         if self.robot.urdf.is_relative() && !base_dir.as_os_str().is_empty() {
             self.robot.urdf = base_dir.join(&self.robot.urdf);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/sandbox.toml")
+    }
+
+    #[test]
+    fn shipped_file_equals_the_defaults() {
+        let text = std::fs::read_to_string(shipped()).unwrap();
+        let from_file = load_config_str(&text, "assets/sandbox.toml", &[]).unwrap();
+        assert_eq!(from_file, SandboxConfig::default(), "assets/sandbox.toml and Default must agree");
+    }
+
+    #[test]
+    fn shipped_file_loads_with_its_urdf() {
+        let c = load_config(&shipped(), &[]).unwrap();
+        assert!(c.robot.urdf.ends_with("assets/hoap2.urdf") && c.robot.urdf.is_file(), "{}", c.robot.urdf.display());
+    }
+
+    #[test]
+    fn posture_order_is_urdf_order() {
+        let q = InitialPosture::default().joint_angles();
+        assert_eq!(q[3], 1.047198, "RLEG4 knee");
+        assert_eq!(q[9], 1.047198, "LLEG4 knee");
+        assert_eq!(q[12], 0.6, "RARM1");
+        assert_eq!(q[16], 1.745329, "LARM1");
     }
 }

@@ -17,8 +17,9 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The candidate closest to `word`, if it is close enough to be a plausible typo: at most
-/// 2 edits, and at most a third of the word's length (so `x` never suggests `y`). Ties go to
-/// the earlier candidate, which keeps suggestions deterministic.
+/// 2 edits, and at most a third of the word's length (so `x` never suggests `y`). Among equally
+/// close candidates one that is a prefix of the word or has it as prefix wins (`k_dd` → `k_d`
+/// rather than `k_dv`), then the earlier one, which keeps suggestions deterministic.
 pub fn did_you_mean<'a, I>(word: &str, candidates: I) -> Option<&'a str>
 where
     I: IntoIterator<Item = &'a str>,
@@ -28,8 +29,10 @@ where
     for c in candidates {
         // A case-only difference is the most plausible typo of all.
         let d = if c.eq_ignore_ascii_case(word) { 0 } else { edit_distance(word, c) };
-        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
-            best = Some((d, c));
+        let unrelated = usize::from(!(word.starts_with(c) || c.starts_with(word)));
+        let rank = 2 * d + unrelated;
+        if d <= limit && best.is_none_or(|(br, _)| rank < br) {
+            best = Some((rank, c));
         }
     }
     best.map(|(_, c)| c)
@@ -53,6 +56,8 @@ mod tests {
     fn suggestions() {
         let gains = ["k_pv", "k_dv", "k_domega", "k_d", "right_hand", "left_hand", "pinv_rtol"];
         assert_eq!(did_you_mean("k_pvv", gains), Some("k_pv"));
+        assert_eq!(did_you_mean("k_dd", gains), Some("k_d"), "prefix wins the tie with k_dv");
+        assert_eq!(did_you_mean("k_pd", gains), Some("k_pv"), "plain tie: the earlier one");
         assert_eq!(did_you_mean("k_domgea", gains), Some("k_domega"));
         assert_eq!(did_you_mean("righthand", gains), Some("right_hand"));
         assert_eq!(did_you_mean("Pinv_Rtol", gains), Some("pinv_rtol"));

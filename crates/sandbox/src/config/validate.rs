@@ -164,7 +164,9 @@ impl SandboxConfig {
         if v.msaa != 1 && v.msaa != 4 {
             return Err(ConfigError::invalid("render.msaa", v.msaa, "is not a supported sample count; allowed: 1 or 4"));
         }
-        for (i, &t) in v.contact_sheet_times.iter().enumerate() {
+        // Only a rendering run shows the contact sheet; a shorter run without frames is fine.
+        let times: &[f64] = if o.frames { &v.contact_sheet_times } else { &[] };
+        for (i, &t) in times.iter().enumerate() {
             if !(0.0..=s.duration).contains(&t) {
                 return Err(ConfigError::invalid(
                     format!("render.contact_sheet_times[{i}]"),

@@ -47,11 +47,7 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 /// x, y, z in the usual red, green, blue.
-const XYZ: [RGBColor; 3] = [
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(31, 119, 180),
-];
+const XYZ: [RGBColor; 3] = [RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(31, 119, 180)];
 
 struct Line {
     label: String,
@@ -82,7 +78,7 @@ fn y_range<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
 /// Decimals that tell apart the ~6 labels over a span.
 fn decimals(span: f64) -> usize {
     let step = span / 6.0;
-    if !(step > 0.0) {
+    if step.is_nan() || step <= 0.0 {
         return 2;
     }
     (-step.log10().floor()).clamp(0.0, 8.0) as usize
@@ -98,23 +94,22 @@ fn tick_label(v: f64, decimals: usize) -> String {
     }
 }
 
-fn draw_panel(
-    area: &DrawingArea<BitMapBackend<'_>, Shift>,
-    path: &Path,
-    title: &str,
-    x_desc: &str,
-    y_desc: &str,
+/// One chart of a figure.
+struct Panel<'a> {
+    title: &'a str,
+    x_desc: &'a str,
+    y_desc: &'a str,
     x_range: (f64, f64),
-    lines: &[Line],
-    empty_note: Option<&str>,
-) -> io::Result<()> {
+    lines: &'a [Line],
+    /// Text drawn inside an empty chart.
+    empty_note: Option<&'a str>,
+}
+
+fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, path: &Path, panel: &Panel<'_>) -> io::Result<()> {
+    let &Panel { title, x_desc, y_desc, x_range, lines, empty_note } = panel;
     let err = plot_err(path);
     let (y0, y1) = y_range(lines.iter().flat_map(|l| l.points.iter().map(|p| &p.1)));
-    let (x0, x1) = if x_range.1 > x_range.0 {
-        x_range
-    } else {
-        (x_range.0 - 0.5, x_range.0 + 0.5)
-    };
+    let (x0, x1) = if x_range.1 > x_range.0 { x_range } else { (x_range.0 - 0.5, x_range.0 + 0.5) };
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 24))
         .margin(14)
@@ -142,26 +137,18 @@ fn draw_panel(
         .map_err(&err)?;
     if y0 < 0.0 && y1 > 0.0 {
         chart
-            .draw_series(LineSeries::new(
-                [(x0, 0.0), (x1, 0.0)],
-                RGBColor(120, 120, 120).stroke_width(1),
-            ))
+            .draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], RGBColor(120, 120, 120).stroke_width(1)))
             .map_err(&err)?;
     }
     for line in lines {
         let color = line.color;
         chart
-            .draw_series(LineSeries::new(
-                line.points.iter().copied(),
-                color.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(line.points.iter().copied(), color.stroke_width(2)))
             .map_err(&err)?
             .label(line.label.as_str())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], color.stroke_width(3)));
         if line.markers {
-            chart
-                .draw_series(line.points.iter().map(|&p| Circle::new(p, 5, color.filled())))
-                .map_err(&err)?;
+            chart.draw_series(line.points.iter().map(|&p| Circle::new(p, 5, color.filled()))).map_err(&err)?;
         }
     }
     if let Some(note) = empty_note {
@@ -217,62 +204,63 @@ pub fn write_fig2(path: &Path, series: &PlotSeries) -> io::Result<()> {
     let root = BitMapBackend::new(path, (FIG2_WIDTH, FIG2_HEIGHT)).into_drawing_area();
     root.fill(&WHITE).map_err(&err)?;
     let body = root
-        .titled(
-            "Fig. 2: RNS motion/force control of HOAP-2 (errors = desired - actual)",
-            (FONT, 28),
-        )
+        .titled("Fig. 2: RNS motion/force control of HOAP-2 (errors = desired - actual)", (FONT, 28))
         .map_err(&err)?;
     let panels = body.split_evenly((4, 2));
 
     draw_panel(
         &panels[0],
         path,
-        "(a) Right-hand position error",
-        "time [s]",
-        "position error [mm]",
-        x_range,
-        &xyz_lines(t, series.hand_position_error_mm()),
-        None,
+        &Panel {
+            title: "(a) Right-hand position error",
+            x_desc: "time [s]",
+            y_desc: "position error [mm]",
+            x_range,
+            lines: &xyz_lines(t, series.hand_position_error_mm()),
+            empty_note: None,
+        },
     )?;
     let force = vec![Line {
         label: "x (force axis)".into(),
         color: PALETTE[0],
-        points: t
-            .iter()
-            .copied()
-            .zip(series.hand_force_error_n().iter().copied())
-            .collect(),
+        points: t.iter().copied().zip(series.hand_force_error_n().iter().copied()).collect(),
         markers: false,
     }];
     draw_panel(
         &panels[1],
         path,
-        "(b) Right-hand reaction-force error",
-        "time [s]",
-        "force error [N]",
-        x_range,
-        &force,
-        None,
+        &Panel {
+            title: "(b) Right-hand reaction-force error",
+            x_desc: "time [s]",
+            y_desc: "force error [N]",
+            x_range,
+            lines: &force,
+            empty_note: None,
+        },
     )?;
     draw_panel(
         &panels[2],
         path,
-        "(c) CoM position error",
-        "time [s]",
-        "position error [mm]",
-        x_range,
-        &xyz_lines(t, series.com_error_mm()),
-        None,
+        &Panel {
+            title: "(c) CoM position error",
+            x_desc: "time [s]",
+            y_desc: "position error [mm]",
+            x_range,
+            lines: &xyz_lines(t, series.com_error_mm()),
+            empty_note: None,
+        },
     )?;
     draw_panel(
         &panels[3],
         path,
-        "(d) Angular momentum about the CoM",
-        "time [s]",
-        "angular momentum [kg m²/s]",
-        x_range,
-        &xyz_lines(t, series.angular_momentum()),
-        None,
+        &Panel {
+            title: "(d) Angular momentum about the CoM",
+            x_desc: "time [s]",
+            y_desc: "angular momentum [kg m²/s]",
+            x_range,
+            lines: &xyz_lines(t, series.angular_momentum()),
+            empty_note: None,
+        },
     )?;
     let groups = [
         ("(e) Right-leg joint velocities", "RLEG"),
@@ -298,12 +286,14 @@ pub fn write_fig2(path: &Path, series: &PlotSeries) -> io::Result<()> {
         draw_panel(
             &panels[4 + k],
             path,
-            title,
-            "time [s]",
-            "joint velocity [rad/s]",
-            x_range,
-            &lines,
-            lines.is_empty().then_some(note.as_str()),
+            &Panel {
+                title,
+                x_desc: "time [s]",
+                y_desc: "joint velocity [rad/s]",
+                x_range,
+                lines: &lines,
+                empty_note: lines.is_empty().then_some(note.as_str()),
+            },
         )?;
     }
     root.present().map_err(&err)?;
@@ -313,25 +303,13 @@ pub fn write_fig2(path: &Path, series: &PlotSeries) -> io::Result<()> {
 /// Writes a plot of one metric against the varied key of a sweep (sorted by key, line and
 /// markers), e.g. `final_hand_force_error_n` vs `gains.force_kp`. Non-finite points are
 /// left out; the error names the file when nothing finite remains.
-pub fn write_metric_plot(
-    path: &Path,
-    key_name: &str,
-    metric_name: &str,
-    values: &[(f64, f64)],
-) -> io::Result<()> {
+pub fn write_metric_plot(path: &Path, key_name: &str, metric_name: &str, values: &[(f64, f64)]) -> io::Result<()> {
     register_fonts()?;
-    let mut points: Vec<(f64, f64)> = values
-        .iter()
-        .copied()
-        .filter(|(k, v)| k.is_finite() && v.is_finite())
-        .collect();
+    let mut points: Vec<(f64, f64)> = values.iter().copied().filter(|(k, v)| k.is_finite() && v.is_finite()).collect();
     if points.is_empty() {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,
-            format!(
-                "metric plot {}: no finite ({key_name}, {metric_name}) point to draw",
-                path.display()
-            ),
+            format!("metric plot {}: no finite ({key_name}, {metric_name}) point to draw", path.display()),
         ));
     }
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -341,22 +319,19 @@ pub fn write_metric_plot(
     let (k0, k1) = (points[0].0, points[points.len() - 1].0);
     let pad = if k1 > k0 { 0.05 * (k1 - k0) } else { 0.5 };
     let color = PALETTE[0];
-    let line = Line {
-        label: metric_name.to_string(),
-        color,
-        points,
-        markers: true,
-    };
+    let line = Line { label: metric_name.to_string(), color, points, markers: true };
     let title = format!("{metric_name} vs {key_name}");
     draw_panel(
         &root,
         path,
-        &title,
-        key_name,
-        metric_name,
-        (k0 - pad, k1 + pad),
-        std::slice::from_ref(&line),
-        None,
+        &Panel {
+            title: &title,
+            x_desc: key_name,
+            y_desc: metric_name,
+            x_range: (k0 - pad, k1 + pad),
+            lines: std::slice::from_ref(&line),
+            empty_note: None,
+        },
     )?;
     root.present().map_err(&err)?;
     Ok(())

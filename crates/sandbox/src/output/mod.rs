@@ -71,9 +71,7 @@ impl Channels {
                 ));
             }
             if self.joint_names[..i].contains(name) {
-                return bad(format!(
-                    "output channels: joint name {name:?} appears twice (#{i}); names must be unique"
-                ));
+                return bad(format!("output channels: joint name {name:?} appears twice (#{i}); names must be unique"));
             }
         }
         Ok(())
@@ -148,9 +146,7 @@ mod tests {
             (vec!["A B"], "\"A B\""),
             (vec!["A", "B", "A"], "\"A\" appears twice"),
         ] {
-            let c = Channels {
-                joint_names: names.into_iter().map(String::from).collect(),
-            };
+            let c = Channels { joint_names: names.into_iter().map(String::from).collect() };
             let err = c.validate().unwrap_err().to_string();
             assert!(err.contains(needle), "{err:?} should contain {needle:?}");
         }

@@ -102,7 +102,7 @@ impl PlotSeries {
         &self.lc
     }
 
-    /// Joint velocities of row `row`, rad/s, DOF order.
+    /// Joint velocities of row `row`, rad/s, DOF order. Panics when `row >= self.len()`.
     pub fn joint_velocities(&self, row: usize) -> &[f64] {
         let n = self.joint_names.len();
         &self.dq[row * n..(row + 1) * n]
@@ -190,12 +190,7 @@ impl LastSample {
     }
 
     fn view(&self) -> Sample<'_> {
-        Sample {
-            joint_positions: &self.q,
-            joint_velocities: &self.dq,
-            joint_torques: &self.tau,
-            ..self.scalars
-        }
+        Sample { joint_positions: &self.q, joint_velocities: &self.dq, joint_torques: &self.tau, ..self.scalars }
     }
 }
 
@@ -341,9 +336,8 @@ impl Recorder {
         let csv = match csv_path {
             None => None,
             Some(path) => {
-                let file = File::create(path).map_err(|e| {
-                    io::Error::new(e.kind(), format!("creating {}: {e}", path.display()))
-                })?;
+                let file = File::create(path)
+                    .map_err(|e| io::Error::new(e.kind(), format!("creating {}: {e}", path.display())))?;
                 let mut csv = Csv {
                     w: BufWriter::with_capacity(CSV_BUFFER_BYTES, file),
                     path: path.to_path_buf(),
@@ -435,10 +429,7 @@ impl Recorder {
             if len != n {
                 return Err(io::Error::new(
                     io::ErrorKind::InvalidInput,
-                    format!(
-                        "recorder: sample at t = {} s has {len} {what}, the channels name {n} joints",
-                        s.t
-                    ),
+                    format!("recorder: sample at t = {} s has {len} {what}, the channels name {n} joints", s.t),
                 ));
             }
         }
@@ -452,10 +443,7 @@ impl Recorder {
         if s.t < last {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
-                format!(
-                    "recorder: sample time {} s is before the previous sample's {last} s",
-                    s.t
-                ),
+                format!("recorder: sample time {} s is before the previous sample's {last} s", s.t),
             ));
         }
         Ok(())
@@ -478,8 +466,7 @@ impl Recorder {
 
     /// The summary over the samples so far; `None` before the first sample.
     pub fn summary(&self, wall_time_s: f64) -> Option<RunSummary> {
-        self.stats
-            .summary(&self.channels.joint_names, wall_time_s)
+        self.stats.summary(&self.channels.joint_names, wall_time_s)
     }
 
     /// Ends the run: writes the last sample to the CSV and the plot series if it is not there
@@ -487,10 +474,7 @@ impl Recorder {
     /// pushed or the CSV cannot be written.
     pub fn finish(mut self, wall_time_s: f64) -> io::Result<RunRecord> {
         let summary = self.summary(wall_time_s).ok_or_else(|| {
-            io::Error::new(
-                io::ErrorKind::InvalidInput,
-                "recorder: finish called before any sample was pushed",
-            )
+            io::Error::new(io::ErrorKind::InvalidInput, "recorder: finish called before any sample was pushed")
         })?;
         let last = self.last.view();
         let e = Errors::of(&last);
@@ -503,9 +487,6 @@ impl Recorder {
             }
         }
         self.flush()?;
-        Ok(RunRecord {
-            summary,
-            series: self.series,
-        })
+        Ok(RunRecord { summary, series: self.series })
     }
 }

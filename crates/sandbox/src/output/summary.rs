@@ -159,10 +159,7 @@ struct Peak {
 }
 
 impl Peak {
-    const NONE: Peak = Peak {
-        value: f64::NAN,
-        t: f64::NAN,
-    };
+    const NONE: Peak = Peak { value: f64::NAN, t: f64::NAN };
 
     /// Keeps the first occurrence of the maximum; ignores non-finite values.
     fn update(&mut self, value: f64, t: f64) {
@@ -194,11 +191,7 @@ fn norm(v: [f64; 3]) -> f64 {
 }
 
 fn sub_mm(des: [f64; 3], act: [f64; 3]) -> [f64; 3] {
-    [
-        (des[0] - act[0]) * 1e3,
-        (des[1] - act[1]) * 1e3,
-        (des[2] - act[2]) * 1e3,
-    ]
+    [(des[0] - act[0]) * 1e3, (des[1] - act[1]) * 1e3, (des[2] - act[2]) * 1e3]
 }
 
 /// Derived per-sample error channels shared by the CSV, the statistics and the plot series.
@@ -318,10 +311,7 @@ impl Stats {
             self.sum_sq_com += com * com;
         }
         self.max_drift_mm = fmax(self.max_drift_mm, s.foot_drift * 1e3);
-        self.min_normal_force = fmin(
-            self.min_normal_force,
-            fmin(s.foot_wrench_right[2], s.foot_wrench_left[2]),
-        );
+        self.min_normal_force = fmin(self.min_normal_force, fmin(s.foot_wrench_right[2], s.foot_wrench_left[2]));
         self.violations += u64::from(s.joint_limit_margin_violations);
 
         let mut speed = f64::NAN;
@@ -372,11 +362,7 @@ impl Stats {
             steps: self.steps,
             sim_time_s: self.t_last,
             wall_time_s,
-            real_time_factor: if wall_time_s > 0.0 {
-                self.t_last / wall_time_s
-            } else {
-                f64::NAN
-            },
+            real_time_factor: if wall_time_s > 0.0 { self.t_last / wall_time_s } else { f64::NAN },
             final_hand_position_error_mm: norm(self.final_hand),
             final_hand_position_error_xyz_mm: self.final_hand,
             final_hand_force_error_n: self.final_force.abs(),
@@ -421,22 +407,17 @@ impl RunSummary {
     pub fn write_summary_json(&self, path: &Path) -> io::Result<()> {
         let mut text = serde_json::to_string_pretty(self).map_err(io::Error::other)?;
         text.push('\n');
-        std::fs::write(path, text).map_err(|e| {
-            io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display()))
-        })
+        std::fs::write(path, text)
+            .map_err(|e| io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display())))
     }
 
     /// Reads a summary written by [`RunSummary::write_summary_json`] (e.g. the previous run
     /// for `--watch`); the error names the file.
     pub fn read_summary_json(path: &Path) -> io::Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            io::Error::new(e.kind(), format!("reading summary {}: {e}", path.display()))
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| io::Error::new(e.kind(), format!("reading summary {}: {e}", path.display())))?;
         serde_json::from_str(&text).map_err(|e| {
-            io::Error::new(
-                io::ErrorKind::InvalidData,
-                format!("summary {} is not a run summary: {e}", path.display()),
-            )
+            io::Error::new(io::ErrorKind::InvalidData, format!("summary {} is not a run summary: {e}", path.display()))
         })
     }
 
@@ -447,81 +428,25 @@ impl RunSummary {
             ("steps", self.steps as f64, Neutral),
             ("wall time [s]", self.wall_time_s, LowerIsBetter),
             ("real-time factor", self.real_time_factor, HigherIsBetter),
-            (
-                "final hand pos err [mm]",
-                self.final_hand_position_error_mm,
-                LowerIsBetter,
-            ),
-            (
-                "final hand force err [N]",
-                self.final_hand_force_error_n,
-                LowerIsBetter,
-            ),
+            ("final hand pos err [mm]", self.final_hand_position_error_mm, LowerIsBetter),
+            ("final hand force err [N]", self.final_hand_force_error_n, LowerIsBetter),
             ("final CoM err [mm]", self.final_com_error_mm, LowerIsBetter),
-            (
-                "final |l_c| [kg m2/s]",
-                self.final_angular_momentum,
-                LowerIsBetter,
-            ),
-            (
-                "final left-hand err [mm]",
-                self.final_left_hand_position_error_mm,
-                LowerIsBetter,
-            ),
-            (
-                "max |dq| last 1 s [rad/s]",
-                self.max_joint_speed_last_second_rad_s,
-                LowerIsBetter,
-            ),
-            (
-                "peak hand pos err [mm]",
-                self.peak_hand_position_error_mm,
-                LowerIsBetter,
-            ),
-            (
-                "peak hand force err [N]",
-                self.peak_hand_force_error_n,
-                LowerIsBetter,
-            ),
+            ("final |l_c| [kg m2/s]", self.final_angular_momentum, LowerIsBetter),
+            ("final left-hand err [mm]", self.final_left_hand_position_error_mm, LowerIsBetter),
+            ("max |dq| last 1 s [rad/s]", self.max_joint_speed_last_second_rad_s, LowerIsBetter),
+            ("peak hand pos err [mm]", self.peak_hand_position_error_mm, LowerIsBetter),
+            ("peak hand force err [N]", self.peak_hand_force_error_n, LowerIsBetter),
             ("peak CoM err [mm]", self.peak_com_error_mm, LowerIsBetter),
-            (
-                "peak |l_c| [kg m2/s]",
-                self.peak_angular_momentum,
-                LowerIsBetter,
-            ),
-            (
-                "peak |dq| [rad/s]",
-                self.peak_joint_speed_rad_s,
-                LowerIsBetter,
-            ),
+            ("peak |l_c| [kg m2/s]", self.peak_angular_momentum, LowerIsBetter),
+            ("peak |dq| [rad/s]", self.peak_joint_speed_rad_s, LowerIsBetter),
             ("peak |tau| [N m]", self.peak_joint_torque_nm, LowerIsBetter),
-            (
-                "rms hand pos err [mm]",
-                self.rms_hand_position_error_mm,
-                LowerIsBetter,
-            ),
-            (
-                "rms hand force err [N]",
-                self.rms_hand_force_error_n,
-                LowerIsBetter,
-            ),
+            ("rms hand pos err [mm]", self.rms_hand_position_error_mm, LowerIsBetter),
+            ("rms hand force err [N]", self.rms_hand_force_error_n, LowerIsBetter),
             ("rms CoM err [mm]", self.rms_com_error_mm, LowerIsBetter),
             ("max foot drift [mm]", self.max_foot_drift_mm, LowerIsBetter),
-            (
-                "min foot normal force [N]",
-                self.min_foot_normal_force_n,
-                Neutral,
-            ),
-            (
-                "joint-limit violations",
-                self.joint_limit_violations as f64,
-                LowerIsBetter,
-            ),
-            (
-                "non-finite steps",
-                self.non_finite_steps as f64,
-                LowerIsBetter,
-            ),
+            ("min foot normal force [N]", self.min_foot_normal_force_n, Neutral),
+            ("joint-limit violations", self.joint_limit_violations as f64, LowerIsBetter),
+            ("non-finite steps", self.non_finite_steps as f64, LowerIsBetter),
         ]
     }
 
@@ -531,48 +456,46 @@ impl RunSummary {
         let rows = self.table_rows();
         let prev_rows = previous.map(|p| p.table_rows());
         let mut out = String::new();
-        match prev_rows {
-            Some(_) => {
-                let _ = writeln!(
-                    out,
-                    "{:<27} {:>12} {:>12} {:>12} {:>9}",
-                    "metric", "value", "previous", "change", ""
-                );
-            }
-            None => {
-                let _ = writeln!(out, "{:<27} {:>12}", "metric", "value");
-            }
+        if prev_rows.is_some() {
+            let _ = writeln!(out, "{:<27} {:>11} {:>11} {:>20}", "metric", "value", "previous", "change");
+        } else {
+            let _ = writeln!(out, "{:<27} {:>11}", "metric", "value");
         }
         for (i, &(label, value, sense)) in rows.iter().enumerate() {
-            let _ = write!(out, "{label:<27} {:>12}", fmt_num(value));
+            let count = COUNTS.contains(&label);
+            let _ = write!(out, "{label:<27} {:>11}", fmt_num(value, count));
             if let Some(prev) = &prev_rows {
                 let old = prev[i].1;
                 let delta = value - old;
-                let verdict = if !delta.is_finite() || delta == 0.0 || sense == Sense::Neutral {
-                    ""
-                } else if (delta < 0.0) == (sense == Sense::LowerIsBetter) {
-                    "better"
+                let (change, verdict) = if value.to_bits() == old.to_bits() || delta == 0.0 {
+                    ("=".to_string(), "")
+                } else if !delta.is_finite() {
+                    ("-".to_string(), "")
                 } else {
-                    "worse"
+                    let verdict = if sense == Sense::Neutral {
+                        ""
+                    } else if (delta < 0.0) == (sense == Sense::LowerIsBetter) {
+                        "better"
+                    } else {
+                        "worse"
+                    };
+                    let d = fmt_num(delta, count);
+                    let d = if delta > 0.0 { format!("+{d}") } else { d };
+                    let change = if old != 0.0 && old.is_finite() {
+                        format!("{d} ({:+.0}%)", 100.0 * delta / old.abs())
+                    } else {
+                        d
+                    };
+                    (change, verdict)
                 };
-                let change = if delta.is_finite() {
-                    format!("{delta:+.4}")
-                } else {
-                    "-".to_string()
-                };
-                let _ = write!(out, " {:>12} {change:>12} {verdict:>9}", fmt_num(old));
+                let _ = write!(out, " {:>11} {change:>20} {verdict}", fmt_num(old, count));
             }
+            let trimmed = out.trim_end().len();
+            out.truncate(trimmed);
             out.push('\n');
         }
-        if self.max_joint_speed_last_second_joint.is_empty() {
-            out.push_str("fastest joint in last 1 s: -\n");
-        } else {
-            let _ = writeln!(
-                out,
-                "fastest joint in last 1 s: {}",
-                self.max_joint_speed_last_second_joint
-            );
-        }
+        let fastest = &self.max_joint_speed_last_second_joint;
+        let _ = writeln!(out, "fastest joint in last 1 s: {}", if fastest.is_empty() { "-" } else { fastest });
         if let Some(t) = self.first_non_finite_t_s {
             let _ = writeln!(out, "WARNING: first non-finite value at t = {t:.4} s");
         }
@@ -580,14 +503,17 @@ impl RunSummary {
     }
 }
 
-fn fmt_num(v: f64) -> String {
+/// Table rows that are counts, printed as integers.
+const COUNTS: [&str; 3] = ["steps", "joint-limit violations", "non-finite steps"];
+
+fn fmt_num(v: f64, count: bool) -> String {
     if !v.is_finite() {
         return if v.is_nan() { "-".into() } else { format!("{v}") };
     }
-    if v == v.trunc() && v.abs() < 1e9 {
+    if count {
         format!("{v:.0}")
-    } else if v.abs() >= 1e5 || v.abs() < 1e-3 {
-        format!("{v:.4e}")
+    } else if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) {
+        format!("{v:.3e}")
     } else {
         format!("{v:.4}")
     }

@@ -19,10 +19,7 @@ pub struct Tolerance {
 impl Default for Tolerance {
     /// 24/255 per channel, 0.2 % of the pixels: calibrated in `tests/visual.rs`.
     fn default() -> Self {
-        Tolerance {
-            channel_threshold: 24,
-            max_fraction: 0.002,
-        }
+        Tolerance { channel_threshold: 24, max_fraction: 0.002 }
     }
 }
 
@@ -86,10 +83,7 @@ fn deltas(expected: &RgbaImage, actual: &RgbaImage) -> Vec<u8> {
     a.iter()
         .zip(&b)
         .map(|(p, q)| {
-            let d = (0..3)
-                .map(|k| (i32::from(p[k]) - i32::from(q[k])).unsigned_abs())
-                .max()
-                .unwrap_or(0);
+            let d = (0..3).map(|k| (i32::from(p[k]) - i32::from(q[k])).unsigned_abs()).max().unwrap_or(0);
             ((d + 4) / 9).min(255) as u8
         })
         .collect()
@@ -99,11 +93,7 @@ fn deltas(expected: &RgbaImage, actual: &RgbaImage) -> Vec<u8> {
 ///
 /// # Errors
 /// When the sizes differ (the message gives both).
-pub fn compare(
-    expected: &RgbaImage,
-    actual: &RgbaImage,
-    tolerance: Tolerance,
-) -> Result<Comparison, String> {
+pub fn compare(expected: &RgbaImage, actual: &RgbaImage, tolerance: Tolerance) -> Result<Comparison, String> {
     if expected.dimensions() != actual.dimensions() {
         return Err(format!(
             "image sizes differ: expected {:?}, actual {:?}",
@@ -112,19 +102,12 @@ pub fn compare(
         ));
     }
     let d = deltas(expected, actual);
-    let bad = d
-        .iter()
-        .filter(|v| **v > tolerance.channel_threshold)
-        .count();
+    let bad = d.iter().filter(|v| **v > tolerance.channel_threshold).count();
     let total = d.len();
     Ok(Comparison {
         bad_pixels: bad,
         total_pixels: total,
-        fraction: if total == 0 {
-            0.0
-        } else {
-            bad as f64 / total as f64
-        },
+        fraction: if total == 0 { 0.0 } else { bad as f64 / total as f64 },
         max_delta: d.iter().copied().max().unwrap_or(0),
         tolerance,
     })

@@ -16,7 +16,7 @@ const CHECKER_TILE: f32 = 0.1;
 /// Unit vector towards the light (before normalisation): high, from the camera's side
 /// (front-right of the robot) so the lit faces are the visible ones and the shadow falls on
 /// the floor behind-left, where it is seen past the robot.
-const LIGHT_TOWARDS: [f32; 3] = [0.35, -0.55, 1.0];
+const LIGHT_TOWARDS: [f32; 3] = [-0.45, -0.5, 1.0];
 /// Smallest instance-buffer capacity (instances): one robot with arrows and a stripe fits.
 const MIN_INSTANCE_CAPACITY: usize = 256;
 
@@ -105,8 +105,9 @@ fn new_instance_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
     })
 }
 
-fn request_adapter() -> Result<(wgpu::Instance, wgpu::Adapter), RenderError> {
-    let backends = wgpu::Backends::all().with_env();
+fn request_adapter(
+    backends: wgpu::Backends,
+) -> Result<(wgpu::Instance, wgpu::Adapter), RenderError> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends,
         ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
@@ -125,24 +126,14 @@ fn request_adapter() -> Result<(wgpu::Instance, wgpu::Adapter), RenderError> {
             Err(e) => details = format!("force_fallback_adapter = {force_fallback_adapter}: {e}"),
         }
     }
-    Err(RenderError::NoAdapter {
-        tried: format!("{backends:?}"),
-        details,
-    })
+    Err(RenderError::NoAdapter { tried: format!("{backends:?}"), details })
 }
 
 fn describe(info: &wgpu::AdapterInfo) -> String {
-    format!(
-        "{} ({:?}, {:?}, driver {} {})",
-        info.name, info.backend, info.device_type, info.driver, info.driver_info
-    )
+    format!("{} ({:?}, {:?}, driver {} {})", info.name, info.backend, info.device_type, info.driver, info.driver_info)
 }
 
-fn validate_settings(
-    s: &RenderSettings,
-    adapter: &wgpu::Adapter,
-    limits: &wgpu::Limits,
-) -> Result<(), RenderError> {
+fn validate_settings(s: &RenderSettings, adapter: &wgpu::Adapter, limits: &wgpu::Limits) -> Result<(), RenderError> {
     let max = limits.max_texture_dimension_2d;
     for (field, v) in [("width", s.width), ("height", s.height)] {
         if v == 0 || v > max {
@@ -158,29 +149,19 @@ fn validate_settings(
             reason: format!("{} must be in 16..={max}", s.shadow_map_size),
         });
     }
-    let color_ok = adapter
-        .get_texture_format_features(COLOR_FORMAT)
-        .flags
-        .sample_count_supported(s.msaa);
-    let depth_ok = adapter
-        .get_texture_format_features(DEPTH_FORMAT)
-        .flags
-        .sample_count_supported(s.msaa);
+    let color_ok = adapter.get_texture_format_features(COLOR_FORMAT).flags.sample_count_supported(s.msaa);
+    let depth_ok = adapter.get_texture_format_features(DEPTH_FORMAT).flags.sample_count_supported(s.msaa);
     if !(s.msaa == 1 || s.msaa == 4 || (color_ok && depth_ok)) {
         return Err(RenderError::InvalidSettings {
             field: "msaa",
-            reason: format!(
-                "{} samples are not supported by this adapter; 1 and 4 always are",
-                s.msaa
-            ),
+            reason: format!("{} samples are not supported by this adapter; 1 and 4 always are", s.msaa),
         });
     }
     Ok(())
 }
 
 fn mesh_vertex_layouts() -> [Option<wgpu::VertexBufferLayout<'static>>; 2] {
-    const VERTEX_ATTRS: [wgpu::VertexAttribute; 2] =
-        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+    const VERTEX_ATTRS: [wgpu::VertexAttribute; 2] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
     const INSTANCE_ATTRS: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
         2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
     ];
@@ -199,15 +180,26 @@ fn mesh_vertex_layouts() -> [Option<wgpu::VertexBufferLayout<'static>>; 2] {
 }
 
 impl Renderer {
-    /// Opens a headless adapter (any backend, software ones allowed) and builds pipelines and
-    /// targets for `settings`.
+    /// Opens a headless adapter on any backend (software ones allowed; `WGPU_BACKEND` narrows
+    /// the choice, e.g. `WGPU_BACKEND=gl`) and builds pipelines and targets for `settings`.
     ///
     /// # Errors
     /// [`RenderError::NoAdapter`] when no adapter exists (the message says how to install
     /// Mesa's llvmpipe), [`RenderError::InvalidSettings`] for sizes or MSAA counts the adapter
     /// cannot do, [`RenderError::RequestDevice`] when the device is refused.
     pub fn new(settings: &RenderSettings) -> Result<Renderer, RenderError> {
-        let (_instance, adapter) = request_adapter()?;
+        Self::with_backends(settings, wgpu::Backends::all().with_env())
+    }
+
+    /// [`Renderer::new`] restricted to `backends` (e.g. `wgpu::Backends::GL`).
+    ///
+    /// # Errors
+    /// As [`Renderer::new`].
+    pub fn with_backends(
+        settings: &RenderSettings,
+        backends: wgpu::Backends,
+    ) -> Result<Renderer, RenderError> {
+        let (_instance, adapter) = request_adapter(backends)?;
         let adapter_info = adapter.get_info();
         let adapter_limits = adapter.limits();
         // The weakest profile (WebGL2-level) is enough; only texture size is raised to what the
@@ -224,10 +216,7 @@ impl Renderer {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|e| RenderError::RequestDevice {
-            adapter: describe(&adapter_info),
-            reason: e.to_string(),
-        })?;
+        .map_err(|e| RenderError::RequestDevice { adapter: describe(&adapter_info), reason: e.to_string() })?;
 
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let renderer = Self::build(settings, adapter_info, device, queue);
@@ -286,18 +275,10 @@ impl Renderer {
             entries: &[uniform_entry],
         });
 
-        let shadow_map_size = if settings.shadows {
-            settings.shadow_map_size
-        } else {
-            1
-        };
+        let shadow_map_size = if settings.shadows { settings.shadow_map_size } else { 1 };
         let shadow_texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow map"),
-            size: wgpu::Extent3d {
-                width: shadow_map_size,
-                height: shadow_map_size,
-                depth_or_array_layers: 1,
-            },
+            size: wgpu::Extent3d { width: shadow_map_size, height: shadow_map_size, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -320,27 +301,15 @@ impl Renderer {
             label: Some("main"),
             layout: &main_layout,
             entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: globals.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&shadow_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
-                },
+                wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow_view) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&shadow_sampler) },
             ],
         });
         let shadow_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shadow"),
             layout: &shadow_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() }],
         });
 
         let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -362,11 +331,7 @@ impl Renderer {
             immediate_size: 0,
         });
 
-        let msaa = wgpu::MultisampleState {
-            count: settings.msaa,
-            mask: !0,
-            alpha_to_coverage_enabled: false,
-        };
+        let msaa = wgpu::MultisampleState { count: settings.msaa, mask: !0, alpha_to_coverage_enabled: false };
         let depth = |write: bool, compare: wgpu::CompareFunction| wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(write),
@@ -374,11 +339,8 @@ impl Renderer {
             stencil: wgpu::StencilState::default(),
             bias: wgpu::DepthBiasState::default(),
         };
-        let color_targets = [Some(wgpu::ColorTargetState {
-            format: COLOR_FORMAT,
-            blend: None,
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
+        let color_targets =
+            [Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL })];
         let pipeline = |label: &str,
                         vs: &str,
                         fs: &str,
@@ -394,10 +356,7 @@ impl Renderer {
                     compilation_options: Default::default(),
                     buffers,
                 },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: cull,
-                    ..Default::default()
-                },
+                primitive: wgpu::PrimitiveState { cull_mode: cull, ..Default::default() },
                 depth_stencil: Some(depth_state),
                 multisample: msaa,
                 fragment: Some(wgpu::FragmentState {
@@ -411,22 +370,9 @@ impl Renderer {
             })
         };
         let layouts = mesh_vertex_layouts();
-        let sky_pipeline = pipeline(
-            "sky",
-            "vs_sky",
-            "fs_sky",
-            &[],
-            None,
-            depth(false, wgpu::CompareFunction::Always),
-        );
-        let floor_pipeline = pipeline(
-            "floor",
-            "vs_floor",
-            "fs_floor",
-            &[],
-            None,
-            depth(true, wgpu::CompareFunction::Less),
-        );
+        let sky_pipeline = pipeline("sky", "vs_sky", "fs_sky", &[], None, depth(false, wgpu::CompareFunction::Always));
+        let floor_pipeline =
+            pipeline("floor", "vs_floor", "fs_floor", &[], None, depth(true, wgpu::CompareFunction::Less));
         let mesh_pipeline = pipeline(
             "meshes",
             "vs_mesh",
@@ -448,11 +394,7 @@ impl Renderer {
             primitive: wgpu::PrimitiveState::default(),
             depth_stencil: Some(wgpu::DepthStencilState {
                 // Slope-scaled bias against acne; the normal offset in the shader does the rest.
-                bias: wgpu::DepthBiasState {
-                    constant: 2,
-                    slope_scale: 2.0,
-                    clamp: 0.0,
-                },
+                bias: wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
                 ..depth(true, wgpu::CompareFunction::LessEqual)
             }),
             multisample: wgpu::MultisampleState::default(),
@@ -469,11 +411,7 @@ impl Renderer {
         ];
         let instance_buffer = new_instance_buffer(&device, MIN_INSTANCE_CAPACITY);
 
-        let extent = wgpu::Extent3d {
-            width: settings.width,
-            height: settings.height,
-            depth_or_array_layers: 1,
-        };
+        let extent = wgpu::Extent3d { width: settings.width, height: settings.height, depth_or_array_layers: 1 };
         let target = |label: &str, samples: u32, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -486,32 +424,18 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        let color_texture = target(
-            "color",
-            1,
-            COLOR_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
+        let color_texture =
+            target("color", 1, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
         let color_view = color_texture.create_view(&wgpu::TextureViewDescriptor::default());
         let msaa_view = (settings.msaa > 1).then(|| {
-            target(
-                "color msaa",
-                settings.msaa,
-                COLOR_FORMAT,
-                wgpu::TextureUsages::RENDER_ATTACHMENT,
-            )
-            .create_view(&wgpu::TextureViewDescriptor::default())
+            target("color msaa", settings.msaa, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
+                .create_view(&wgpu::TextureViewDescriptor::default())
         });
-        let depth_view = target(
-            "depth",
-            settings.msaa,
-            DEPTH_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        )
-        .create_view(&wgpu::TextureViewDescriptor::default());
+        let depth_view = target("depth", settings.msaa, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
+            .create_view(&wgpu::TextureViewDescriptor::default());
 
-        let padded_row_bytes = (settings.width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row_bytes =
+            (settings.width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: u64::from(padded_row_bytes) * u64::from(settings.height),
@@ -661,8 +585,7 @@ impl Renderer {
             self.instance_buffer = new_instance_buffer(&self.device, self.instance_capacity);
         }
         if !self.staging.is_empty() {
-            self.queue
-                .write_buffer(&self.instance_buffer, 0, bytemuck::cast_slice(&self.staging));
+            self.queue.write_buffer(&self.instance_buffer, 0, bytemuck::cast_slice(&self.staging));
         }
         ranges
     }
@@ -673,12 +596,9 @@ impl Renderer {
         let mut globals = self.globals_for(camera);
         globals.floor[0] = scene.floor_height;
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        self.queue
-            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        self.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         let ranges = self.upload_instances();
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
         if self.settings.shadows {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -686,10 +606,7 @@ impl Renderer {
                 color_attachments: &[],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.shadow_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: None,
@@ -714,19 +631,12 @@ impl Renderer {
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
                         // The multisampled image is only needed until it is resolved.
-                        store: if resolve_target.is_some() {
-                            wgpu::StoreOp::Discard
-                        } else {
-                            wgpu::StoreOp::Store
-                        },
+                        store: if resolve_target.is_some() { wgpu::StoreOp::Discard } else { wgpu::StoreOp::Store },
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: None,
@@ -758,11 +668,7 @@ impl Renderer {
                         rows_per_image: Some(self.settings.height),
                     },
                 },
-                wgpu::Extent3d {
-                    width: self.settings.width,
-                    height: self.settings.height,
-                    depth_or_array_layers: 1,
-                },
+                wgpu::Extent3d { width: self.settings.width, height: self.settings.height, depth_or_array_layers: 1 },
             );
         }
         self.queue.submit(Some(encoder.finish()));
@@ -789,11 +695,10 @@ impl Renderer {
     fn read_back(&mut self, out: &mut image::RgbaImage) -> Result<(), RenderError> {
         let (w, h) = (self.settings.width, self.settings.height);
         let (tx, rx) = mpsc::channel();
-        self.readback
-            .map_async(wgpu::MapMode::Read, .., move |r| {
-                // The receiver lives until after the poll below; a send error cannot happen.
-                let _ = tx.send(r);
-            });
+        self.readback.map_async(wgpu::MapMode::Read, .., move |r| {
+            // The receiver lives until after the poll below; a send error cannot happen.
+            let _ = tx.send(r);
+        });
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| RenderError::Gpu(format!("waiting for the readback: {e}")))?;

@@ -19,10 +19,7 @@ pub(crate) struct Mesh {
 
 impl Mesh {
     fn new() -> Self {
-        Mesh {
-            vertices: Vec::new(),
-            indices: Vec::new(),
-        }
+        Mesh { vertices: Vec::new(), indices: Vec::new() }
     }
 
     fn vertex(&mut self, pos: [f32; 3], normal: [f32; 3]) -> u32 {
@@ -48,13 +45,13 @@ pub(crate) fn unit_box() -> Mesh {
         ([0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]),
     ];
     for (n, u, v) in faces {
-        let corner = |a: f32, b: f32| [n[0] + a * u[0] + b * v[0], n[1] + a * u[1] + b * v[1], n[2] + a * u[2] + b * v[2]];
+        let corner =
+            |a: f32, b: f32| [n[0] + a * u[0] + b * v[0], n[1] + a * u[1] + b * v[1], n[2] + a * u[2] + b * v[2]];
         let i0 = m.vertex(corner(-1.0, -1.0), n);
         m.vertex(corner(1.0, -1.0), n);
         m.vertex(corner(1.0, 1.0), n);
         m.vertex(corner(-1.0, 1.0), n);
-        m.indices
-            .extend_from_slice(&[i0, i0 + 1, i0 + 2, i0, i0 + 2, i0 + 3]);
+        m.indices.extend_from_slice(&[i0, i0 + 1, i0 + 2, i0, i0 + 2, i0 + 3]);
     }
     m
 }
@@ -145,7 +142,13 @@ pub(crate) fn unit_sphere() -> Mesh {
         for k in 0..SEGMENTS as u32 {
             let a = i * row + k; // upper ring
             let b = a + row; // lower ring
-            m.indices.extend_from_slice(&[a, b, b + 1, a, b + 1, a + 1]);
+                             // At the poles one of the two triangles has zero area: leave it out.
+            if i + 1 < rings as u32 {
+                m.indices.extend_from_slice(&[a, b, b + 1]);
+            }
+            if i > 0 {
+                m.indices.extend_from_slice(&[a, b + 1, a + 1]);
+            }
         }
     }
     m

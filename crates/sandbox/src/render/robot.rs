@@ -19,31 +19,17 @@ pub fn robot_instances(model: &Model, body_poses: &[Isometry3<f64>], out: &mut V
             let world: Isometry3<f32> = (pose * visual.origin).cast();
             let color = visual.rgba;
             match &visual.geometry {
-                Geometry::Box { size } => out.push(Instance {
-                    shape: Shape::Box {
-                        half_extents: (size * 0.5).cast(),
-                    },
-                    pose: world,
-                    color,
-                }),
+                Geometry::Box { size } => {
+                    out.push(Instance { shape: Shape::Box { half_extents: (size * 0.5).cast() }, pose: world, color })
+                }
                 Geometry::Cylinder { radius, length } => out.push(Instance {
-                    shape: Shape::Cylinder {
-                        radius: *radius as f32,
-                        half_length: (0.5 * length) as f32,
-                    },
+                    shape: Shape::Cylinder { radius: *radius as f32, half_length: (0.5 * length) as f32 },
                     pose: world,
                     color,
                 }),
                 Geometry::Capsule { radius, length } => {
                     let (r, h) = (*radius as f32, (0.5 * length) as f32);
-                    out.push(Instance {
-                        shape: Shape::Cylinder {
-                            radius: r,
-                            half_length: h,
-                        },
-                        pose: world,
-                        color,
-                    });
+                    out.push(Instance { shape: Shape::Cylinder { radius: r, half_length: h }, pose: world, color });
                     for end in [-h, h] {
                         out.push(Instance {
                             shape: Shape::Sphere { radius: r },
@@ -52,13 +38,9 @@ pub fn robot_instances(model: &Model, body_poses: &[Isometry3<f64>], out: &mut V
                         });
                     }
                 }
-                Geometry::Sphere { radius } => out.push(Instance {
-                    shape: Shape::Sphere {
-                        radius: *radius as f32,
-                    },
-                    pose: world,
-                    color,
-                }),
+                Geometry::Sphere { radius } => {
+                    out.push(Instance { shape: Shape::Sphere { radius: *radius as f32 }, pose: world, color })
+                }
                 Geometry::Mesh { .. } => {}
             }
         }
@@ -68,8 +50,8 @@ pub fn robot_instances(model: &Model, body_poses: &[Isometry3<f64>], out: &mut V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{DVector, Translation3, UnitQuaternion};
     use nalgebra::Vector3;
+    use nalgebra::{DVector, Translation3, UnitQuaternion};
     use rns_control::{forward_kinematics, Configuration, Data};
 
     fn z_axis(p: &Isometry3<f32>) -> Vector3<f32> {
@@ -102,12 +84,7 @@ mod tests {
         assert!(expected > 10, "HOAP-2 has visuals on most links");
         assert_eq!(out.len(), expected);
         // First visual of the first body with one: pose = body pose * origin (f32 rounding).
-        let (bi, body) = model
-            .bodies()
-            .iter()
-            .enumerate()
-            .find(|(_, b)| !b.visuals.is_empty())
-            .unwrap();
+        let (bi, body) = model.bodies().iter().enumerate().find(|(_, b)| !b.visuals.is_empty()).unwrap();
         let want: Isometry3<f32> = (data.body_pose[bi] * body.visuals[0].origin).cast();
         assert!((out[0].pose.translation.vector - want.translation.vector).norm() < 1e-6);
         assert!((z_axis(&out[0].pose) - z_axis(&want)).norm() < 1e-6);

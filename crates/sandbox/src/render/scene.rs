@@ -117,12 +117,13 @@ pub struct Camera {
 }
 
 impl Default for Camera {
-    /// Front-right of HOAP-2, slightly above the waist: the whole robot, the wall at x ≈ 0.2 m
-    /// and the floor at z ≈ -0.21 m are in frame.
+    /// Behind-right of HOAP-2, a little above the head: the whole robot, the face of the wall
+    /// at x ≈ 0.19 m with the hand on it, and the floor at z ≈ -0.21 m are in frame. (A camera
+    /// in front of the wall, x > 0.2, would see the wall's back instead of the robot.)
     fn default() -> Self {
         Camera {
-            eye: Point3::new(0.55, -0.75, 0.05),
-            target: Point3::new(0.05, 0.0, -0.07),
+            eye: Point3::new(-0.32, -0.81, 0.135),
+            target: Point3::new(0.05, -0.02, 0.0),
             up: Vector3::z(),
             fov_y_deg: 40.0,
         }
@@ -155,9 +156,7 @@ impl Camera {
             && self.target.coords.iter().all(|v| v.is_finite())
             && self.up.iter().all(|v| v.is_finite());
         if !finite {
-            return Err(RenderError::InvalidScene(format!(
-                "camera eye/target/up must be finite, got {self:?}"
-            )));
+            return Err(RenderError::InvalidScene(format!("camera eye/target/up must be finite, got {self:?}")));
         }
         if !(self.fov_y_deg > 0.5 && self.fov_y_deg < 179.0) {
             return Err(RenderError::InvalidScene(format!(
@@ -167,9 +166,7 @@ impl Camera {
         }
         let forward = self.target - self.eye;
         if forward.norm() < 1e-6 {
-            return Err(RenderError::InvalidScene(
-                "camera eye and target coincide".to_string(),
-            ));
+            return Err(RenderError::InvalidScene("camera eye and target coincide".to_string()));
         }
         if forward.cross(&self.up).norm() < 1e-6 * forward.norm() * self.up.norm().max(1e-30) {
             return Err(RenderError::InvalidScene(
@@ -198,13 +195,7 @@ pub struct RenderSettings {
 impl Default for RenderSettings {
     /// 640×480, 4× MSAA, 2048² shadow map.
     fn default() -> Self {
-        RenderSettings {
-            width: 640,
-            height: 480,
-            msaa: 4,
-            shadows: true,
-            shadow_map_size: 2048,
-        }
+        RenderSettings { width: 640, height: 480, msaa: 4, shadows: true, shadow_map_size: 2048 }
     }
 }
 
@@ -217,12 +208,7 @@ pub(crate) enum MeshKind {
     Sphere = 3,
 }
 
-pub(crate) const MESH_KINDS: [MeshKind; 4] = [
-    MeshKind::Box,
-    MeshKind::Cylinder,
-    MeshKind::Cone,
-    MeshKind::Sphere,
-];
+pub(crate) const MESH_KINDS: [MeshKind; 4] = [MeshKind::Box, MeshKind::Cylinder, MeshKind::Cone, MeshKind::Sphere];
 
 /// Per-instance GPU data: model matrix columns (unit mesh → world) and linear colour.
 #[repr(C)]
@@ -253,16 +239,9 @@ fn srgb_to_linear(c: f32) -> f32 {
 
 fn check_color(what: &str, c: &[f32; 4]) -> Result<[f32; 4], RenderError> {
     if c.iter().all(|v| v.is_finite()) {
-        Ok([
-            srgb_to_linear(c[0]),
-            srgb_to_linear(c[1]),
-            srgb_to_linear(c[2]),
-            1.0,
-        ])
+        Ok([srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]), 1.0])
     } else {
-        Err(RenderError::InvalidScene(format!(
-            "{what}: colour {c:?} must be finite"
-        )))
+        Err(RenderError::InvalidScene(format!("{what}: colour {c:?} must be finite")))
     }
 }
 
@@ -270,9 +249,7 @@ fn check_len(what: &str, name: &str, v: f32) -> Result<(), RenderError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(RenderError::InvalidScene(format!(
-            "{what}: {name} = {v} must be finite and >= 0"
-        )))
+        Err(RenderError::InvalidScene(format!("{what}: {name} = {v} must be finite and >= 0")))
     }
 }
 
@@ -280,10 +257,7 @@ fn check_point(what: &str, p: &Point3<f32>) -> Result<(), RenderError> {
     if p.coords.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(RenderError::InvalidScene(format!(
-            "{what}: point {:?} must be finite",
-            p.coords.as_slice()
-        )))
+        Err(RenderError::InvalidScene(format!("{what}: point {:?} must be finite", p.coords.as_slice())))
     }
 }
 
@@ -307,14 +281,7 @@ impl InstanceLists {
 
     /// Adds a unit mesh scaled by `scale` (local axes) then posed by `pose`.
     /// `radius` bounds the scaled mesh around the pose origin (for the shadow frustum).
-    fn push(
-        &mut self,
-        kind: MeshKind,
-        pose: &Isometry3<f32>,
-        scale: Vector3<f32>,
-        radius: f32,
-        color: [f32; 4],
-    ) {
+    fn push(&mut self, kind: MeshKind, pose: &Isometry3<f32>, scale: Vector3<f32>, radius: f32, color: [f32; 4]) {
         if scale.iter().any(|s| *s <= 0.0) {
             return; // degenerate: nothing visible
         }
@@ -338,36 +305,24 @@ impl InstanceLists {
     pub fn build(&mut self, scene: &Scene) -> Result<(), RenderError> {
         self.clear();
         if !scene.floor_height.is_finite() {
-            return Err(RenderError::InvalidScene(format!(
-                "floor_height = {} must be finite",
-                scene.floor_height
-            )));
+            return Err(RenderError::InvalidScene(format!("floor_height = {} must be finite", scene.floor_height)));
         }
         for (i, inst) in scene.instances.iter().enumerate() {
             let what = format!("instances[{i}]");
             let color = check_color(&what, &inst.color)?;
             let p = &inst.pose;
-            if !(p.translation.vector.iter().all(|v| v.is_finite())
-                && p.rotation.coords.iter().all(|v| v.is_finite()))
+            if !(p.translation.vector.iter().all(|v| v.is_finite()) && p.rotation.coords.iter().all(|v| v.is_finite()))
             {
-                return Err(RenderError::InvalidScene(format!(
-                    "{what}: pose must be finite, got {p:?}"
-                )));
+                return Err(RenderError::InvalidScene(format!("{what}: pose must be finite, got {p:?}")));
             }
             match inst.shape {
                 Shape::Box { half_extents: h } => {
-                    for (name, v) in ["half_extents.x", "half_extents.y", "half_extents.z"]
-                        .iter()
-                        .zip(h.iter())
-                    {
+                    for (name, v) in ["half_extents.x", "half_extents.y", "half_extents.z"].iter().zip(h.iter()) {
                         check_len(&what, name, *v)?;
                     }
                     self.push(MeshKind::Box, p, h, h.norm(), color);
                 }
-                Shape::Cylinder {
-                    radius,
-                    half_length,
-                } => {
+                Shape::Cylinder { radius, half_length } => {
                     check_len(&what, "radius", radius)?;
                     check_len(&what, "half_length", half_length)?;
                     let s = Vector3::new(radius, radius, half_length);
@@ -438,10 +393,7 @@ impl InstanceLists {
             let color = check_color(&what, &m.color)?;
             check_len(&what, "radius", m.radius)?;
             if !(m.xy[0].is_finite() && m.xy[1].is_finite()) {
-                return Err(RenderError::InvalidScene(format!(
-                    "{what}: xy {:?} must be finite",
-                    m.xy
-                )));
+                return Err(RenderError::InvalidScene(format!("{what}: xy {:?} must be finite", m.xy)));
             }
             // A 2 mm thick disc resting on the floor: thick enough to win the depth test
             // against the floor at any sensible distance, thin enough to look flat.

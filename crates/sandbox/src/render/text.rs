@@ -173,14 +173,7 @@ pub fn contact_sheet(frames: &[(f64, RgbaImage)], columns: usize) -> RgbaImage {
         let h = GLYPH_H * scale + 2 * pad;
         let (lx, ly) = (i64::from(x0 + pad), i64::from(y0 + pad));
         fill_rect(&mut sheet, lx, ly, w.min(tw), h.min(th), Rgba([0, 0, 0, 150]));
-        draw_text(
-            &mut sheet,
-            lx + i64::from(pad),
-            ly + i64::from(pad),
-            &label,
-            scale,
-            Rgba([255, 255, 255, 255]),
-        );
+        draw_text(&mut sheet, lx + i64::from(pad), ly + i64::from(pad), &label, scale, Rgba([255, 255, 255, 255]));
     }
     sheet
 }

@@ -110,8 +110,7 @@ pub fn realistic(f: &mut Frame, k: usize, dt: f64) {
     }
     let fdes = 5.0 * (after(t, 0.5) / 0.5).min(1.0);
     f.push_des = [fdes, 0.0, 0.0];
-    let e_force = 1.8 * decay(t, 0.5, 0.15) * (8.0 * PI * after(t, 0.5)).cos()
-        + 0.3 * wipe * decay(t, 1.0, 2.0);
+    let e_force = 1.8 * decay(t, 0.5, 0.15) * (8.0 * PI * after(t, 0.5)).cos() + 0.3 * wipe * decay(t, 1.0, 2.0);
     f.push = [fdes - e_force, 0.02 * wipe, -0.01 * wipe];
     f.force_ref = [fdes + 0.5 * e_force, 0.0, 0.0];
     f.left_err = [1e-4 * decay(t, 1.0, 0.5), 0.0, 0.0];
@@ -137,11 +136,7 @@ pub fn realistic(f: &mut Frame, k: usize, dt: f64) {
         0.004 * wipe * decay(t, 1.0, 3.0),
     ];
     f.ldot_ref = [0.0, 0.3 * wipe, 0.0, 0.01 * wipe, 0.0, 0.0];
-    let sway = if (1.0..3.0).contains(&t) {
-        (PI * (t - 1.0) / 2.0).sin()
-    } else {
-        0.0
-    };
+    let sway = if (1.0..3.0).contains(&t) { (PI * (t - 1.0) / 2.0).sin() } else { 0.0 };
     for j in 0..f.dq.len() {
         let gain = 1.0 + 0.25 * j as f64;
         let v = match j {

@@ -1,0 +1,93 @@
+//! Closed loop of the RNS controller on the exact model (no Rapier): both soles held by ideal
+//! constraints (KKT solve each step, Baumgarte-stabilised), the wall a virtual spring along x at the
+//! right hand. Prints the errors over time. `cargo run --release -p rns-control --example ideal_loop`.
+
+use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3, Vector6};
+use rns_control::controller::{Gains, MeasuredState, RnsController};
+use rns_control::task::TaskSpec;
+use rns_control::{frame_jacobian, frame_jacobian_dot_times_v, Configuration, Data, Model};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap();
+    let mut data = Data::new(&model);
+    let (nv, n) = (model.nv(), model.n_joints());
+    let mut q = Configuration::neutral(&model);
+    let posture = [
+        0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, 0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, 0.6, 0.15, 0.0,
+        -1.2, 1.745329, 0.0, 0.0, -0.523599,
+    ];
+    q.joints.copy_from_slice(&posture);
+    let mut v = DVector::zeros(nv);
+    let mut gains = Gains::default();
+    if args.len() > 1 {
+        gains.k_d = args[1].parse().unwrap();
+    }
+    let mut ctl = RnsController::new(&model, &mut data, gains, &TaskSpec::default(), &q, &v).unwrap();
+    let frames = ctl.frames();
+    let wall_x = data.frame_pose[frames[2].index()].translation.x;
+    let feet0 = [data.frame_pose[frames[0].index()], data.frame_pose[frames[1].index()]];
+    let (k_wall, c_wall) = (1000.0, 5.0);
+    let dt = 1e-3;
+    let mut jf = DMatrix::zeros(12, nv);
+    let mut jac = Matrix6xX::zeros(nv);
+    let mut push = Vector3::zeros();
+    for step in 0..=12000 {
+        let t = step as f64 * dt;
+        let s = MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] };
+        let r = ctl.step(&model, &mut data, t, &s).unwrap().clone();
+        if step % 500 == 0 {
+            let maxv = v.rows(6, n).amax();
+            println!(
+                "t={t:5.2} hand_err=[{:7.3} {:7.3} {:7.3}]mm force_err={:7.4}N com_err=[{:7.3} {:7.3} {:7.3}]mm lc={:.2e} max|dθ|={:.2e}",
+                r.hand_position_error[0].x * 1e3,
+                r.hand_position_error[0].y * 1e3,
+                r.hand_position_error[0].z * 1e3,
+                r.hand_force_error[0].x,
+                r.com_error.x * 1e3,
+                r.com_error.y * 1e3,
+                r.com_error.z * 1e3,
+                r.angular_momentum_com.norm(),
+                maxv
+            );
+        }
+        // Plant: M ν̇ + C + G = [0; τ] + J_Fᵀ λ + J_Hᵀ f_wall, J_F ν̇ = −J̇_F ν − Baumgarte.
+        let mut rhs = -(&data.bias_velocity + &data.bias_gravity);
+        for j in 0..n {
+            rhs[6 + j] += r.tau_ref[j];
+        }
+        frame_jacobian(&model, &data, frames[2], &mut jac);
+        rhs += jac.transpose() * Vector6::new(-push.x, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut b = DVector::zeros(12);
+        for k in 0..2 {
+            frame_jacobian(&model, &data, frames[k], &mut jac);
+            jf.rows_mut(6 * k, 6).copy_from(&jac);
+            let jdv = frame_jacobian_dot_times_v(&model, &data, frames[k]);
+            let vel = &jac * &v;
+            let pose = data.frame_pose[frames[k].index()];
+            let dp = pose.translation.vector - feet0[k].translation.vector;
+            let dr = (pose.rotation * feet0[k].rotation.inverse()).scaled_axis();
+            let err = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
+            let (kp, kd) = (400.0, 40.0);
+            b.rows_mut(6 * k, 6).copy_from(&(-jdv - kd * vel - kp * err));
+        }
+        let mut kkt = DMatrix::zeros(nv + 12, nv + 12);
+        kkt.view_mut((0, 0), (nv, nv)).copy_from(&data.mass_matrix);
+        kkt.view_mut((0, nv), (nv, 12)).copy_from(&(-jf.transpose()));
+        kkt.view_mut((nv, 0), (12, nv)).copy_from(&jf);
+        let mut full = DVector::zeros(nv + 12);
+        full.rows_mut(0, nv).copy_from(&rhs);
+        full.rows_mut(nv, 12).copy_from(&b);
+        let sol = kkt.lu().solve(&full).unwrap();
+        let acc = sol.rows(0, nv).into_owned();
+        v += acc * dt;
+        q.integrate(&v, dt);
+        // Wall spring on the right hand.
+        rns_control::forward_kinematics(&model, &mut data, &q, &v);
+        let x = data.frame_pose[frames[2].index()].translation.x;
+        frame_jacobian(&model, &data, frames[2], &mut jac);
+        let xdot = (&jac * &v)[0];
+        let pen = x - wall_x;
+        push = Vector3::new(if pen > 0.0 { (k_wall * pen + c_wall * xdot).max(0.0) } else { 0.0 }, 0.0, 0.0);
+    }
+}

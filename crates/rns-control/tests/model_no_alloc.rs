@@ -1,0 +1,77 @@
+//! The per-step functions allocate nothing once `Data` exists, and are deterministic.
+//! (A single test in this binary, so that the counting allocator sees only it.)
+
+mod model_support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use model_support::*;
+use nalgebra::Matrix6xX;
+use rns_control::{
+    bias_terms, center_of_mass, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_v, frame_velocity,
+    mass_matrix, momentum, rnea, update_all, Data,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn step_functions_allocate_nothing_and_are_deterministic() {
+    let model = hoap2();
+    let mut r = rng(41);
+    let q = random_configuration(&model, &mut r);
+    let v = random_vector(model.nv(), 1.0, &mut r);
+    let a = random_vector(model.nv(), 1.0, &mut r);
+    let mut data = Data::new(&model);
+    let mut jac = Matrix6xX::zeros(model.nv());
+    let frames: Vec<_> = ["RLEGEE", "LLEGEE", "RARMEE", "LARMEE"].iter().map(|n| model.frame_id(n).unwrap()).collect();
+    let mut q2 = q.clone();
+
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for _ in 0..3 {
+        update_all(&model, &mut data, &q, &v);
+        forward_kinematics(&model, &mut data, &q, &v);
+        mass_matrix(&model, &mut data);
+        bias_terms(&model, &mut data);
+        center_of_mass(&model, &mut data);
+        momentum(&model, &mut data);
+        for &f in &frames {
+            frame_jacobian(&model, &data, f, &mut jac);
+            std::hint::black_box(frame_jacobian_dot_times_v(&model, &data, f));
+            std::hint::black_box(frame_velocity(&model, &data, f));
+        }
+        rnea(&model, &mut data, &q, &v, &a);
+        q2.integrate(&v, 1e-3);
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(after - before, 0, "the step functions allocated {} times", after - before);
+
+    // Same inputs, fresh workspace: bit-identical outputs.
+    let mut other = Data::new(&model);
+    update_all(&model, &mut data, &q, &v);
+    update_all(&model, &mut other, &q, &v);
+    assert_eq!(data.mass_matrix, other.mass_matrix);
+    assert_eq!(data.bias_velocity, other.bias_velocity);
+    assert_eq!(data.bias_gravity, other.bias_gravity);
+    assert_eq!(data.momentum, other.momentum);
+    assert_eq!(data.com_jacobian, other.com_jacobian);
+}

@@ -1,0 +1,374 @@
+//! Construction of the Rapier world from the `rns_control` model.
+
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rapier3d_f64::glamx::DVec3;
+use rapier3d_f64::prelude::*;
+use rns_control::{Configuration, Data, JointKind, Model};
+
+use super::convert::{pose_from_r, pose_to_r, rot_to_r, vec_to_r};
+use super::{Plant, PlantError, PlantSettings, Sole, Wall, WallModel, HAND_FRAME, HAND_RADIUS, SOLE_FRAMES};
+
+/// Rapier's link poses must reproduce `rns_control`'s forward kinematics at t = 0 to this
+/// distance (m) / angle (rad): both compose the same f64 isometries, so only rounding differs.
+const BUILD_POSE_TOL: f64 = 1e-9;
+
+fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
+    let bad = |key, value: f64, allowed| Err(PlantError::Setting { key, value, allowed });
+    if !(s.dt.is_finite() && s.dt > 0.0) {
+        return bad("simulation.dt", s.dt, "a finite step > 0 s");
+    }
+    if s.substeps == 0 {
+        return bad("simulation.substeps", 0.0, "an integer ≥ 1");
+    }
+    if s.solver_iterations == 0 {
+        return bad("simulation.solver_iterations", 0.0, "an integer ≥ 1");
+    }
+    if !s.gravity.is_finite() {
+        return bad("simulation.gravity", s.gravity, "a finite value, m/s²");
+    }
+    if !(s.foot_drift_limit > 0.0) {
+        return bad("simulation.foot_drift_limit", s.foot_drift_limit, "a distance > 0 m");
+    }
+    if !(s.joint_damper_kd.is_finite() && s.joint_damper_kd >= 0.0) {
+        return bad("controller.k_d", s.joint_damper_kd, "a finite gain ≥ 0 1/s");
+    }
+    let w = &s.wall;
+    if w.enabled {
+        if !w.offset.is_finite() {
+            return bad("wall.offset", w.offset, "a finite distance, m");
+        }
+        if !(w.stiffness.is_finite() && w.stiffness >= 0.0) {
+            return bad("wall.stiffness", w.stiffness, "a finite stiffness ≥ 0 N/m");
+        }
+        if !(w.damping.is_finite() && w.damping >= 0.0) {
+            return bad("wall.damping", w.damping, "a finite damping ≥ 0 N·s/m");
+        }
+        if let Some(&h) = w.half_extents.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
+            return bad("wall.half_extents", h, "three finite half extents > 0 m");
+        }
+    }
+    Ok(())
+}
+
+/// Rapier mass properties from a CoM, a mass and the inertia about the CoM (body axes).
+///
+/// Rapier stores an inertia as principal moments and a principal frame.
+/// `MassProperties::with_inertia_matrix` finds them with glamx's closed-form 3×3 eigen
+/// solver, which loses ~1e-7 of relative precision on the nearly axisymmetric leg links
+/// (measured: the rebuilt M then differs from the model by 3e-7). nalgebra's iterative
+/// symmetric eigen decomposition is exact to rounding, so the plant uses it instead.
+fn mass_properties(com: &Vector3<f64>, mass: f64, inertia: &Matrix3<f64>) -> MassProperties {
+    let sym = (inertia + inertia.transpose()) * 0.5;
+    let eig = sym.symmetric_eigen();
+    let mut vecs = eig.eigenvectors;
+    let mut vals = eig.eigenvalues;
+    if vecs.determinant() < 0.0 {
+        vecs.swap_columns(1, 2);
+        vals.swap_rows(1, 2);
+    }
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(vecs));
+    let principal = DVec3::new(vals[0].max(0.0), vals[1].max(0.0), vals[2].max(0.0));
+    MassProperties::with_principal_inertia_frame(vec_to_r(com), mass, principal, rot_to_r(&rot))
+}
+
+fn frame_of(model: &Model, name: &'static str, why: &'static str) -> Result<rns_control::FrameId, PlantError> {
+    model.frame_id(name).ok_or_else(|| PlantError::MissingFrame { model: model.source().to_string(), name, why })
+}
+
+pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings) -> Result<Plant, PlantError> {
+    check_settings(settings)?;
+    let n = model.n_joints();
+    let nb = model.bodies().len();
+    if q0.joints.len() != n {
+        return Err(PlantError::Configuration(format!("{} joint angles given, model {} has {n}", q0.joints.len(), model.source())));
+    }
+    if let Some(k) = q0.joints.iter().position(|x| !x.is_finite()) {
+        return Err(PlantError::Configuration(format!("joint `{}` = {}", model.joint_names()[k], q0.joints[k])));
+    }
+    let t = q0.base.translation.vector;
+    let r = q0.base.rotation;
+    if !(t.iter().all(|x| x.is_finite()) && r.coords.iter().all(|x| x.is_finite())) {
+        return Err(PlantError::Configuration("the base pose is not finite".into()));
+    }
+    for b in model.bodies().iter().skip(1) {
+        if b.kind != JointKind::Revolute {
+            return Err(PlantError::UnsupportedJoint {
+                model: model.source().to_string(),
+                joint: b.dof.map_or_else(|| b.name.clone(), |j| model.joint_names()[j.index()].clone()),
+                kind: "prismatic",
+            });
+        }
+    }
+    let hand_frame = frame_of(model, HAND_FRAME, "the right hand the wall acts on")?;
+    let sole_frames = [
+        frame_of(model, SOLE_FRAMES[0], "the right sole welded to the ground")?,
+        frame_of(model, SOLE_FRAMES[1], "the left sole welded to the ground")?,
+    ];
+
+    // The model's own kinematics at t = 0: initial poses and the damper margin.
+    let mut data = Data::new(model);
+    let zero_v = DVector::zeros(model.nv());
+    rns_control::forward_kinematics(model, &mut data, q0, &zero_v);
+    rns_control::mass_matrix(model, &mut data);
+
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let mut impulse_joints = ImpulseJointSet::new();
+    let mut multibody_joints = MultibodyJointSet::new();
+
+    // Bodies. The root's rigid-body frame sits at the waist CoM (see the module docs).
+    let root_com = model.bodies()[0].com;
+    let mut handles = Vec::with_capacity(nb);
+    let mut body_com = Vec::with_capacity(nb);
+    for (b, body) in model.bodies().iter().enumerate() {
+        let (pose, local_com) = if b == 0 {
+            (data.body_pose[0] * Translation3::from(root_com), Vector3::zeros())
+        } else {
+            (data.body_pose[b], body.com)
+        };
+        let mprops = mass_properties(&local_com, body.mass, &body.inertia);
+        let rb = RigidBodyBuilder::dynamic().pose(pose_to_r(&pose)).additional_mass_properties(mprops).can_sleep(false);
+        handles.push(bodies.insert(rb));
+        body_com.push(body.com);
+    }
+
+    // Multibody joints, parents first (the model's body order is topological).
+    for (b, body) in model.bodies().iter().enumerate().skip(1) {
+        let p = body.parent.expect("non-root body has a parent").index();
+        let axis = vec_to_r(&body.axis);
+        let mut joint: GenericJoint = RevoluteJointBuilder::new(axis).contacts_enabled(false).into();
+        // Rapier's revolute joint turns about the x axis of its joint frames; keep the rotation
+        // that takes x onto the axis and put it after the URDF joint placement.
+        let c = Pose::from_rotation(joint.local_frame1.rotation);
+        let parent_shift = if p == 0 { Isometry3::from(Translation3::from(-root_com)) } else { Isometry3::identity() };
+        joint.local_frame1 = pose_to_r(&(parent_shift * body.joint_placement)) * c;
+        joint.local_frame2 = c;
+        multibody_joints.insert(handles[p], handles[b], joint, true).ok_or_else(|| {
+            PlantError::Rapier(format!("the multibody joint of body `{}` (parent `{}`)", body.name, model.bodies()[p].name))
+        })?;
+    }
+    let root_link = *multibody_joints.rigid_body_link(handles[0]).expect("root is a multibody link");
+    let mb_index = root_link.multibody;
+    let links: Vec<usize> = handles.iter().map(|h| multibody_joints.rigid_body_link(*h).expect("every body is a link").id).collect();
+
+    let mut dof_child = vec![0; n];
+    let mut dof_parent = vec![0; n];
+    let mut dof_axis = vec![DVec3::ZERO; n];
+    for (b, body) in model.bodies().iter().enumerate().skip(1) {
+        let k = body.dof.expect("non-root body has a DOF").index();
+        dof_child[k] = b;
+        dof_parent[k] = body.parent.expect("parent").index();
+        // The child frame is the joint frame turned about the axis, so the axis has the same
+        // coordinates in both.
+        dof_axis[k] = vec_to_r(&body.axis);
+    }
+
+    {
+        let mb = multibody_joints.get_multibody_mut(mb_index).expect("multibody");
+        mb.set_self_contacts_enabled(false);
+        mb.damping_mut().fill(0.0);
+        mb.forward_kinematics(&bodies, true);
+        let ndofs = mb.ndofs();
+        if ndofs != 6 + n {
+            return Err(PlantError::Rapier(format!("a multibody with {ndofs} DOFs; expected {}", 6 + n)));
+        }
+        let mut disp = vec![0.0; ndofs];
+        let cols: Vec<usize> = dof_child.iter().map(|&b| mb.link(links[b]).expect("link").assembly_id()).collect();
+        for k in 0..n {
+            mb.armature_mut()[cols[k]] = model.armature()[k];
+            disp[cols[k]] = q0.joints[k];
+        }
+        mb.apply_displacements(&disp);
+        mb.forward_kinematics(&bodies, false);
+        mb.update_rigid_bodies(&mut bodies, true);
+        mb.generalized_velocity_mut().fill(0.0);
+    }
+    let dof_col: Vec<usize> = {
+        let mb = multibody_joints.get_multibody(mb_index).expect("multibody");
+        dof_child.iter().map(|&b| mb.link(links[b]).expect("link").assembly_id()).collect()
+    };
+
+    // Rapier's articulation must reproduce the model's kinematics.
+    {
+        let mb = multibody_joints.get_multibody(mb_index).expect("multibody");
+        for b in 0..nb {
+            let mut pose = pose_from_r(mb.link(links[b]).expect("link").local_to_world());
+            if b == 0 {
+                pose *= Translation3::from(-root_com);
+            }
+            let d = pose.inverse() * data.body_pose[b];
+            if d.translation.vector.norm() > BUILD_POSE_TOL || d.rotation.angle() > BUILD_POSE_TOL {
+                return Err(PlantError::Rapier(format!(
+                    "to place body `{}` where the model puts it (off by {:.3e} m, {:.3e} rad)",
+                    model.bodies()[b].name,
+                    d.translation.vector.norm(),
+                    d.rotation.angle()
+                )));
+            }
+        }
+    }
+
+    // Ground, floor (cosmetic: the feet are welded, nothing collides with it) and the soles.
+    let ground = bodies.insert(RigidBodyBuilder::fixed());
+    let sole_pose0 = [data.frame_pose[sole_frames[0].index()], data.frame_pose[sole_frames[1].index()]];
+    let floor_z = sole_pose0[0].translation.z.min(sole_pose0[1].translation.z);
+    colliders.insert_with_parent(
+        ColliderBuilder::cuboid(1.0, 1.0, 0.01).translation(DVec3::new(0.0, 0.0, floor_z - 0.01)).friction(0.0),
+        ground,
+        &mut bodies,
+    );
+    let mut soles = Vec::with_capacity(2);
+    for (i, f) in sole_frames.iter().enumerate() {
+        let frame = model.frame(*f);
+        let body = frame.body.index();
+        let joint = if settings.feet_fixed {
+            let j = FixedJointBuilder::new()
+                .local_frame1(pose_to_r(&sole_pose0[i]))
+                .local_frame2(pose_to_r(&frame.placement))
+                .contacts_enabled(false);
+            Some(impulse_joints.insert(ground, handles[body], j, true))
+        } else {
+            None
+        };
+        soles.push(Sole { body, placement: frame.placement, pose0: sole_pose0[i], joint });
+    }
+    let soles: [Sole; 2] = soles.try_into().expect("two soles");
+
+    // The wall.
+    let hand = model.frame(hand_frame);
+    let hand_pose0 = data.frame_pose[hand_frame.index()];
+    let wall = if settings.wall.enabled {
+        let w = &settings.wall;
+        let face_x = hand_pose0.translation.x + w.offset;
+        let [hx, hy, hz] = w.half_extents;
+        let centre = DVec3::new(face_x + hx, hand_pose0.translation.y, hand_pose0.translation.z);
+        let body = bodies.insert(RigidBodyBuilder::kinematic_position_based().translation(centre).can_sleep(false));
+        let collider = colliders.insert_with_parent(ColliderBuilder::cuboid(hx, hy, hz).friction(0.0), body, &mut bodies);
+        let hand_collider = match w.model {
+            WallModel::Spring => None,
+            WallModel::RapierContact => {
+                // Ball of the hand visual: centre HAND_RADIUS behind the hand frame along its x.
+                let centre = hand.placement * nalgebra::Point3::new(-HAND_RADIUS, 0.0, 0.0);
+                let c = ColliderBuilder::ball(HAND_RADIUS)
+                    .translation(vec_to_r(&centre.coords))
+                    .density(0.0)
+                    .friction(0.0)
+                    .friction_combine_rule(CoefficientCombineRule::Min);
+                Some(colliders.insert_with_parent(c, handles[hand.body.index()], &mut bodies))
+            }
+        };
+        Some(Wall { face_x, collider, hand_collider })
+    } else {
+        None
+    };
+
+    // Rapier only folds `additional_mass_properties` into a body's mass properties during a
+    // step; do it now so that M (and `Plant::generalized_mass_matrix`) is right from t = 0.
+    for &h in &handles {
+        bodies[h].recompute_mass_properties_from_colliders(&colliders);
+    }
+    {
+        let mb = multibody_joints.get_multibody_mut(mb_index).expect("multibody");
+        mb.forward_kinematics(&bodies, false);
+        mb.update_rigid_bodies(&mut bodies, true);
+    }
+
+    let mut params = IntegrationParameters::default();
+    params.dt = settings.dt;
+    params.num_solver_iterations = settings.substeps;
+    params.num_internal_pgs_iterations = settings.solver_iterations;
+
+    let damper_limits = damper_limits(model, &data, settings, &sole_frames);
+    if settings.joint_damper_kd > 0.0 {
+        let (k, &limit) = damper_limits
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .expect("at least one joint");
+        if settings.joint_damper_kd >= limit {
+            return Err(PlantError::UnstableDamping {
+                k_d: settings.joint_damper_kd,
+                joint: model.joint_names()[k].clone(),
+                limit,
+                dt: settings.dt,
+            });
+        }
+    }
+
+    let joint_ids = model.joint_names().iter().map(|nm| model.joint_index(nm).expect("own joint name")).collect();
+    let mut plant = Plant {
+        settings: settings.clone(),
+        model_name: model.source().to_string(),
+        joint_names: model.joint_names().to_vec(),
+        joint_ids,
+        joint_limits: model.joint_limits().to_vec(),
+        t: 0.0,
+        pipeline: PhysicsPipeline::new(),
+        params,
+        gravity: DVec3::new(0.0, 0.0, -settings.gravity),
+        islands: IslandManager::new(),
+        broad_phase: BroadPhaseBvh::new(),
+        narrow_phase: NarrowPhase::new(),
+        bodies,
+        colliders,
+        impulse_joints,
+        multibody_joints,
+        soft_bodies: SoftBodySet::new(),
+        ccd: CCDSolver::new(),
+        mb: mb_index,
+        handles,
+        links,
+        dof_child,
+        dof_parent,
+        dof_axis,
+        dof_col,
+        root_com,
+        body_com,
+        hand_body: hand.body.index(),
+        hand_placement: hand.placement,
+        soles,
+        ground,
+        wall,
+        push: 0.0,
+        damper_limits,
+    };
+    if plant.settings.wall.model == WallModel::Spring {
+        plant.push = plant.spring_force_now();
+    }
+    Ok(plant)
+}
+
+/// Per joint `2 I_eff,j / (dt M_jj)` (see `Plant::max_stable_joint_damper`), with
+/// `1 / I_eff,j` the joint's diagonal entry of `M⁻¹` projected on the foot welds.
+fn damper_limits(model: &Model, data: &Data, settings: &PlantSettings, soles: &[rns_control::FrameId; 2]) -> Vec<f64> {
+    let nv = model.nv();
+    let m = &data.mass_matrix;
+    let minv = m.clone().cholesky().map(|c| c.inverse()).unwrap_or_else(|| DMatrix::from_element(nv, nv, f64::NAN));
+    let p = if settings.feet_fixed {
+        let mut j = DMatrix::zeros(12, nv);
+        let mut jf = Matrix6xX::zeros(nv);
+        for (i, f) in soles.iter().enumerate() {
+            rns_control::frame_jacobian(model, data, *f, &mut jf);
+            j.view_mut((6 * i, 0), (6, nv)).copy_from(&jf);
+        }
+        let mj = &minv * j.transpose();
+        let s = &j * &mj;
+        match s.cholesky() {
+            Some(c) => &minv - &mj * c.solve(&mj.transpose()),
+            None => minv,
+        }
+    } else {
+        minv
+    };
+    (0..model.n_joints())
+        .map(|k| {
+            let c = 6 + k;
+            let rho = m[(c, c)] * p[(c, c)];
+            if rho > 0.0 {
+                2.0 / (settings.dt * rho)
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect()
+}
