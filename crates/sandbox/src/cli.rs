@@ -269,11 +269,15 @@ mod tests {
 
     #[test]
     fn flags_parse() {
-        let cli = Cli::try_parse_from(["sandbox", "--set", "simulation.dt=0.002", "-s", "controller.k_d=3", "--no-render"]).unwrap();
+        let cli =
+            Cli::try_parse_from(["sandbox", "--set", "simulation.dt=0.002", "-s", "controller.k_d=3", "--no-render"])
+                .unwrap();
         assert_eq!(cli.set.len(), 2);
         assert_eq!(cli.set[1].key_path(), "controller.k_d");
         assert!(cli.no_render && cli.command.is_none());
-        let cli = Cli::try_parse_from(["sandbox", "sweep", "--vary", "controller.k_d=1,2", "--config", "x.toml", "-j", "3"]).unwrap();
+        let cli =
+            Cli::try_parse_from(["sandbox", "sweep", "--vary", "controller.k_d=1,2", "--config", "x.toml", "-j", "3"])
+                .unwrap();
         match cli.command {
             Some(Command::Sweep(a)) => {
                 assert_eq!(a.vary[0].values, ["1", "2"]);

@@ -4,6 +4,7 @@
 //! plots, headless wgpu rendering. Conventions: `docs/conventions.md`.
 
 pub mod config;
+pub mod frames;
 pub mod output;
 pub mod plant;
 pub mod render;

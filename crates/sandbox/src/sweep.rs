@@ -34,7 +34,9 @@ pub struct Vary {
 /// Parse `KEY=V1,V2,...`; commas inside `[]`, `{}` or quotes do not split.
 pub fn parse_vary(raw: &str) -> Result<Vary, String> {
     let Some((key, list)) = raw.split_once('=') else {
-        return Err(format!("bad --vary argument `{raw}`: expected `key.path=v1,v2,...`, e.g. `controller.k_d=2,5,10`"));
+        return Err(format!(
+            "bad --vary argument `{raw}`: expected `key.path=v1,v2,...`, e.g. `controller.k_d=2,5,10`"
+        ));
     };
     let values = split_top_level(list).map_err(|e| format!("bad --vary argument `{raw}`: {e}"))?;
     for v in &values {
@@ -231,8 +233,7 @@ where
 {
     let out_dir = variant.config.output.dir.clone();
     write_config_used(&variant.config, &out_dir).map_err(|e| e.to_string())?;
-    let run_opts =
-        RunOptions { out_dir, render_frames: false, progress: false, write_csv: false, write_plot: false };
+    let run_opts = RunOptions { out_dir, render_frames: false, progress: false, write_csv: false, write_plot: false };
     runner(&variant.config, &run_opts, None).map_err(|e| e.to_string())
 }
 
@@ -284,7 +285,12 @@ fn metric_value(summary: &RunSummary, metric: &str) -> Option<f64> {
 
 /// The CSV: `variant`, the varied keys, `status`, then every summary field in declaration
 /// order (3-vectors as `name[0]`..`name[2]`), then `error`.
-fn sweep_csv(opts: &SweepOptions, variants: &[Variant], results: &[Result<RunSummary, String>], fields: &[&str]) -> String {
+fn sweep_csv(
+    opts: &SweepOptions,
+    variants: &[Variant],
+    results: &[Result<RunSummary, String>],
+    fields: &[&str],
+) -> String {
     let mut columns: Vec<String> = Vec::new();
     // Array fields get one column per element; their length comes from a successful run.
     let sample = results.iter().find_map(|r| r.as_ref().ok()).and_then(|s| serde_json::to_value(s).ok());
@@ -520,12 +526,15 @@ mod tests {
         let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
         let failed: Vec<&str> = csv.lines().filter(|l| l.contains(",failed,")).collect();
         assert_eq!(failed.len(), 1, "{csv}");
-        assert!(failed[0].starts_with("1,2,failed,") && failed[0].ends_with("not implemented yet"), "{csv}");
+        let why = RunError::NotImplemented.to_string();
+        assert!(failed[0].starts_with("1,2,failed,") && failed[0].ends_with(&why), "{csv}");
 
         let all_fail = sweep_opts("fail", &["controller.k_d=1,2"], 2);
-        let e = sweep_with(&all_fail, |_: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| Err(RunError::NotImplemented))
-            .unwrap_err()
-            .to_string();
+        let e = sweep_with(&all_fail, |_: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
+            Err(RunError::NotImplemented)
+        })
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("all 2 variants failed"), "{e}");
     }
 

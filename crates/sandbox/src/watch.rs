@@ -108,7 +108,7 @@ where
             Some(Outcome::Cancelled) => true,
             Some(Outcome::Done(summary)) => {
                 say(out, &summary.print_table(previous.as_ref()));
-                previous = Some(summary);
+                previous = Some(*summary);
                 false
             }
             Some(Outcome::Failed(e)) => {
@@ -133,7 +133,7 @@ where
 }
 
 enum Outcome {
-    Done(RunSummary),
+    Done(Box<RunSummary>),
     Failed(RunError),
     Cancelled,
 }
@@ -179,7 +179,7 @@ where
     match result {
         Ok(Ok(summary)) => {
             let _ = writeln!(out, "[watch] run {n}: done");
-            Ok(Outcome::Done(summary))
+            Ok(Outcome::Done(Box::new(summary)))
         }
         Ok(Err(e)) => Ok(Outcome::Failed(e)),
         Err(payload) => std::panic::resume_unwind(payload),
@@ -245,7 +245,8 @@ mod tests {
         let text = String::from_utf8(out).unwrap();
         assert!(started.elapsed() < Duration::from_secs(5), "the first run was cancelled, not waited for");
         assert!(text.contains("[watch] run 1: cancelled (the config changed); restarting"), "{text}");
-        assert!(text.contains("[watch] run 2 failed: the scenario runner is not implemented yet"), "{text}");
+        let failed = format!("[watch] run 2 failed: {}", RunError::NotImplemented);
+        assert!(text.contains(&failed), "{text}");
         assert!(text.contains("stopping after 2 loads"), "{text}");
         assert_eq!(*seen.lock().unwrap(), [1.0, 7.0], "the restart ran the new content");
         let used = std::fs::read_to_string(dir.join("out/config_used.toml")).unwrap();

@@ -77,12 +77,20 @@ fn unknown_key_suggests_the_close_one() {
 
 #[test]
 fn unknown_key_lists_allowed_keys() {
-    config_case("allowed", "[simulation]\nbananas = 3\n", &["bad.toml:5:1: unknown key `bananas` in [simulation]", "`dt`", "`duration`"]);
+    config_case(
+        "allowed",
+        "[simulation]\nbananas = 3\n",
+        &["bad.toml:5:1: unknown key `bananas` in [simulation]", "`dt`", "`duration`"],
+    );
 }
 
 #[test]
 fn unknown_section() {
-    config_case("section", "[controler]\nk_d = 5.0\n", &["bad.toml:4:2: unknown section `controler`; did you mean `controller`?"]);
+    config_case(
+        "section",
+        "[controler]\nk_d = 5.0\n",
+        &["bad.toml:4:2: unknown section `controler`; did you mean `controller`?"],
+    );
 }
 
 #[test]
@@ -106,12 +114,20 @@ fn nan_is_not_finite() {
 
 #[test]
 fn wrong_type() {
-    config_case("type", "[simulation]\nsubsteps = \"many\"\n", &["bad.toml:5:12: simulation.substeps: invalid type: string \"many\""]);
+    config_case(
+        "type",
+        "[simulation]\nsubsteps = \"many\"\n",
+        &["bad.toml:5:12: simulation.substeps: invalid type: string \"many\""],
+    );
 }
 
 #[test]
 fn wrong_array_length() {
-    config_case("length", "[render.camera]\neye = [0.5, 0.5]\n", &["bad.toml:5:7: render.camera.eye: invalid length 2"]);
+    config_case(
+        "length",
+        "[render.camera]\neye = [0.5, 0.5]\n",
+        &["bad.toml:5:7: render.camera.eye: invalid length 2"],
+    );
 }
 
 #[test]
@@ -119,7 +135,11 @@ fn force_axes_must_be_a_selection() {
     config_case(
         "axes",
         "[controller.right_hand]\nforce_axes = [2, 0, 0]\n",
-        &["controller.right_hand.force_axes[0] = 2", "0 (motion-controlled axis) or 1 (force-controlled axis)", "bad.toml:5:15"],
+        &[
+            "controller.right_hand.force_axes[0] = 2",
+            "0 (motion-controlled axis) or 1 (force-controlled axis)",
+            "bad.toml:5:15",
+        ],
     );
 }
 
@@ -140,7 +160,11 @@ fn contact_sheet_time_outside_the_run() {
 
 #[test]
 fn unknown_wall_model() {
-    config_case("model", "[wall]\nmodel = \"sprng\"\n", &["bad.toml:5:9: wall.model = \"sprng\" is not allowed; did you mean `spring`?", "`rapier-contact`"]);
+    config_case(
+        "model",
+        "[wall]\nmodel = \"sprng\"\n",
+        &["bad.toml:5:9: wall.model = \"sprng\" is not allowed; did you mean `spring`?", "`rapier-contact`"],
+    );
 }
 
 #[test]
@@ -152,7 +176,11 @@ fn missing_config_file() {
 
 #[test]
 fn missing_urdf_file() {
-    config_case("no_urdf", "[robot]\nurdf = \"missing.urdf\"\n", &["bad.toml:2:8: robot.urdf = ", "missing.urdf", "does not exist"]);
+    config_case(
+        "no_urdf",
+        "[robot]\nurdf = \"missing.urdf\"\n",
+        &["bad.toml:2:8: robot.urdf = ", "missing.urdf", "does not exist"],
+    );
 }
 
 #[test]
@@ -164,7 +192,11 @@ fn urdf_with_negative_mass() {
     let mass_at = at + urdf[at..].find("<mass value=\"").unwrap() + "<mass value=\"".len();
     let bad = format!("{}-{}", &urdf[..mass_at], &urdf[mass_at..]);
     std::fs::write(dir.join("neg.urdf"), bad).unwrap();
-    config_case_in(&dir, "[robot]\nurdf = \"neg.urdf\"\n", &["robot.urdf: the robot model cannot be loaded", "neg.urdf", "link `RLEG1` has negative mass", ">= 0"]);
+    config_case_in(
+        &dir,
+        "[robot]\nurdf = \"neg.urdf\"\n",
+        &["robot.urdf: the robot model cannot be loaded", "neg.urdf", "link `RLEG1` has negative mass", ">= 0"],
+    );
 }
 
 #[test]
@@ -175,7 +207,11 @@ fn urdf_with_the_wrong_joint_count() {
         r#"<robot name="blob"><link name="ROOT"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
     )
     .unwrap();
-    config_case_in(&dir, "[robot]\nurdf = \"one.urdf\"\n", &["bad.toml:2:8: robot.urdf = ", "has 0 movable joints", "needs 20"]);
+    config_case_in(
+        &dir,
+        "[robot]\nurdf = \"one.urdf\"\n",
+        &["bad.toml:2:8: robot.urdf = ", "has 0 movable joints", "needs 20"],
+    );
 }
 
 #[test]
@@ -189,7 +225,20 @@ fn posture_outside_joint_limits() {
 
 #[test]
 fn unknown_task_frame() {
-    config_case("frame", "[task.right_hand]\nframe = \"RARMEF\"\n", &["task.right_hand.frame = \"RARMEF\" is not a frame", "did you mean \"RARMEE\"?"]);
+    config_case(
+        "frame",
+        "[task.right_hand]\nframe = \"RARMEF\"\n",
+        &["task.right_hand.frame = \"RARMEF\" is not a frame", "did you mean \"RARMEE\"?"],
+    );
+}
+
+#[test]
+fn task_timeline_with_a_gap() {
+    config_case(
+        "task_gap",
+        "[task.com]\ny = [{ start = 0.0, end = 5.0, to = 0.02 }, { start = 6.0, end = 10.0, to = 0.0 }]\n",
+        &["bad.toml:5:45: task.com.y[1]", "previous segment ends at 5.0 s (gap between segments)"],
+    );
 }
 
 fn config_case_in(dir: &Path, text: &str, words: &[&str]) {
@@ -218,7 +267,12 @@ fn set_without_equals() {
 fn set_unknown_key_names_the_argument() {
     let dir = scratch("set_key");
     let out = run(&dir, &["--set", "controller.k_pvv=1"]);
-    expect(&out, &dir, 1, &["in `--set controller.k_pvv=1`: unknown key `k_pvv` in [controller]; did you mean `k_pv`?"]);
+    expect(
+        &out,
+        &dir,
+        1,
+        &["in `--set controller.k_pvv=1`: unknown key `k_pvv` in [controller]; did you mean `k_pv`?"],
+    );
 }
 
 #[test]
@@ -229,7 +283,12 @@ fn set_out_of_range_and_unparsable() {
     let out = run(&dir, &["--set", "controller.k_pv=[1,"]);
     expect(&out, &dir, 1, &["--set controller.k_pv=[1,", "is not a TOML value"]);
     let out = run(&dir, &["--set", "simulation.substeps=2.5"]);
-    expect(&out, &dir, 1, &["--set simulation.substeps=2.5", "simulation.substeps: invalid type: floating point `2.5`"]);
+    expect(
+        &out,
+        &dir,
+        1,
+        &["--set simulation.substeps=2.5", "simulation.substeps: invalid type: floating point `2.5`"],
+    );
 }
 
 #[test]

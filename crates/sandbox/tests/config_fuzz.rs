@@ -10,8 +10,22 @@ const SHIPPED: &str = include_str!("../../../assets/sandbox.toml");
 
 /// Replacements for a number: huge, tiny, negative, non-finite, wrong type.
 const NUMBERS: &[&str] = &[
-    "1e308", "-1e308", "1e309", "nan", "-inf", "+inf", "-0.0", "99999999999999999999", "-1", "0", "1e-320", "\"x\"",
-    "[]", "true", "0x10", "1_000",
+    "1e308",
+    "-1e308",
+    "1e309",
+    "nan",
+    "-inf",
+    "+inf",
+    "-0.0",
+    "99999999999999999999",
+    "-1",
+    "0",
+    "1e-320",
+    "\"x\"",
+    "[]",
+    "true",
+    "0x10",
+    "1_000",
 ];
 
 #[derive(Clone, Debug)]
@@ -29,7 +43,8 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         any::<usize>().prop_map(Mutation::DuplicateLine),
         any::<usize>().prop_map(Mutation::SwapChars),
         (any::<usize>(), 0..NUMBERS.len()).prop_map(|(i, r)| Mutation::ReplaceNumber(i, r)),
-        (any::<usize>(), prop::sample::select(vec!['[', ']', '=', '"', '\n', '#', ',', '.', 'x', '{', '-'])).prop_map(|(i, c)| Mutation::InsertChar(i, c)),
+        (any::<usize>(), prop::sample::select(vec!['[', ']', '=', '"', '\n', '#', ',', '.', 'x', '{', '-']))
+            .prop_map(|(i, c)| Mutation::InsertChar(i, c)),
     ]
 }
 
@@ -62,10 +77,13 @@ fn apply(text: &str, m: &Mutation) -> String {
             let mut spans = Vec::new();
             let mut k = 0;
             while k < bytes.len() {
-                if bytes[k].is_ascii_digit() && (k == 0 || !bytes[k - 1].is_ascii_alphanumeric() && bytes[k - 1] != b'_') {
+                if bytes[k].is_ascii_digit()
+                    && (k == 0 || !bytes[k - 1].is_ascii_alphanumeric() && bytes[k - 1] != b'_')
+                {
                     let start = if k > 0 && bytes[k - 1] == b'-' { k - 1 } else { k };
                     let mut end = k;
-                    while end < bytes.len() && (bytes[end].is_ascii_digit() || matches!(bytes[end], b'.' | b'e' | b'-')) {
+                    while end < bytes.len() && (bytes[end].is_ascii_digit() || matches!(bytes[end], b'.' | b'e' | b'-'))
+                    {
                         end += 1;
                     }
                     spans.push(start..end);
@@ -115,7 +133,11 @@ fn check(text: &str, sets: &[String]) -> Result<(), TestCaseError> {
             prop_assert!(!msg.is_empty());
             if let Some(loc) = e.location() {
                 if !loc.is_set_arg {
-                    prop_assert!(loc.line >= 1 && loc.line <= text.split('\n').count(), "line {} in range: {msg}", loc.line);
+                    prop_assert!(
+                        loc.line >= 1 && loc.line <= text.split('\n').count(),
+                        "line {} in range: {msg}",
+                        loc.line
+                    );
                     prop_assert!(loc.col >= 1);
                 }
             }

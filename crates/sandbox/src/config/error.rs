@@ -98,9 +98,11 @@ pub enum ConfigError {
         location: Option<Box<Location>>,
     },
     /// The task timelines are inconsistent.
-    #[error("{}", located(location, &format!("[task] {message}")))]
+    #[error("{}", located(location, message))]
     Task {
-        /// The timeline validation's message.
+        /// Key path of the offending entry, e.g. `task.com.y[1]`.
+        key: String,
+        /// The timeline validation's message (it starts with the key).
         message: String,
         /// Where the `[task]` table is, if in the file.
         location: Option<Box<Location>>,
@@ -122,9 +124,7 @@ impl ConfigError {
             Self::Syntax { location, .. }
             | Self::Invalid { location, .. }
             | Self::Task { location, .. }
-            | Self::Model { location, .. } => {
-                location.as_deref()
-            }
+            | Self::Model { location, .. } => location.as_deref(),
             Self::Io { .. } | Self::BadSetArg { .. } => None,
         }
     }
@@ -132,7 +132,7 @@ impl ConfigError {
     /// The dotted key path the error is about, if any.
     pub fn key(&self) -> Option<&str> {
         match self {
-            Self::Invalid { key, .. } => Some(key),
+            Self::Invalid { key, .. } | Self::Task { key, .. } => Some(key),
             _ => None,
         }
     }

@@ -60,10 +60,8 @@ pub fn parse_set_arg(raw: &str) -> Result<SetArg, ConfigError> {
             return Err(bad("empty key segment; expected a dotted path like `simulation.dt`"));
         }
         if trimmed.contains('[') {
-            return Err(bad(
-                "array elements cannot be set one by one; give the whole array, \
-                 e.g. `controller.k_pv=[100, 50, 100]`",
-            ));
+            return Err(bad("array elements cannot be set one by one; give the whole array, \
+                 e.g. `controller.k_pv=[100, 50, 100]`"));
         }
         if let Some(c) = trimmed.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-')) {
             return Err(bad(&format!("`{c}` is not allowed in a key; keys use letters, digits, `_` and `-`")));
@@ -86,8 +84,7 @@ pub fn parse_set_arg(raw: &str) -> Result<SetArg, ConfigError> {
 /// against the config ([`SandboxConfig::check_model`]): the joint count, the task's frame names
 /// and the initial posture inside the joint limits.
 pub fn load_config(path: &Path, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
     parse_with_sets(&text, &path.display().to_string(), sets, |c| {
         c.resolve_paths(path.parent().unwrap_or(Path::new("")));
         if !c.robot.urdf.is_file() {
@@ -142,8 +139,11 @@ impl<'a> Sources<'a> {
 /// Every key of the parsed document with its key span and value span; array elements are
 /// `path[i]` with no key span.
 struct SpanIndex {
-    entries: Vec<(String, Option<Range<usize>>, Range<usize>)>,
+    entries: Vec<IndexEntry>,
 }
+
+/// Dotted path, key span (none for array elements), value span.
+type IndexEntry = (String, Option<Range<usize>>, Range<usize>);
 
 impl SpanIndex {
     fn build(root: &DeTable<'_>) -> Self {
@@ -181,7 +181,7 @@ impl SpanIndex {
     }
 }
 
-fn index_table(table: &DeTable<'_>, prefix: &str, out: &mut Vec<(String, Option<Range<usize>>, Range<usize>)>) {
+fn index_table(table: &DeTable<'_>, prefix: &str, out: &mut Vec<IndexEntry>) {
     for (k, v) in table.iter() {
         let path = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
         out.push((path.clone(), Some(k.span()), v.span()));
@@ -189,7 +189,7 @@ fn index_table(table: &DeTable<'_>, prefix: &str, out: &mut Vec<(String, Option<
     }
 }
 
-fn index_value(value: &DeValue<'_>, path: &str, out: &mut Vec<(String, Option<Range<usize>>, Range<usize>)>) {
+fn index_value(value: &DeValue<'_>, path: &str, out: &mut Vec<IndexEntry>) {
     match value {
         DeValue::Table(t) => index_table(t, path, out),
         DeValue::Array(a) => {
@@ -248,22 +248,26 @@ fn attach_location(e: ConfigError, index: &SpanIndex, sources: &Sources<'_>) -> 
             let location = index.value_span("robot.urdf").map(|s| Box::new(sources.locate(s)));
             ConfigError::Model { message, location }
         }
-        ConfigError::Task { message, location: None } => {
-            let location = index.value_span("task").map(|s| Box::new(sources.locate(s)));
-            ConfigError::Task { message, location }
+        ConfigError::Task { key, message, location: None } => {
+            let location = index.value_span(&key).map(|s| Box::new(sources.locate(s)));
+            ConfigError::Task { key, message, location }
         }
         other => other,
     }
 }
 
 /// Insert one override into the document, with spans shifted into the virtual source.
-fn apply_set<'a>(root: &mut DeTable<'a>, set: &'a SetArg, offset: usize, sources: &Sources<'_>) -> Result<(), ConfigError> {
+fn apply_set<'a>(
+    root: &mut DeTable<'a>,
+    set: &'a SetArg,
+    offset: usize,
+    sources: &Sources<'_>,
+) -> Result<(), ConfigError> {
     let value_text = &set.raw[set.value_span.clone()];
     let value_offset = offset + set.value_span.start;
     let value = match DeValue::parse(value_text) {
         Ok(v) => shift(v, value_offset),
-        Err(e) if looks_like_bare_word(value_text) => {
-            let _ = e;
+        Err(_) if looks_like_bare_word(value_text) => {
             Spanned::new(value_offset..value_offset + value_text.len(), DeValue::String(Cow::Borrowed(value_text)))
         }
         Err(e) => {
@@ -412,8 +416,12 @@ mod tests {
 
     #[test]
     fn set_overrides_file_and_default() {
-        let c = load_config_str("[simulation]\ndt = 0.001\n", "t", &sets(&["simulation.dt=0.002", "controller.k_d=3", "wall.model=rapier-contact"]))
-            .unwrap();
+        let c = load_config_str(
+            "[simulation]\ndt = 0.001\n",
+            "t",
+            &sets(&["simulation.dt=0.002", "controller.k_d=3", "wall.model=rapier-contact"]),
+        )
+        .unwrap();
         assert_eq!(c.simulation.dt, 0.002);
         assert_eq!(c.controller.k_d, 3.0);
         assert_eq!(c.wall.model, super::super::WallModel::RapierContact);
@@ -437,13 +445,19 @@ mod tests {
         let s = err("[controler]\nk_d = 1\n", &[]).to_string();
         assert!(s.contains("unknown section `controler`; did you mean `controller`?"), "{s}");
         let s = err("[controller.right_hand]\nk_hpp = [1, 1, 1]\n", &[]).to_string();
-        assert!(s.contains("test.toml:2:1: unknown key `k_hpp` in [controller.right_hand]; did you mean `k_hp`?"), "{s}");
+        assert!(
+            s.contains("test.toml:2:1: unknown key `k_hpp` in [controller.right_hand]; did you mean `k_hp`?"),
+            "{s}"
+        );
     }
 
     #[test]
     fn set_errors_name_the_argument() {
         let s = err("", &["controller.k_pvv=1"]).to_string();
-        assert!(s.starts_with("in `--set controller.k_pvv=1`: unknown key `k_pvv` in [controller]; did you mean `k_pv`?"), "{s}");
+        assert!(
+            s.starts_with("in `--set controller.k_pvv=1`: unknown key `k_pvv` in [controller]; did you mean `k_pv`?"),
+            "{s}"
+        );
         assert!(s.contains("    controller.k_pvv=1\n               ^^^^^"), "caret under the key: {s}");
         let s = err("", &["simulation.dt=-1"]).to_string();
         assert!(s.starts_with("in `--set simulation.dt=-1`: simulation.dt = -1"), "{s}");
@@ -453,7 +467,10 @@ mod tests {
         assert!(s.contains("`simulation.dt` is a float, not a table"), "{s}");
         // Not in the file: the default is a number, and serde says so.
         let s = err("", &["simulation.dt.x=1"]).to_string();
-        assert!(s.contains("--set simulation.dt.x=1") && s.contains("simulation.dt: invalid type: map, expected f64"), "{s}");
+        assert!(
+            s.contains("--set simulation.dt.x=1") && s.contains("simulation.dt: invalid type: map, expected f64"),
+            "{s}"
+        );
     }
 
     #[test]
@@ -475,6 +492,13 @@ mod tests {
         assert!(s.starts_with("test.toml:2:14: controller.k_pv[1] = -3 is negative; gains must be ≥ 0"), "{s}");
         let s = err("[simulation]\ndt = 0.5\n", &[]).to_string();
         assert!(s.starts_with("test.toml:2:6: simulation.dt = 0.5"), "{s}");
+        let gap =
+            "[task.com]\ny = [{ start = 0.0, end = 5.0, to = 0.02 },\n     { start = 6.0, end = 10.0, to = 0.0 }]\n";
+        let e = err(gap, &[]);
+        assert_eq!(e.key(), Some("task.com.y[1]"));
+        let s = e.to_string();
+        assert!(s.starts_with("test.toml:3:6: task.com.y[1]"), "{s}");
+        assert!(s.contains("gap between segments"), "{s}");
     }
 
     #[test]

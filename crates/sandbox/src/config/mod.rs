@@ -174,11 +174,7 @@ pub struct CameraConfig {
 
 impl Default for RobotConfig {
     fn default() -> Self {
-        Self {
-            urdf: PathBuf::from("hoap2.urdf"),
-            armature_scale: 1.0,
-            initial_posture: InitialPosture::default(),
-        }
+        Self { urdf: PathBuf::from("hoap2.urdf"), armature_scale: 1.0, initial_posture: InitialPosture::default() }
     }
 }
 
@@ -236,14 +232,7 @@ impl Default for SimulationConfig {
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        Self {
-            dir: PathBuf::from("out"),
-            csv: true,
-            summary: true,
-            plot: true,
-            frames: true,
-            log_every: 10,
-        }
+        Self { dir: PathBuf::from("out"), csv: true, summary: true, plot: true, frames: true, log_every: 10 }
     }
 }
 
@@ -282,10 +271,12 @@ impl SandboxConfig {
         )
     }
 
-    /// Resolve a relative `robot.urdf` against `base_dir` (the config file's folder).
+    /// Resolve a relative `robot.urdf` against `base_dir` (the config file's folder) and make
+    /// it absolute, so that `config_used.toml`, written elsewhere, still finds the model.
     pub fn resolve_paths(&mut self, base_dir: &Path) {
-        if self.robot.urdf.is_relative() && !base_dir.as_os_str().is_empty() {
-            self.robot.urdf = base_dir.join(&self.robot.urdf);
+        if self.robot.urdf.is_relative() {
+            let joined = base_dir.join(&self.robot.urdf);
+            self.robot.urdf = std::path::absolute(&joined).unwrap_or(joined);
         }
     }
 }
@@ -309,6 +300,18 @@ mod tests {
     fn shipped_file_loads_with_its_urdf() {
         let c = load_config(&shipped(), &[]).unwrap();
         assert!(c.robot.urdf.ends_with("assets/hoap2.urdf") && c.robot.urdf.is_file(), "{}", c.robot.urdf.display());
+    }
+
+    /// `config_used.toml` lands in the output folder, so its URDF path must not depend on
+    /// where the original config was.
+    #[test]
+    fn urdf_path_is_absolute_after_loading_a_relative_config() {
+        // Unit tests run in the crate folder.
+        let c = load_config(Path::new("../../assets/sandbox.toml"), &[]).unwrap();
+        assert!(c.robot.urdf.is_absolute(), "{}", c.robot.urdf.display());
+        let again = load_config_str(&c.to_toml_string(), "config_used.toml", &[]).unwrap();
+        assert_eq!(again, c);
+        assert!(again.robot.urdf.is_file());
     }
 
     #[test]

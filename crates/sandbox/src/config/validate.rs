@@ -162,7 +162,11 @@ impl SandboxConfig {
         in_range("render.height", v.height, 16, 4096, " px")?;
         in_range("render.fps", v.fps, 1, 240, "")?;
         if v.msaa != 1 && v.msaa != 4 {
-            return Err(ConfigError::invalid("render.msaa", v.msaa, "is not a supported sample count; allowed: 1 or 4"));
+            return Err(ConfigError::invalid(
+                "render.msaa",
+                v.msaa,
+                "is not a supported sample count; allowed: 1 or 4",
+            ));
         }
         // Only a rendering run shows the contact sheet; a shorter run without frames is fine.
         let times: &[f64] = if o.frames { &v.contact_sheet_times } else { &[] };
@@ -177,7 +181,11 @@ impl SandboxConfig {
         }
         let c = &v.camera;
         if !(c.fov_deg > 1.0 && c.fov_deg < 179.0) {
-            return Err(ConfigError::invalid("render.camera.fov_deg", c.fov_deg, "is out of range; allowed: 1 < fov_deg < 179"));
+            return Err(ConfigError::invalid(
+                "render.camera.fov_deg",
+                c.fov_deg,
+                "is out of range; allowed: 1 < fov_deg < 179",
+            ));
         }
         let d2: f64 = c.eye.iter().zip(&c.target).map(|(e, t)| (e - t) * (e - t)).sum();
         if d2 < 1e-12 {
@@ -242,8 +250,14 @@ impl SandboxConfig {
         Ok(())
     }
 
+    /// The task timelines (contiguous segments from 0 s, positive durations, distinct frame
+    /// names), checked by the same code the controller builds them with.
     fn validate_task(&self) -> Check {
-        Ok(())
+        rns_control::task::TaskTimeline::from_spec(&self.task).map(|_| ()).map_err(|e| ConfigError::Task {
+            key: e.key().to_string(),
+            message: e.to_string(),
+            location: None,
+        })
     }
 }
 
@@ -269,9 +283,17 @@ mod tests {
 
     #[test]
     fn range_errors_name_key_value_and_range() {
-        reject(|c| c.controller.k_pv[1] = -3.0, "controller.k_pv[1]", &["controller.k_pv[1] = -3 is negative; gains must be ≥ 0"]);
+        reject(
+            |c| c.controller.k_pv[1] = -3.0,
+            "controller.k_pv[1]",
+            &["controller.k_pv[1] = -3 is negative; gains must be ≥ 0"],
+        );
         reject(|c| c.controller.k_d = -1.0, "controller.k_d", &["= -1", "≥ 0"]);
-        reject(|c| c.controller.right_hand.force_axes[2] = 2, "controller.right_hand.force_axes[2]", &["= 2", "0", "1"]);
+        reject(
+            |c| c.controller.right_hand.force_axes[2] = 2,
+            "controller.right_hand.force_axes[2]",
+            &["= 2", "0", "1"],
+        );
         reject(|c| c.simulation.dt = 0.0, "simulation.dt", &["= 0", "0 < dt ≤ 0.01"]);
         reject(|c| c.simulation.substeps = 65, "simulation.substeps", &["= 65", "1 ..= 64"]);
         reject(|c| c.simulation.solver_iterations = 0, "simulation.solver_iterations", &["1 ..= 1000"]);
@@ -285,5 +307,10 @@ mod tests {
         reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
         reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
         reject(|c| c.robot.initial_posture.left_arm[0] = 4.0, "robot.initial_posture.left_arm[0]", &["rad"]);
+        reject(
+            |c| c.task.right_hand.position.z[0].start = 0.5,
+            "task.right_hand.position.z[0]",
+            &["must start at 0.0 s"],
+        );
     }
 }

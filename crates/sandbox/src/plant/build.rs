@@ -26,8 +26,8 @@ fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
     if !s.gravity.is_finite() {
         return bad("simulation.gravity", s.gravity, "a finite value, m/s²");
     }
-    if !(s.foot_drift_limit > 0.0) {
-        return bad("simulation.foot_drift_limit", s.foot_drift_limit, "a distance > 0 m");
+    if !(s.foot_drift_limit.is_finite() && s.foot_drift_limit > 0.0) {
+        return bad("simulation.foot_drift_limit", s.foot_drift_limit, "a finite distance > 0 m");
     }
     if !(s.joint_damper_kd.is_finite() && s.joint_damper_kd >= 0.0) {
         return bad("controller.k_d", s.joint_damper_kd, "a finite gain ≥ 0 1/s");
@@ -80,7 +80,11 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
     let n = model.n_joints();
     let nb = model.bodies().len();
     if q0.joints.len() != n {
-        return Err(PlantError::Configuration(format!("{} joint angles given, model {} has {n}", q0.joints.len(), model.source())));
+        return Err(PlantError::Configuration(format!(
+            "{} joint angles given, model {} has {n}",
+            q0.joints.len(),
+            model.source()
+        )));
     }
     if let Some(k) = q0.joints.iter().position(|x| !x.is_finite()) {
         return Err(PlantError::Configuration(format!("joint `{}` = {}", model.joint_names()[k], q0.joints[k])));
@@ -144,12 +148,17 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         joint.local_frame1 = pose_to_r(&(parent_shift * body.joint_placement)) * c;
         joint.local_frame2 = c;
         multibody_joints.insert(handles[p], handles[b], joint, true).ok_or_else(|| {
-            PlantError::Rapier(format!("the multibody joint of body `{}` (parent `{}`)", body.name, model.bodies()[p].name))
+            PlantError::Rapier(format!(
+                "the multibody joint of body `{}` (parent `{}`)",
+                body.name,
+                model.bodies()[p].name
+            ))
         })?;
     }
     let root_link = *multibody_joints.rigid_body_link(handles[0]).expect("root is a multibody link");
     let mb_index = root_link.multibody;
-    let links: Vec<usize> = handles.iter().map(|h| multibody_joints.rigid_body_link(*h).expect("every body is a link").id).collect();
+    let links: Vec<usize> =
+        handles.iter().map(|h| multibody_joints.rigid_body_link(*h).expect("every body is a link").id).collect();
 
     let mut dof_child = vec![0; n];
     let mut dof_parent = vec![0; n];
@@ -243,7 +252,8 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         let [hx, hy, hz] = w.half_extents;
         let centre = DVec3::new(face_x + hx, hand_pose0.translation.y, hand_pose0.translation.z);
         let body = bodies.insert(RigidBodyBuilder::kinematic_position_based().translation(centre).can_sleep(false));
-        let collider = colliders.insert_with_parent(ColliderBuilder::cuboid(hx, hy, hz).friction(0.0), body, &mut bodies);
+        let collider =
+            colliders.insert_with_parent(ColliderBuilder::cuboid(hx, hy, hz).friction(0.0), body, &mut bodies);
         let hand_collider = match w.model {
             WallModel::Spring => None,
             WallModel::RapierContact => {
@@ -273,18 +283,17 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         mb.update_rigid_bodies(&mut bodies, true);
     }
 
-    let mut params = IntegrationParameters::default();
-    params.dt = settings.dt;
-    params.num_solver_iterations = settings.substeps;
-    params.num_internal_pgs_iterations = settings.solver_iterations;
+    let params = IntegrationParameters {
+        dt: settings.dt,
+        num_solver_iterations: settings.substeps,
+        num_internal_pgs_iterations: settings.solver_iterations,
+        ..IntegrationParameters::default()
+    };
 
     let damper_limits = damper_limits(model, &data, settings, &sole_frames);
     if settings.joint_damper_kd > 0.0 {
-        let (k, &limit) = damper_limits
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(b.1))
-            .expect("at least one joint");
+        let (k, &limit) =
+            damper_limits.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).expect("at least one joint");
         if settings.joint_damper_kd >= limit {
             return Err(PlantError::UnstableDamping {
                 k_d: settings.joint_damper_kd,
@@ -327,7 +336,6 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         hand_body: hand.body.index(),
         hand_placement: hand.placement,
         soles,
-        ground,
         wall,
         push: 0.0,
         damper_limits,

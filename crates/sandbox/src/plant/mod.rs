@@ -217,7 +217,6 @@ pub struct Plant {
     hand_body: usize,
     hand_placement: Isometry3<f64>,
     soles: [Sole; 2],
-    ground: RigidBodyHandle,
     wall: Option<Wall>,
     /// Current push force of the hand on the wall, N (+x).
     push: f64,
@@ -272,7 +271,11 @@ impl Plant {
     /// If `q.joints` or `v` does not have the model's sizes.
     pub fn state(&self, q: &mut Configuration, v: &mut DVector<f64>) {
         let n = self.dof_col.len();
-        assert!(q.joints.len() == n && v.len() == n + 6, "Plant::state: buffers must have {n} joints and {} velocities", n + 6);
+        assert!(
+            q.joints.len() == n && v.len() == n + 6,
+            "Plant::state: buffers must have {n} joints and {} velocities",
+            n + 6
+        );
         let mb = self.multibody();
         q.base = self.waist_pose();
         let nu = mb.generalized_velocity();
@@ -421,7 +424,7 @@ impl Plant {
                 continue;
             }
             let d = self.sole_drift(sole);
-            if !(d <= self.settings.foot_drift_limit) {
+            if d.is_nan() || d > self.settings.foot_drift_limit {
                 return Err(PlantError::Diverged {
                     t: self.t,
                     quantity: format!(
@@ -572,9 +575,12 @@ fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
 fn quat_error_basis(q1: DQuat, q2: DQuat) -> DMat3 {
     let v1 = DVec3::new(q1.x, q1.y, q1.z);
     let v2 = DVec3::new(q2.x, q2.y, q2.z);
-    let cross = |a: DVec3| DMat3::from_cols(DVec3::new(0.0, a.z, -a.y), DVec3::new(-a.z, 0.0, a.x), DVec3::new(a.y, -a.x, 0.0));
+    let cross =
+        |a: DVec3| DMat3::from_cols(DVec3::new(0.0, a.z, -a.y), DVec3::new(-a.z, 0.0, a.x), DVec3::new(a.y, -a.x, 0.0));
     let outer = DMat3::from_cols(v1 * v2.x, v1 * v2.y, v1 * v2.z);
-    let d = (outer + DMat3::from_diagonal(DVec3::splat(q1.w * q2.w)) - cross(v1 * q2.w + v2 * q1.w) + cross(v1) * cross(v2)) * 0.5;
+    let d = (outer + DMat3::from_diagonal(DVec3::splat(q1.w * q2.w)) - cross(v1 * q2.w + v2 * q1.w)
+        + cross(v1) * cross(v2))
+        * 0.5;
     let sgn = if q1.dot(q2) < 0.0 { -1.0 } else { 1.0 };
     d.transpose() * sgn
 }

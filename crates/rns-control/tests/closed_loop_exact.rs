@@ -1,14 +1,15 @@
-//! Closed loop of the RNS controller on the exact model (no Rapier): both soles held by ideal
-//! constraints (KKT solve each step, Baumgarte-stabilised), the wall a virtual spring along x at the
-//! right hand. Prints the errors over time. `cargo run --release -p rns-control --example ideal_loop`.
+//! Closed loop of the RNS controller on the exact model, independent of any physics engine: both
+//! soles held by ideal constraints (the paper's Lagrange multipliers: a KKT solve each step,
+//! Baumgarte-stabilised), the wall a virtual spring along x at the right hand, semi-implicit Euler
+//! with the paper's 1 ms step. The paper's outcome (section 4) must hold on this plant too.
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3, Vector6};
 use rns_control::controller::{Gains, MeasuredState, RnsController};
 use rns_control::task::TaskSpec;
 use rns_control::{frame_jacobian, frame_jacobian_dot_times_v, Configuration, Data, Model};
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
+#[test]
+fn paper_scenario_converges_on_the_exact_model() {
     let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap();
     let mut data = Data::new(&model);
     let (nv, n) = (model.nv(), model.n_joints());
@@ -19,10 +20,7 @@ fn main() {
     ];
     q.joints.copy_from_slice(&posture);
     let mut v = DVector::zeros(nv);
-    let mut gains = Gains::default();
-    if args.len() > 1 {
-        gains.k_d = args[1].parse().unwrap();
-    }
+    let gains = Gains::default();
     let mut ctl = RnsController::new(&model, &mut data, gains, &TaskSpec::default(), &q, &v).unwrap();
     let frames = ctl.frames();
     let wall_x = data.frame_pose[frames[2].index()].translation.x;
@@ -32,24 +30,19 @@ fn main() {
     let mut jf = DMatrix::zeros(12, nv);
     let mut jac = Matrix6xX::zeros(nv);
     let mut push = Vector3::zeros();
+    let (mut peak_hand, mut peak_com, mut max_speed_last_second) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let mut final_report = None;
     for step in 0..=12000 {
         let t = step as f64 * dt;
         let s = MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] };
         let r = ctl.step(&model, &mut data, t, &s).unwrap().clone();
-        if step % 500 == 0 {
-            let maxv = v.rows(6, n).amax();
-            println!(
-                "t={t:5.2} hand_err=[{:7.3} {:7.3} {:7.3}]mm force_err={:7.4}N com_err=[{:7.3} {:7.3} {:7.3}]mm lc={:.2e} max|dθ|={:.2e}",
-                r.hand_position_error[0].x * 1e3,
-                r.hand_position_error[0].y * 1e3,
-                r.hand_position_error[0].z * 1e3,
-                r.hand_force_error[0].x,
-                r.com_error.x * 1e3,
-                r.com_error.y * 1e3,
-                r.com_error.z * 1e3,
-                r.angular_momentum_com.norm(),
-                maxv
-            );
+        peak_hand = peak_hand.max(r.hand_position_error[0].norm());
+        peak_com = peak_com.max(r.com_error.norm());
+        if t >= 11.0 - 1e-9 {
+            max_speed_last_second = max_speed_last_second.max(v.rows(6, n).amax());
+        }
+        if step == 12000 {
+            final_report = Some(r.clone());
         }
         // Plant: M ν̇ + C + G = [0; τ] + J_Fᵀ λ + J_Hᵀ f_wall, J_F ν̇ = −J̇_F ν − Baumgarte.
         let mut rhs = -(&data.bias_velocity + &data.bias_gravity);
@@ -90,4 +83,15 @@ fn main() {
         let pen = x - wall_x;
         push = Vector3::new(if pen > 0.0 { (k_wall * pen + c_wall * xdot).max(0.0) } else { 0.0 }, 0.0, 0.0);
     }
+    let r = final_report.unwrap();
+    // The errors appear (the hand lags its 30 mm stroke and presses 3 mm into the 1000 N/m wall,
+    // the CoM lags its 20 mm stroke) ...
+    assert!(peak_hand > 2e-3, "peak hand error {peak_hand}");
+    assert!(peak_com > 1e-4, "peak CoM error {peak_com}");
+    // ... and converge, with the thresholds of the plant issue (section 4 of the paper).
+    assert!(r.hand_position_error[0].norm() < 1e-3, "final hand error {:?}", r.hand_position_error[0]);
+    assert!(r.hand_force_error[0].x.abs() < 0.05, "final force error {}", r.hand_force_error[0].x);
+    assert!(r.com_error.norm() < 1e-3, "final CoM error {:?}", r.com_error);
+    assert!(r.angular_momentum_com.norm() < 1e-4, "final l_c {:?}", r.angular_momentum_com);
+    assert!(max_speed_last_second < 1e-2, "joint speed over 11-12 s {max_speed_last_second}");
 }
