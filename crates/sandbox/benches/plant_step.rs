@@ -2,6 +2,9 @@
 //! pure joint torques, gravity on, spring wall (no contact), dt = 1 ms, 1 substep × 4 PGS
 //! iterations (the scenario defaults).
 
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DVector, Isometry3};
 use rns_control::{Configuration, Model};
@@ -20,17 +23,25 @@ fn bench(c: &mut Criterion) {
     let settings = PlantSettings::default();
     let tau = DVector::zeros(model.n_joints());
     c.bench_function("plant_step", |b| {
-        // A fresh plant per batch: with τ = 0 the limp robot folds, and a long run would
-        // eventually measure a collapsed posture instead of the standing one.
-        b.iter_batched_ref(
-            || Plant::new(&model, &q0, &settings).expect("plant builds"),
-            |plant| {
-                for _ in 0..10 {
-                    plant.step(&tau).expect("step");
+        // One iteration = one step. With τ = 0 the limp robot folds, so a long run would end up
+        // measuring a collapsed, fast-moving robot (Rapier then takes its energy-guard path):
+        // restart from the standing posture every 20 steps (20 ms, a 2 mm sag), outside the
+        // timed region.
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            let mut done = 0;
+            while done < iters {
+                let mut plant = Plant::new(&model, &q0, &settings).expect("plant builds");
+                let chunk = (iters - done).min(20);
+                let start = Instant::now();
+                for _ in 0..chunk {
+                    plant.step(black_box(&tau)).expect("step");
                 }
-            },
-            criterion::BatchSize::LargeInput,
-        )
+                total += start.elapsed();
+                done += chunk;
+            }
+            total
+        })
     });
 }
 

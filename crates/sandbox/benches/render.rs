@@ -72,6 +72,19 @@ fn bench(c: &mut Criterion) {
         })
     });
     group.finish();
+
+    // Where the time goes (same scene and camera).
+    let mut group = c.benchmark_group("render_640x480_variants");
+    group.sample_size(10);
+    for (name, s) in [
+        ("no_shadows", RenderSettings { shadows: false, ..settings }),
+        ("no_msaa", RenderSettings { msaa: 1, ..settings }),
+        ("no_msaa_no_shadows", RenderSettings { msaa: 1, shadows: false, ..settings }),
+    ] {
+        let mut r = Renderer::new(&s).unwrap_or_else(|e| panic!("{e}"));
+        group.bench_function(name, |b| b.iter(|| r.draw(&scene, &camera).expect("draw")));
+    }
+    group.finish();
 }
 
 criterion_group!(benches, bench);
