@@ -64,9 +64,10 @@ fn mass_matrix_matches_rns_control_at_random_configurations() {
         rns_control::mass_matrix(&model, &mut data);
         let e = rel_err(&m_rapier, &data.mass_matrix);
         println!("trial {trial}: |M_rapier - M| / |M| = {e:.2e}");
-        // Both are exact rigid-body algorithms in f64; Rapier's M comes back through an LU
-        // inverse (cond(M) ~ 1e4..1e5), so agreement is ~1e-12; 1e-9 leaves room and still
-        // catches any wrong inertia, CoM, axis or armature (those give ≥ 1e-4).
+        // Both are exact rigid-body algorithms in f64 and Rapier's M is rebuilt from its own
+        // LU factors, so they agree to rounding (measured 6e-17..9e-17). 1e-9 leaves room and
+        // still catches any wrong inertia, CoM, axis, armature or velocity mapping (≥ 1e-7:
+        // glamx's closed-form inertia eigen solver alone gave 3e-7, see plant/build.rs).
         assert!(e < 1e-9, "trial {trial}: relative error {e:.3e}");
     }
 }

@@ -144,9 +144,19 @@ fn pd(q: &Configuration, v: &DVector<f64>, q_ref: &Configuration, out: &mut DVec
 
 #[test]
 fn welded_feet_hold_and_carry_the_weight() {
+    welded_feet_check(1);
+}
+
+#[test]
+fn welded_feet_wrenches_with_substeps() {
+    // Rapier keeps the last substep's impulses only: the wrench scales them by substeps / dt.
+    welded_feet_check(4);
+}
+
+fn welded_feet_check(substeps: usize) {
     let model = model();
     let q0 = q_init(&model);
-    let mut settings = PlantSettings::default();
+    let mut settings = PlantSettings { substeps, ..PlantSettings::default() };
     settings.wall.enabled = false;
     let mut plant = Plant::new(&model, &q0, &settings).unwrap();
     let mut q = q0.clone();
@@ -160,7 +170,7 @@ fn welded_feet_hold_and_carry_the_weight() {
         plant.step(&tau).unwrap();
         max_drift = max_drift.max(plant.foot_drift());
     }
-    println!("PD-held posture: max sole drift over 0.5 s = {max_drift:.3e} m");
+    println!("PD-held posture, {substeps} substep(s): max sole drift over 0.5 s = {max_drift:.3e} m");
     // The impulse welds hold to well under 0.1 mm.
     assert!(max_drift < 1e-4, "max sole drift {:.3e} m", max_drift);
 
@@ -199,7 +209,7 @@ fn welded_feet_hold_and_carry_the_weight() {
     let ldot = (l1 - l0) / settings.dt;
     let e_f = (f_sum + g - pdot).norm();
     let e_m = (m_sum + ((c0 + c1) * 0.5).cross(&g) - ldot).norm();
-    println!("Σ f = {f_sum:?}, ṗ = {pdot:?}: |Σf + mg − ṗ| = {e_f:.3e} N; moment residual {e_m:.3e} N·m");
+    println!("{substeps} substep(s): Σ f = {f_sum:?}, ṗ = {pdot:?}: |Σf + mg − ṗ| = {e_f:.3e} N; moment residual {e_m:.3e} N·m");
     // Time discretisation (momenta at the step ends vs. the impulse over the step) leaves
     // O(dt) of the force variation (measured 6e-4 N, 5e-4 N·m); 0.1 % of the weight, and that
     // times 0.2 m (the CoM height above the soles) for moments, are far below a sign or a
@@ -337,4 +347,33 @@ fn settings_and_inputs_are_checked() {
         Some(PlantError::Diverged { quantity, .. }) => assert!(quantity.contains("sole"), "{quantity}"),
         other => panic!("expected Diverged, got {other:?}"),
     }
+}
+
+#[test]
+fn same_inputs_give_bit_identical_runs() {
+    let model = model();
+    let q0 = q_init(&model);
+    let settings = PlantSettings::default();
+    let run = || {
+        let mut plant = Plant::new(&model, &q0, &settings).unwrap();
+        let mut q = q0.clone();
+        let mut v = DVector::zeros(model.nv());
+        let mut tau = DVector::zeros(model.n_joints());
+        for _ in 0..100 {
+            plant.state(&mut q, &mut v);
+            pd(&q, &v, &q0, &mut tau);
+            plant.step(&tau).unwrap();
+        }
+        plant.state(&mut q, &mut v);
+        (q, v, plant.foot_wrenches(), plant.hand_push_force())
+    };
+    let a = run();
+    let b = run();
+    assert_eq!(a, b);
+    // Print the per-joint damper limits for the record.
+    let plant = Plant::new(&model, &q0, &settings).unwrap();
+    for (name, l) in model.joint_names().iter().zip(plant.joint_damper_limits()) {
+        print!("{name} {l:.0}  ");
+    }
+    println!();
 }

@@ -21,7 +21,9 @@
 //! Rapier's free-root generalized velocity `[v; ω]` is **the world velocity of the root rigid
 //! body's centre of mass** (the root link's body Jacobian is the identity and its children's
 //! lever arms start at the root's world CoM), while the root *pose* is integrated as
-//! `origin += v dt`. The two agree only when the root's local CoM is its frame origin, so the
+//! `origin += v dt`. The two agree only when the root's local CoM is its frame origin (measured:
+//! a lone root with its CoM 0.1 m off its origin, given ω = 1 rad/s and v = 0, keeps its origin
+//! fixed and swings its CoM round it, i.e. moves its CoM with zero momentum). So the
 //! plant puts the root rigid body's frame **at the waist CoM** (waist axes): `P_root = P_B ·
 //! T(c_B)`, with `c_B` the waist CoM in the waist frame. Our `V_B` (velocity of the waist
 //! origin) follows from `v_B = v_c + [r]× ω`, `r = R_B c_B`, i.e. `ν = T ν_rapier` with

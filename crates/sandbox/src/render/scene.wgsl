@@ -48,14 +48,14 @@ fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
     // A receiver beyond the far plane (floor far below the casters) is still shadowed by
     // anything stored in the map: compare at depth 1, the value of an empty texel.
     let depth = min(ndc.z, 1.0);
-    var sum = 0.0;
-    for (var dy = -1; dy <= 1; dy += 1) {
-        for (var dx = -1; dx <= 1; dx += 1) {
-            let o = vec2<f32>(f32(dx), f32(dy)) * texel;
-            sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, depth);
-        }
-    }
-    return sum / 9.0;
+    // Four bilinear comparison taps at ±0.75 texel: a smooth ~3×3-texel penumbra for the
+    // price of four samples (texture fetches dominate on software rasterisers).
+    let o = 0.75 * texel;
+    var sum = textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-o, -o), depth);
+    sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(o, -o), depth);
+    sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-o, o), depth);
+    sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(o, o), depth);
+    return 0.25 * sum;
 }
 
 fn shade(base: vec3<f32>, n_in: vec3<f32>, p: vec3<f32>, spec_strength: f32) -> vec3<f32> {
@@ -78,24 +78,26 @@ fn shade(base: vec3<f32>, n_in: vec3<f32>, p: vec3<f32>, spec_strength: f32) -> 
 
 struct SkyOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) ndc: vec2<f32>,
+    // World direction of the eye ray; interpolating it linearly is exact for a ray direction.
+    @location(0) dir: vec3<f32>,
 };
 
+// Drawn last at the far plane with a LessEqual depth test: only pixels nothing else covered
+// run this shader.
 @vertex
 fn vs_sky(@builtin(vertex_index) i: u32) -> SkyOut {
     let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
     let y = f32(i & 2u) * 2.0 - 1.0;
+    let far = g.inv_view_proj * vec4<f32>(x, y, 1.0, 1.0);
     var out: SkyOut;
-    out.clip = vec4<f32>(x, y, 0.0, 1.0);
-    out.ndc = vec2<f32>(x, y);
+    out.clip = vec4<f32>(x, y, 1.0, 1.0);
+    out.dir = far.xyz / far.w - g.eye.xyz;
     return out;
 }
 
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
-    let far = g.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
-    let dir = normalize(far.xyz / far.w - g.eye.xyz);
-    return vec4<f32>(sky(dir), 1.0);
+    return vec4<f32>(sky(normalize(in.dir)), 1.0);
 }
 
 // ---------------------------------------------------------------- floor (one big quad)
