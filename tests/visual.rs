@@ -301,9 +301,8 @@ fn frame_shows_robot_wall_floor_and_sky() {
 
 #[test]
 fn no_backend_gives_the_install_hint() {
-    let err = Renderer::with_backends(&SETTINGS, wgpu::Backends::empty())
-        .err()
-        .expect("no backend cannot give an adapter");
+    let err =
+        Renderer::with_backends(&SETTINGS, wgpu::Backends::empty()).err().expect("no backend cannot give an adapter");
     let msg = err.to_string();
     assert!(matches!(err, RenderError::NoAdapter { .. }), "{msg}");
     assert!(msg.contains("apt-get install mesa-vulkan-drivers"), "{msg}");
@@ -323,10 +322,7 @@ fn bad_settings_and_scenes_are_errors_naming_the_field() {
         }
     }
     let mut r = Renderer::new(&SETTINGS).unwrap_or_else(|e| panic!("{e}"));
-    let nan_cam = Camera {
-        fov_y_deg: f32::NAN,
-        ..Camera::default()
-    };
+    let nan_cam = Camera { fov_y_deg: f32::NAN, ..Camera::default() };
     let err = r.render(&Scene::default(), &nan_cam).unwrap_err().to_string();
     assert!(err.contains("fov_y_deg"), "{err}");
     let mut scene = Scene::default();

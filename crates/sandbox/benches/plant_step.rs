@@ -1,41 +1,61 @@
-//! The bare Rapier step of HOAP-2: both feet welded at the standing posture, τ = 0 applied as
-//! pure joint torques, gravity on, spring wall (no contact), dt = 1 ms, 1 substep × 4 PGS
-//! iterations (the scenario defaults).
+//! The bare Rapier step of HOAP-2 and one closed-loop step (state read-back + RNS controller +
+//! plant step), both at the scenario defaults (shipped `assets/sandbox.toml`: dt = 1 ms,
+//! 1 substep × 4 PGS iterations, both feet welded, spring wall).
+//!
+//! The bare step applies the controller's static holding torque of t = 0, so the robot stands
+//! still as it does in the scenario (a limp robot would fold and measure Rapier on a collapsing
+//! robot instead). The closed-loop step runs the scenario itself from t = 0; both restart from
+//! the initial posture every 2000 steps, outside the timed region.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{DVector, Isometry3};
-use rns_control::{Configuration, Model};
-use sandbox::plant::{Plant, PlantSettings};
+use nalgebra::Vector3;
+use rns_control::controller::MeasuredState;
+use sandbox::config::load_config;
+use sandbox::scenario::{setup, Setup};
 
 fn bench(c: &mut Criterion) {
-    let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf"))
-        .expect("assets/hoap2.urdf loads");
-    let leg = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-    let mut j = Vec::new();
-    j.extend_from_slice(&leg);
-    j.extend_from_slice(&leg);
-    j.extend_from_slice(&[0.6, 0.15, 0.0, -1.2]);
-    j.extend_from_slice(&[1.745329, 0.0, 0.0, -0.523599]);
-    let q0 = Configuration { base: Isometry3::identity(), joints: DVector::from_vec(j) };
-    let settings = PlantSettings::default();
-    let tau = DVector::zeros(model.n_joints());
+    let config = load_config(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")), &[])
+        .expect("shipped config loads");
+    let dt = config.simulation.dt;
+    let chunk_len = 2000u64;
+
     c.bench_function("plant_step", |b| {
-        // One iteration = one step. With τ = 0 the limp robot folds, so a long run would end up
-        // measuring a collapsed, fast-moving robot (Rapier then takes its energy-guard path):
-        // restart from the standing posture every 20 steps (20 ms, a 2 mm sag), outside the
-        // timed region.
         b.iter_custom(|iters| {
             let mut total = Duration::ZERO;
             let mut done = 0;
             while done < iters {
-                let mut plant = Plant::new(&model, &q0, &settings).expect("plant builds");
-                let chunk = (iters - done).min(20);
+                let Setup { model, mut data, mut plant, mut controller, q, v, .. } = setup(&config).expect("setup");
+                let s = MeasuredState { q: &q, v: &v, hand_push_force: [Vector3::zeros(); 2] };
+                let tau = controller.step(&model, &mut data, 0.0, &s).expect("step").tau_ref.clone();
+                let chunk = (iters - done).min(chunk_len);
                 let start = Instant::now();
                 for _ in 0..chunk {
-                    plant.step(black_box(&tau)).expect("step");
+                    plant.step(black_box(&tau)).expect("plant step");
+                }
+                total += start.elapsed();
+                done += chunk;
+            }
+            total
+        })
+    });
+
+    c.bench_function("closed_loop_step", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            let mut done = 0;
+            while done < iters {
+                let Setup { model, mut data, mut plant, mut controller, mut q, mut v, .. } = setup(&config).expect("setup");
+                let chunk = (iters - done).min(chunk_len);
+                let start = Instant::now();
+                for k in 0..chunk {
+                    plant.state(&mut q, &mut v);
+                    let push = plant.hand_push_force();
+                    let s = MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] };
+                    let r = controller.step(&model, &mut data, k as f64 * dt, &s).expect("controller step");
+                    plant.step(black_box(&r.tau_ref)).expect("plant step");
                 }
                 total += start.elapsed();
                 done += chunk;

@@ -105,9 +105,7 @@ fn new_instance_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
     })
 }
 
-fn request_adapter(
-    backends: wgpu::Backends,
-) -> Result<(wgpu::Instance, wgpu::Adapter), RenderError> {
+fn request_adapter(backends: wgpu::Backends) -> Result<(wgpu::Instance, wgpu::Adapter), RenderError> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends,
         ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
@@ -195,10 +193,7 @@ impl Renderer {
     ///
     /// # Errors
     /// As [`Renderer::new`].
-    pub fn with_backends(
-        settings: &RenderSettings,
-        backends: wgpu::Backends,
-    ) -> Result<Renderer, RenderError> {
+    pub fn with_backends(settings: &RenderSettings, backends: wgpu::Backends) -> Result<Renderer, RenderError> {
         let (_instance, adapter) = request_adapter(backends)?;
         let adapter_info = adapter.get_info();
         let adapter_limits = adapter.limits();
@@ -370,7 +365,8 @@ impl Renderer {
             })
         };
         let layouts = mesh_vertex_layouts();
-        let sky_pipeline = pipeline("sky", "vs_sky", "fs_sky", &[], None, depth(false, wgpu::CompareFunction::Always));
+        let sky_pipeline =
+            pipeline("sky", "vs_sky", "fs_sky", &[], None, depth(false, wgpu::CompareFunction::LessEqual));
         let floor_pipeline =
             pipeline("floor", "vs_floor", "fs_floor", &[], None, depth(true, wgpu::CompareFunction::Less));
         let mesh_pipeline = pipeline(
@@ -643,14 +639,15 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            // Front to back so early depth testing skips hidden fragments: meshes, then the
+            // floor behind them, then the sky only where nothing was drawn.
             pass.set_bind_group(0, &self.main_bind_group, &[]);
-            pass.set_pipeline(&self.sky_pipeline);
-            pass.draw(0..3, 0..1);
             pass.set_pipeline(&self.mesh_pipeline);
             self.draw_meshes(&mut pass, &ranges);
-            // Floor last: the robot occludes most of it, so early depth rejects those pixels.
             pass.set_pipeline(&self.floor_pipeline);
             pass.draw(0..6, 0..1);
+            pass.set_pipeline(&self.sky_pipeline);
+            pass.draw(0..3, 0..1);
         }
         if copy_out {
             encoder.copy_texture_to_buffer(

@@ -193,9 +193,10 @@ pub struct RenderSettings {
 }
 
 impl Default for RenderSettings {
-    /// 640×480, 4× MSAA, 2048² shadow map.
+    /// 640×480, 4× MSAA, 1024² shadow map (about 0.7 mm per texel over the robot and the
+    /// wall, finer than a pixel at this size).
     fn default() -> Self {
-        RenderSettings { width: 640, height: 480, msaa: 4, shadows: true, shadow_map_size: 2048 }
+        RenderSettings { width: 640, height: 480, msaa: 4, shadows: true, shadow_map_size: 1024 }
     }
 }
 
