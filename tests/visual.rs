@@ -26,7 +26,8 @@ use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
 use sandbox::render::compare::{compare, diff_image, Comparison, Tolerance};
 use sandbox::render::{
-    robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Renderer, Scene, Shape,
+    robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderError, RenderSettings, Renderer, Scene,
+    Shape,
 };
 
 /// Size of the compared frames: small enough for llvmpipe in CI, large enough that a 3°

@@ -73,18 +73,18 @@ pub fn build_scene(model: &Model, wall: &WallGeometry, floor_z: f64, state: &Fra
     });
     robot_instances(model, &state.body_poses, &mut scene.instances);
     if state.push_force > 1e-3 {
-        // The wall's reaction on the hand points along −x; the arrow ends at the hand point.
+        // The wall's reaction on the hand points along −x: drawn from the hand point towards the
+        // robot, so that it stands out of the wall.
         let len = state.push_force * ARROW_M_PER_N;
-        let origin = state.hand + Vector3::new(len, 0.0, 0.0);
         scene.arrows.push(Arrow {
-            origin: Point3::from(origin).cast(),
+            origin: Point3::from(state.hand).cast(),
             vector: Vector3::new(-len, 0.0, 0.0).cast(),
             radius: 0.004,
             color: [0.85, 0.15, 0.1, 1.0],
         });
     }
     if stripe.len() >= 2 {
-        scene.polylines.push(Polyline { points: stripe.to_vec(), radius: 0.003, color: [0.1, 0.45, 0.9, 1.0] });
+        scene.polylines.push(Polyline { points: stripe.to_vec(), radius: 0.005, color: [0.1, 0.45, 0.9, 1.0] });
     }
     scene.floor_markers.push(FloorMarker {
         xy: [state.com.x as f32, state.com.y as f32],

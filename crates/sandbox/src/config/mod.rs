@@ -252,7 +252,7 @@ impl Default for RenderConfig {
 
 impl Default for CameraConfig {
     fn default() -> Self {
-        Self { eye: [0.55, -0.75, 0.05], target: [0.05, 0.0, -0.07], fov_deg: 40.0 }
+        Self { eye: [-0.26, -0.72, 0.18], target: [0.07, 0.0, -0.01], fov_deg: 40.0 }
     }
 }
 

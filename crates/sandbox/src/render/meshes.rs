@@ -29,7 +29,7 @@ impl Mesh {
 }
 
 /// Segments around cylinders, cones and spheres: smooth at 640×480 for the robot's size.
-const SEGMENTS: usize = 32;
+const SEGMENTS: usize = 20;
 
 /// Cube [-1, 1]³ with flat faces (4 own vertices per face so normals are sharp).
 pub(crate) fn unit_box() -> Mesh {
