@@ -17,7 +17,13 @@ fn out_dir(name: &str) -> PathBuf {
 }
 
 fn run_to(config: &SandboxConfig, dir: &Path, csv: bool) -> RunSummary {
-    let opts = RunOptions { out_dir: dir.to_path_buf(), render_frames: false, progress: false, write_csv: csv, write_plot: true };
+    let opts = RunOptions {
+        out_dir: dir.to_path_buf(),
+        render_frames: false,
+        progress: false,
+        write_csv: csv,
+        write_plot: true,
+    };
     run(config, &opts, None).expect("the shipped scenario runs")
 }
 

@@ -13,46 +13,45 @@
 //!   pixels, yellow: visible but tolerated) are written and their paths printed.
 //! * **Adding a scene** is one line in [`CASES`]: a name and a function from the [`Fixture`]
 //!   to a scene and a camera, e.g. a closed-loop frame
-//!   `("closed_loop_t2_50", |f| (f.scene(&poses_at(2.5), true), Camera::default()))` where
-//!   `poses_at` returns the body poses (world) at that time.
+//!   `("closed_loop_t02_5", |f| (f.closed_loop(2.5), Camera::default()))`.
 //! * Needs a wgpu adapter; without a GPU install Mesa's llvmpipe:
 //!   `apt-get install mesa-vulkan-drivers`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 use image::RgbaImage;
 use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
+use sandbox::config::{load_config, SandboxConfig};
+use sandbox::frames::{build_scene, stripe_point, FrameState, WallGeometry, WIPING_FORCE_N};
 use sandbox::render::compare::{compare, diff_image, Comparison, Tolerance};
-use sandbox::render::{
-    robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderError, RenderSettings, Renderer, Scene,
-    Shape,
-};
+use sandbox::render::{Arrow, Camera, Instance, RenderError, RenderSettings, Renderer, Scene, Shape};
+use sandbox::scenario::{poses_at, setup};
 
 /// Size of the compared frames: small enough for llvmpipe in CI, large enough that a 3°
 /// shoulder change moves the arm by a few pixels.
 const SETTINGS: RenderSettings =
     RenderSettings { width: 160, height: 120, msaa: 4, shadows: true, shadow_map_size: 1024 };
 
-/// Standing posture, DOF order RLEG1..6, LLEG1..6, RARM1..4, LARM1..4 (rad): knees bent, right
-/// hand forward on the wall, left arm hanging.
-const STANDING: [f64; 20] = [
-    0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, // right leg
-    0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, // left leg
-    0.5, 0.2, 0.0, -1.0, // right arm
-    1.745329, 0.0, 0.0, -0.523599, // left arm
-];
 /// DOF index of RARM1 (right shoulder pitch).
 const RARM1: usize = 12;
 
 type Build = fn(&Fixture) -> (Scene, Camera);
 
-/// The regression scenes: one line each.
+/// The regression scenes: one line each. `standing*` are the t = 0 posture of the shipped
+/// config posed by forward kinematics (the perturbation tests below change them);
+/// `closed_loop_*` are frames of the closed-loop Rapier run of the shipped config, built by the
+/// same code as `frames/` of `sandbox` (robot, wall, reaction arrow, wiped stripe, CoM marker).
 const CASES: &[(&str, Build)] = &[
-    ("standing", |f| (f.standing(&STANDING, false), Camera::default())),
-    ("standing_overlays", |f| (f.standing(&STANDING, true), Camera::default())),
-    ("standing_side", |f| (f.standing(&STANDING, true), side_camera())),
+    ("standing", |f| (f.standing(&f.standing_q, false), Camera::default())),
+    ("standing_overlays", |f| (f.standing(&f.standing_q, true), Camera::default())),
+    ("standing_side", |f| (f.standing(&f.standing_q, true), side_camera())),
+    ("closed_loop_t00_0", |f| (f.closed_loop(0.0), Camera::default())),
+    ("closed_loop_t02_5", |f| (f.closed_loop(2.5), Camera::default())),
+    ("closed_loop_t05_0", |f| (f.closed_loop(5.0), Camera::default())),
+    ("closed_loop_t07_5", |f| (f.closed_loop(7.5), Camera::default())),
+    ("closed_loop_t10_0", |f| (f.closed_loop(10.0), Camera::default())),
 ];
 
 /// A view from the robot's right, level with the chest: the hand on the wall in profile.
@@ -65,20 +64,39 @@ fn side_camera() -> Camera {
     }
 }
 
-/// The HOAP-2 model and the wall, placed once from the t = 0 standing posture (so a perturbed
-/// arm moves against a wall that stays put).
+/// Frame rate of the closed-loop frames kept for the tests (the stripe is built from them).
+const FPS: f64 = 30.0;
+
+/// The HOAP-2 model, the shipped config and its wall, placed once from the t = 0 posture (so a
+/// perturbed arm moves against a wall that stays put).
 pub struct Fixture {
     model: Model,
-    /// Right hand (RARMEE) at t = 0 in the standing posture, world.
-    hand0: Point3<f32>,
+    config: SandboxConfig,
+    wall: WallGeometry,
+    floor_z: f64,
+    /// Joint angles at t = 0 (the shipped `robot.initial_posture`), DOF order.
+    pub standing_q: [f64; 20],
+    /// Right hand (RARMEE) at t = 0, world.
+    hand0: Vector3<f64>,
+    closed_loop: OnceLock<Vec<FrameState>>,
 }
 
 impl Fixture {
     fn new() -> Fixture {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf");
-        let model = Model::from_urdf_file(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let (_, hand0) = fk(&model, &STANDING);
-        Fixture { model, hand0 }
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/sandbox.toml");
+        let config = load_config(&path, &[]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let setup = setup(&config).unwrap_or_else(|e| panic!("{e}"));
+        let standing_q = config.robot.initial_posture.joint_angles();
+        let (_, hand0) = fk(&setup.model, &standing_q);
+        Fixture {
+            wall: setup.wall,
+            floor_z: setup.floor_z,
+            model: setup.model,
+            config,
+            standing_q,
+            hand0,
+            closed_loop: OnceLock::new(),
+        }
     }
 
     /// Body poses (world) for joint angles `joints` with the waist at the origin.
@@ -86,56 +104,66 @@ impl Fixture {
         fk(&self.model, joints).0
     }
 
-    /// Robot at `body_poses` in front of the wall; `overlays` adds the hand-force arrow, a
-    /// wiped stripe on the wall and the CoM floor marker.
+    /// Robot at `body_poses` in front of the wall; `overlays` adds a 4 N reaction arrow at the
+    /// hand, a wiped stripe on the wall and the CoM floor marker.
     pub fn scene(&self, body_poses: &[Isometry3<f64>], overlays: bool) -> Scene {
-        let h = self.hand0;
-        let mut s = Scene { floor_height: -0.2102, ..Scene::default() };
-        robot_instances(&self.model, body_poses, &mut s.instances);
-        // The default wall of the sandbox config: 0.4 × 0.4 m, 2 cm thick, face through the
-        // hand at t = 0, centred on it.
-        s.instances.push(Instance {
-            shape: Shape::Box { half_extents: Vector3::new(0.01, 0.2, 0.2) },
-            pose: Isometry3::translation(h.x + 0.01, h.y, h.z),
-            color: [0.86, 0.82, 0.72, 1.0],
-        });
-        if overlays {
-            // Push of 8 N drawn at 1 cm/N, on the hand along -x (force on the robot).
-            s.arrows.push(Arrow {
-                origin: h - Vector3::new(0.005, 0.0, 0.0),
-                vector: Vector3::new(-0.08, 0.0, 0.0),
-                radius: 0.003,
-                color: [0.9, 0.12, 0.08, 1.0],
-            });
-            s.polylines.push(Polyline {
-                points: (0..=40)
-                    .map(|i| {
-                        let t = i as f32 / 40.0;
-                        Point3::new(h.x - 0.002, h.y + 0.08 * (t * std::f32::consts::TAU).sin(), h.z - 0.06 * t)
-                    })
-                    .collect(),
-                radius: 0.003,
-                color: [0.1, 0.55, 0.95, 1.0],
-            });
-            s.floor_markers.push(FloorMarker { xy: [0.01, 0.0], radius: 0.015, color: [1.0, 0.6, 0.0, 1.0] });
+        let state = FrameState {
+            t: 0.0,
+            body_poses: body_poses.to_vec(),
+            hand: self.hand0,
+            push_force: if overlays { 4.0 } else { 0.0 },
+            com: Vector3::new(0.01, 0.0, 0.0),
+        };
+        let stripe: Vec<Point3<f32>> = if overlays {
+            (0..=40)
+                .map(|i| {
+                    let t = i as f64 / 40.0;
+                    let p = self.hand0 + Vector3::new(0.0, 0.03 * (t * std::f64::consts::TAU).sin(), -0.05 * t);
+                    stripe_point(&self.wall, &p)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut scene = Scene::default();
+        build_scene(&self.model, &self.wall, self.floor_z, &state, &stripe, &mut scene);
+        if !overlays {
+            scene.floor_markers.clear();
         }
-        s
+        scene
     }
 
     /// [`Fixture::scene`] for a static posture.
     pub fn standing(&self, joints: &[f64; 20], overlays: bool) -> Scene {
         self.scene(&self.body_poses(joints), overlays)
     }
+
+    /// The frame of the closed-loop run at `t` (a multiple of 1/30 s, ≤ 10 s), with the stripe
+    /// wiped so far. The 10 s run is simulated once per test binary.
+    pub fn closed_loop(&self, t: f64) -> Scene {
+        let states = self.closed_loop.get_or_init(|| {
+            let times: Vec<f64> = (0..=(10.0 * FPS) as usize).map(|k| k as f64 / FPS).collect();
+            poses_at(&self.config, &times).unwrap_or_else(|e| panic!("closed loop: {e}"))
+        });
+        let k = (t * FPS).round() as usize;
+        let stripe: Vec<Point3<f32>> = states[..=k]
+            .iter()
+            .filter(|s| s.push_force > WIPING_FORCE_N)
+            .map(|s| stripe_point(&self.wall, &s.hand))
+            .collect();
+        let mut scene = Scene::default();
+        build_scene(&self.model, &self.wall, self.floor_z, &states[k], &stripe, &mut scene);
+        scene
+    }
 }
 
-fn fk(model: &Model, joints: &[f64; 20]) -> (Vec<Isometry3<f64>>, Point3<f32>) {
+fn fk(model: &Model, joints: &[f64; 20]) -> (Vec<Isometry3<f64>>, Vector3<f64>) {
     let mut data = Data::new(model);
     let mut q = Configuration::neutral(model);
     q.joints = DVector::from_row_slice(joints);
     forward_kinematics(model, &mut data, &q, &DVector::zeros(model.nv()));
     let hand = model.frame_id("RARMEE").expect("RARMEE frame in hoap2.urdf");
-    let h = data.frame_pose[hand.index()].translation.vector.cast::<f32>();
-    (data.body_pose.clone(), Point3::from(h))
+    (data.body_pose.clone(), data.frame_pose[hand.index()].translation.vector)
 }
 
 fn fixture() -> &'static Fixture {
@@ -230,7 +258,7 @@ fn goldens_match() {
 /// render while goldens are being regenerated (so UPDATE_GOLDENS runs do not race the file).
 fn standing_reference() -> RgbaImage {
     if updating() {
-        render(&fixture().standing(&STANDING, false), &Camera::default())
+        render(&fixture().standing(&fixture().standing_q, false), &Camera::default())
     } else {
         golden("standing")
     }
@@ -242,7 +270,7 @@ fn perturbed_rarm1_by_3_degrees_fails_and_sub_degree_noise_passes() {
     let reference = standing_reference();
     let mut fails_at = Vec::new();
     for deg in [0.25, 1.0, 3.0, -3.0] {
-        let mut q = STANDING;
+        let mut q = f.standing_q;
         q[RARM1] += f64::to_radians(deg);
         let img = render(&f.standing(&q, false), &Camera::default());
         let c = score(&reference, &img);
@@ -262,7 +290,7 @@ fn perturbed_rarm1_by_3_degrees_fails_and_sub_degree_noise_passes() {
 fn camera_moved_by_1_cm_fails_and_by_0_5_mm_passes() {
     let f = fixture();
     let reference = standing_reference();
-    let scene = f.standing(&STANDING, false);
+    let scene = f.standing(&f.standing_q, false);
     for axis in [Vector3::x(), Vector3::y(), Vector3::z(), -Vector3::x(), -Vector3::y(), -Vector3::z()] {
         for (dist, must_fail) in [(0.0005_f32, false), (0.01, true)] {
             let base = Camera::default();
@@ -340,7 +368,7 @@ fn bad_settings_and_scenes_are_errors_naming_the_field() {
 #[test]
 fn instance_buffer_grows_only_when_needed() {
     let mut r = Renderer::new(&SETTINGS).unwrap_or_else(|e| panic!("{e}"));
-    let small = fixture().standing(&STANDING, true);
+    let small = fixture().standing(&fixture().standing_q, true);
     let first = r.render(&small, &Camera::default()).unwrap();
     let cap0 = r.instance_capacity();
     // 2000 spheres on a grid: more than the initial capacity.
@@ -386,11 +414,11 @@ fn preview() {
 fn tolerates_what_another_gpu_changes_but_not_a_pixel_shift() {
     // Proxies for driver differences: a 2× finer shadow map (other PCF / depth rounding) and a
     // quarter-pixel camera jitter (other rasteriser snapping and sample positions) must pass;
-    // a whole-pixel shift must not. No MSAA at all is reported for the record (≈ 0.19 % here,
-    // just inside the limit: antialiasing alone does not break the goldens).
+    // a whole-pixel shift must not. Turning MSAA off entirely is only reported (≈ 0.2 % here,
+    // at the limit): far more antialiasing difference than two 4× MSAA drivers show.
     let f = fixture();
     let reference = standing_reference();
-    let scene = f.standing(&STANDING, false);
+    let scene = f.standing(&f.standing_q, false);
     let base = Camera::default();
     let report = |what: &str, c: &Comparison| {
         eprintln!("{what}: {:.4} % bad pixels, max delta {}", 100.0 * c.fraction, c.max_delta);
@@ -412,5 +440,24 @@ fn tolerates_what_another_gpu_changes_but_not_a_pixel_shift() {
         let c = score(&reference, &render(&scene, &moved));
         report(&format!("camera shifted {px} px sideways"), &c);
         assert_eq!(c.passes(), must_pass, "{px} px: {c:?}");
+    }
+}
+
+/// The closed-loop goldens guard the motion: the frame 2.5 s earlier or later (hand 15 mm along
+/// z, CoM 10 mm along y, the arrow and stripe grown or shrunk) fails against each golden.
+#[test]
+fn closed_loop_frames_2_5_s_apart_fail_against_each_other() {
+    if updating() {
+        return;
+    }
+    let f = fixture();
+    let times = [0.0, 2.5, 5.0, 7.5, 10.0];
+    let names =
+        ["closed_loop_t00_0", "closed_loop_t02_5", "closed_loop_t05_0", "closed_loop_t07_5", "closed_loop_t10_0"];
+    for i in 0..times.len() - 1 {
+        let (a, b) = (golden(names[i]), render(&f.closed_loop(times[i + 1]), &Camera::default()));
+        let c = score(&a, &b);
+        eprintln!("{} vs frame at {} s: {:.4} % bad pixels", names[i], times[i + 1], 100.0 * c.fraction);
+        assert!(!c.passes(), "{} does not tell t = {} s apart: {c:?}", names[i], times[i + 1]);
     }
 }

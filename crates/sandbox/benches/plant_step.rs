@@ -17,8 +17,9 @@ use sandbox::config::load_config;
 use sandbox::scenario::{setup, Setup};
 
 fn bench(c: &mut Criterion) {
-    let config = load_config(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")), &[])
-        .expect("shipped config loads");
+    let config =
+        load_config(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")), &[])
+            .expect("shipped config loads");
     let dt = config.simulation.dt;
     let chunk_len = 2000u64;
 
@@ -47,7 +48,8 @@ fn bench(c: &mut Criterion) {
             let mut total = Duration::ZERO;
             let mut done = 0;
             while done < iters {
-                let Setup { model, mut data, mut plant, mut controller, mut q, mut v, .. } = setup(&config).expect("setup");
+                let Setup { model, mut data, mut plant, mut controller, mut q, mut v, .. } =
+                    setup(&config).expect("setup");
                 let chunk = (iters - done).min(chunk_len);
                 let start = Instant::now();
                 for k in 0..chunk {

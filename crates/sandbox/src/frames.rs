@@ -17,10 +17,9 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rns_control::Model;
 
 use crate::render::{
-    contact_sheet, robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings,
-    Renderer, Scene, Shape,
+    contact_sheet, robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Renderer, Scene,
+    Shape,
 };
-
 
 /// Arrow length per newton of hand force, m/N (3 N → 6 cm).
 pub const ARROW_M_PER_N: f64 = 0.02;
@@ -57,7 +56,14 @@ pub struct FrameState {
 
 /// Builds the scene of one frame into `scene` (cleared first). `stripe` is the wiped path so far
 /// (hand points while pressing), drawn on the wall face.
-pub fn build_scene(model: &Model, wall: &WallGeometry, floor_z: f64, state: &FrameState, stripe: &[Point3<f32>], scene: &mut Scene) {
+pub fn build_scene(
+    model: &Model,
+    wall: &WallGeometry,
+    floor_z: f64,
+    state: &FrameState,
+    stripe: &[Point3<f32>],
+    scene: &mut Scene,
+) {
     scene.instances.clear();
     scene.arrows.clear();
     scene.polylines.clear();
@@ -211,9 +217,7 @@ fn render_thread(
                 .spawn(move || loop {
                     let job = rx.lock().map_err(|_| "png queue poisoned".to_string())?.recv();
                     match job {
-                        Ok((path, img)) => {
-                            img.save(&path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-                        }
+                        Ok((path, img)) => write_png_fast(&path, &img)?,
                         Err(_) => return Ok(()),
                     }
                 })
@@ -259,6 +263,18 @@ fn render_thread(
         Some(e) => Err(e),
         None => Ok(FramesWritten { frames: count, keyframes, adapter }),
     }
+}
+
+/// Writes an RGBA PNG with fast compression: frames are many and large, and the default level
+/// costs about three times the time of rendering one.
+pub fn write_png_fast(path: &Path, img: &RgbaImage) -> Result<(), String> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder;
+    let file = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let encoder = PngEncoder::new_with_quality(std::io::BufWriter::new(file), CompressionType::Fast, FilterType::Sub);
+    encoder
+        .write_image(img.as_raw(), img.width(), img.height(), image::ExtendedColorType::Rgba8)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 /// Tiles the keyframes into one image, four per row.

@@ -149,8 +149,13 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
 /// The render settings and camera of a config.
 pub fn render_settings(config: &SandboxConfig) -> (RenderSettings, Camera) {
     let r = &config.render;
-    let settings =
-        RenderSettings { width: r.width, height: r.height, msaa: r.msaa, shadows: r.shadows, ..RenderSettings::default() };
+    let settings = RenderSettings {
+        width: r.width,
+        height: r.height,
+        msaa: r.msaa,
+        shadows: r.shadows,
+        ..RenderSettings::default()
+    };
     let c = &r.camera;
     let camera = Camera {
         eye: Point3::new(c.eye[0] as f32, c.eye[1] as f32, c.eye[2] as f32),
@@ -221,7 +226,12 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         }
         plant.state(&mut q, &mut v);
         let push = plant.hand_push_force();
-        let report = match controller.step(&model, &mut data, t, &MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] }) {
+        let report = match controller.step(
+            &model,
+            &mut data,
+            t,
+            &MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] },
+        ) {
             Ok(r) => r,
             Err(ControllerError::NonFiniteState { t, what }) => {
                 result = Err(diverged(t, format!("{what} is not finite"), &mut recorder, opts, &csv_path));
@@ -353,7 +363,12 @@ pub fn poses_at(config: &SandboxConfig, times: &[f64]) -> Result<Vec<FrameState>
         let t = step as f64 * dt;
         plant.state(&mut q, &mut v);
         let push = plant.hand_push_force();
-        let report = controller.step(&model, &mut data, t, &MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] })?;
+        let report = controller.step(
+            &model,
+            &mut data,
+            t,
+            &MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] },
+        )?;
         for &want in times {
             if (want / dt).round() as usize == step {
                 out.push(FrameState {

@@ -55,7 +55,12 @@ impl Default for Gains {
             k_d: 10.0,
             // No position/velocity feedback on the force-controlled axis: its position error is the
             // wall penetration, which (11) would couple into the motion axes through M_H.
-            right_hand: HandGains { k_hp: [0.0, 400.0, 400.0], k_hv: [0.0, 40.0, 40.0], k_hf: [1.0; 3], force_axes: [1, 0, 0] },
+            right_hand: HandGains {
+                k_hp: [0.0, 400.0, 400.0],
+                k_hv: [0.0, 40.0, 40.0],
+                k_hf: [1.0; 3],
+                force_axes: [1, 0, 0],
+            },
             left_hand: HandGains::default(),
             pinv_rtol: 1e-10,
         }

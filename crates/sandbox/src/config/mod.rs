@@ -252,7 +252,8 @@ impl Default for RenderConfig {
 
 impl Default for CameraConfig {
     fn default() -> Self {
-        Self { eye: [-0.26, -0.72, 0.18], target: [0.07, 0.0, -0.01], fov_deg: 40.0 }
+        use crate::render::scene::{DEFAULT_EYE, DEFAULT_FOV_DEG, DEFAULT_TARGET};
+        Self { eye: DEFAULT_EYE, target: DEFAULT_TARGET, fov_deg: DEFAULT_FOV_DEG }
     }
 }
 

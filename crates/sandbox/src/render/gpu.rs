@@ -6,7 +6,7 @@ use nalgebra::{Matrix4, Point3, Vector3};
 use wgpu::util::DeviceExt;
 
 use super::meshes::{self, Mesh, Vertex};
-use super::scene::{InstanceLists, InstanceRaw, MESH_KINDS};
+use super::scene::{InstanceLists, InstanceRaw, Lod, MESH_KINDS, N_KINDS};
 use super::{Camera, RenderError, RenderSettings, Scene};
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -80,7 +80,7 @@ pub struct Renderer {
     floor_pipeline: wgpu::RenderPipeline,
     mesh_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
-    meshes: [GpuMesh; 4],
+    meshes: [GpuMesh; N_KINDS],
     instance_buffer: wgpu::Buffer,
     instance_capacity: usize,
     /// CPU copy of the instance buffer, concatenated per mesh kind (reused).
@@ -401,9 +401,11 @@ impl Renderer {
 
         let meshes = [
             GpuMesh::new(&device, &meshes::unit_box(), "box"),
-            GpuMesh::new(&device, &meshes::unit_cylinder(), "cylinder"),
+            GpuMesh::new(&device, &meshes::unit_cylinder(meshes::SEGMENTS), "cylinder"),
             GpuMesh::new(&device, &meshes::unit_cone(), "cone"),
-            GpuMesh::new(&device, &meshes::unit_sphere(), "sphere"),
+            GpuMesh::new(&device, &meshes::unit_sphere(meshes::SEGMENTS), "sphere"),
+            GpuMesh::new(&device, &meshes::unit_cylinder(meshes::SEGMENTS_LOW), "cylinder low"),
+            GpuMesh::new(&device, &meshes::unit_sphere(meshes::SEGMENTS_LOW), "sphere low"),
         ];
         let instance_buffer = new_instance_buffer(&device, MIN_INSTANCE_CAPACITY);
 
@@ -568,9 +570,9 @@ impl Renderer {
         }
     }
 
-    fn upload_instances(&mut self) -> [std::ops::Range<u32>; 4] {
+    fn upload_instances(&mut self) -> [std::ops::Range<u32>; N_KINDS] {
         self.staging.clear();
-        let mut ranges: [std::ops::Range<u32>; 4] = Default::default();
+        let mut ranges: [std::ops::Range<u32>; N_KINDS] = Default::default();
         for kind in MESH_KINDS {
             let start = self.staging.len() as u32;
             self.staging.extend_from_slice(&self.lists.lists[kind as usize]);
@@ -588,6 +590,10 @@ impl Renderer {
 
     fn submit(&mut self, scene: &Scene, camera: &Camera, copy_out: bool) -> Result<(), RenderError> {
         camera.validate()?;
+        self.lists.lod = Some(Lod {
+            eye: camera.eye.coords,
+            px_per_rad: 0.5 * self.settings.height as f32 / (0.5 * camera.fov_y_deg.to_radians()).tan(),
+        });
         self.lists.build(scene)?;
         let mut globals = self.globals_for(camera);
         globals.floor[0] = scene.floor_height;
@@ -675,7 +681,7 @@ impl Renderer {
         }
     }
 
-    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[std::ops::Range<u32>; 4]) {
+    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[std::ops::Range<u32>; N_KINDS]) {
         for kind in MESH_KINDS {
             let range = ranges[kind as usize].clone();
             if range.is_empty() {

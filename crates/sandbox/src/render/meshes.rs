@@ -29,7 +29,10 @@ impl Mesh {
 }
 
 /// Segments around cylinders, cones and spheres: smooth at 640×480 for the robot's size.
-const SEGMENTS: usize = 20;
+pub(crate) const SEGMENTS: usize = 20;
+/// Segments of the low-detail variants, used for parts a few pixels across (stripe tubes,
+/// far joints): triangle count, not pixels, dominates software rasterisers with MSAA.
+pub(crate) const SEGMENTS_LOW: usize = 10;
 
 /// Cube [-1, 1]³ with flat faces (4 own vertices per face so normals are sharp).
 pub(crate) fn unit_box() -> Mesh {
@@ -56,23 +59,23 @@ pub(crate) fn unit_box() -> Mesh {
     m
 }
 
-fn ring(k: usize) -> (f32, f32) {
-    let a = TAU * k as f32 / SEGMENTS as f32;
+fn ring(k: usize, segments: usize) -> (f32, f32) {
+    let a = TAU * k as f32 / segments as f32;
     (a.cos(), a.sin())
 }
 
 /// Flat cap at height `z` facing `+z` (`up`) or `-z`.
-fn cap(m: &mut Mesh, z: f32, up: bool) {
+fn cap(m: &mut Mesh, z: f32, up: bool, segments: usize) {
     let n = [0.0, 0.0, if up { 1.0 } else { -1.0 }];
     let centre = m.vertex([0.0, 0.0, z], n);
     let first = centre + 1;
-    for k in 0..SEGMENTS {
-        let (c, s) = ring(k);
+    for k in 0..segments {
+        let (c, s) = ring(k, segments);
         m.vertex([c, s, z], n);
     }
-    for k in 0..SEGMENTS as u32 {
+    for k in 0..segments as u32 {
         let a = first + k;
-        let b = first + (k + 1) % SEGMENTS as u32;
+        let b = first + (k + 1) % segments as u32;
         if up {
             m.indices.extend_from_slice(&[centre, a, b]);
         } else {
@@ -82,37 +85,38 @@ fn cap(m: &mut Mesh, z: f32, up: bool) {
 }
 
 /// Cylinder of radius 1 along z from -1 to 1, capped, smooth sides.
-pub(crate) fn unit_cylinder() -> Mesh {
+pub(crate) fn unit_cylinder(segments: usize) -> Mesh {
     let mut m = Mesh::new();
     let first = m.vertices.len() as u32;
-    for k in 0..=SEGMENTS {
-        let (c, s) = ring(k);
+    for k in 0..=segments {
+        let (c, s) = ring(k, segments);
         m.vertex([c, s, -1.0], [c, s, 0.0]);
         m.vertex([c, s, 1.0], [c, s, 0.0]);
     }
-    for k in 0..SEGMENTS as u32 {
+    for k in 0..segments as u32 {
         let b0 = first + 2 * k;
         let t0 = b0 + 1;
         let b1 = b0 + 2;
         let t1 = b0 + 3;
         m.indices.extend_from_slice(&[b0, b1, t1, b0, t1, t0]);
     }
-    cap(&mut m, 1.0, true);
-    cap(&mut m, -1.0, false);
+    cap(&mut m, 1.0, true, segments);
+    cap(&mut m, -1.0, false, segments);
     m
 }
 
 /// Cone with base radius 1 at z = 0 and apex at z = 1 (arrow heads), capped base.
 pub(crate) fn unit_cone() -> Mesh {
+    let segments = SEGMENTS;
     let mut m = Mesh::new();
     // Side normal of a cone with slope 1: (cos, sin, 1)/√2. The apex is split per segment
     // so each facet's normal is its own.
     let k2 = std::f32::consts::FRAC_1_SQRT_2;
-    for k in 0..SEGMENTS {
-        let (c0, s0) = ring(k);
-        let (c1, s1) = ring(k + 1);
+    for k in 0..segments {
+        let (c0, s0) = ring(k, segments);
+        let (c1, s1) = ring(k + 1, segments);
         let (cm, sm) = {
-            let a = TAU * (k as f32 + 0.5) / SEGMENTS as f32;
+            let a = TAU * (k as f32 + 0.5) / segments as f32;
             (a.cos(), a.sin())
         };
         let a = m.vertex([c0, s0, 0.0], [c0 * k2, s0 * k2, k2]);
@@ -120,26 +124,26 @@ pub(crate) fn unit_cone() -> Mesh {
         let t = m.vertex([0.0, 0.0, 1.0], [cm * k2, sm * k2, k2]);
         m.indices.extend_from_slice(&[a, b, t]);
     }
-    cap(&mut m, 0.0, false);
+    cap(&mut m, 0.0, false, segments);
     m
 }
 
 /// UV sphere of radius 1.
-pub(crate) fn unit_sphere() -> Mesh {
+pub(crate) fn unit_sphere(segments: usize) -> Mesh {
     let mut m = Mesh::new();
-    let rings = SEGMENTS / 2;
+    let rings = segments / 2;
     for i in 0..=rings {
         let theta = std::f32::consts::PI * i as f32 / rings as f32; // from +z down
         let (st, ct) = theta.sin_cos();
-        for k in 0..=SEGMENTS {
-            let (c, s) = ring(k);
+        for k in 0..=segments {
+            let (c, s) = ring(k, segments);
             let p = [st * c, st * s, ct];
             m.vertex(p, p);
         }
     }
-    let row = SEGMENTS as u32 + 1;
+    let row = segments as u32 + 1;
     for i in 0..rings as u32 {
-        for k in 0..SEGMENTS as u32 {
+        for k in 0..segments as u32 {
             let a = i * row + k; // upper ring
             let b = a + row; // lower ring
                              // At the poles one of the two triangles has zero area: leave it out.
@@ -183,8 +187,10 @@ mod tests {
     #[test]
     fn meshes_are_outward_wound() {
         assert_outward(&unit_box(), Vector3::zeros());
-        assert_outward(&unit_cylinder(), Vector3::zeros());
-        assert_outward(&unit_sphere(), Vector3::zeros());
+        for n in [SEGMENTS, SEGMENTS_LOW] {
+            assert_outward(&unit_cylinder(n), Vector3::zeros());
+            assert_outward(&unit_sphere(n), Vector3::zeros());
+        }
         assert_outward(&unit_cone(), Vector3::new(0.0, 0.0, 0.25));
     }
 }

@@ -8,7 +8,7 @@
 //! [`robot_instances`] turns the HOAP-2 model's visuals and body poses into instances.
 //!
 //! Look: one directional light (Lambert + hemisphere ambient + a little Blinn-Phong specular),
-//! shadow mapping from the light with 3×3 PCF, 4× MSAA resolved before readback, a sky
+//! shadow mapping from the light (4-tap bilinear PCF), 4× MSAA resolved before readback, a sky
 //! gradient, and a floor with a subtle, filtered 10 cm checker that fades into the horizon.
 //!
 //! GPU: any wgpu backend (Vulkan, GL, Metal, DX12). Without a GPU, Mesa's software Vulkan
@@ -22,7 +22,7 @@ pub mod compare;
 mod gpu;
 mod meshes;
 mod robot;
-mod scene;
+pub mod scene;
 mod text;
 
 pub use gpu::Renderer;

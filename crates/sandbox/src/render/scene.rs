@@ -116,16 +116,24 @@ pub struct Camera {
     pub fov_y_deg: f32,
 }
 
+/// Eye of [`Camera::default`], world frame, m (also the `[render.camera]` default).
+pub const DEFAULT_EYE: [f64; 3] = [-0.26, -0.72, 0.18];
+/// Target of [`Camera::default`], world frame, m.
+pub const DEFAULT_TARGET: [f64; 3] = [0.07, 0.0, -0.01];
+/// Vertical field of view of [`Camera::default`], degrees.
+pub const DEFAULT_FOV_DEG: f64 = 40.0;
+
 impl Default for Camera {
     /// Behind-right of HOAP-2, a little above the head: the whole robot, the face of the wall
     /// at x ≈ 0.19 m with the hand on it, and the floor at z ≈ -0.21 m are in frame. (A camera
-    /// in front of the wall, x > 0.2, would see the wall's back instead of the robot.)
+    /// in front of the wall, x > 0.2, would see the wall's back instead of the robot.) The
+    /// default of `[render.camera]` in the sandbox config.
     fn default() -> Self {
         Camera {
-            eye: Point3::new(-0.32, -0.81, 0.135),
-            target: Point3::new(0.05, -0.02, 0.0),
+            eye: Point3::from(nalgebra::Vector3::from(DEFAULT_EYE).cast::<f32>()),
+            target: Point3::from(nalgebra::Vector3::from(DEFAULT_TARGET).cast::<f32>()),
             up: Vector3::z(),
-            fov_y_deg: 40.0,
+            fov_y_deg: DEFAULT_FOV_DEG as f32,
         }
     }
 }
@@ -207,9 +215,28 @@ pub(crate) enum MeshKind {
     Cylinder = 1,
     Cone = 2,
     Sphere = 3,
+    CylinderLow = 4,
+    SphereLow = 5,
 }
 
-pub(crate) const MESH_KINDS: [MeshKind; 4] = [MeshKind::Box, MeshKind::Cylinder, MeshKind::Cone, MeshKind::Sphere];
+/// Number of mesh kinds.
+pub(crate) const N_KINDS: usize = 6;
+
+pub(crate) const MESH_KINDS: [MeshKind; N_KINDS] =
+    [MeshKind::Box, MeshKind::Cylinder, MeshKind::Cone, MeshKind::Sphere, MeshKind::CylinderLow, MeshKind::SphereLow];
+
+/// Level of detail: round parts whose radius projects to fewer than [`Lod::LOW_BELOW_PX`]
+/// pixels use the low-detail meshes (the difference is invisible at that size).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Lod {
+    pub eye: Vector3<f32>,
+    /// Pixels per unit of `radius / distance` (half the image height over tan(fov/2)).
+    pub px_per_rad: f32,
+}
+
+impl Lod {
+    pub const LOW_BELOW_PX: f32 = 6.0;
+}
 
 /// Per-instance GPU data: model matrix columns (unit mesh → world) and linear colour.
 #[repr(C)]
@@ -223,7 +250,9 @@ pub(crate) struct InstanceRaw {
 /// allocate) plus the bounds of what casts shadows.
 #[derive(Default)]
 pub(crate) struct InstanceLists {
-    pub lists: [Vec<InstanceRaw>; 4],
+    pub lists: [Vec<InstanceRaw>; N_KINDS],
+    /// `None`: always the detailed meshes.
+    pub lod: Option<Lod>,
     pub bounds_min: Vector3<f32>,
     pub bounds_max: Vector3<f32>,
     pub any: bool,
@@ -238,7 +267,17 @@ fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
-fn check_color(what: &str, c: &[f32; 4]) -> Result<[f32; 4], RenderError> {
+/// Names a scene element in error messages ("arrows[2]") without allocating on the happy
+/// path, which runs every frame.
+struct Item(&'static str, usize);
+
+impl std::fmt::Display for Item {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}[{}]", self.0, self.1)
+    }
+}
+
+fn check_color(what: &Item, c: &[f32; 4]) -> Result<[f32; 4], RenderError> {
     if c.iter().all(|v| v.is_finite()) {
         Ok([srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]), 1.0])
     } else {
@@ -246,7 +285,7 @@ fn check_color(what: &str, c: &[f32; 4]) -> Result<[f32; 4], RenderError> {
     }
 }
 
-fn check_len(what: &str, name: &str, v: f32) -> Result<(), RenderError> {
+fn check_len(what: &Item, name: &str, v: f32) -> Result<(), RenderError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -254,7 +293,7 @@ fn check_len(what: &str, name: &str, v: f32) -> Result<(), RenderError> {
     }
 }
 
-fn check_point(what: &str, p: &Point3<f32>) -> Result<(), RenderError> {
+fn check_point(what: &Item, p: &Point3<f32>) -> Result<(), RenderError> {
     if p.coords.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
@@ -293,8 +332,24 @@ impl InstanceLists {
                 *v = m[(r, c)];
             }
         }
-        self.lists[kind as usize].push(InstanceRaw { model, color });
         let t = pose.translation.vector;
+        let kind = match (kind, self.lod) {
+            (MeshKind::Cylinder | MeshKind::Sphere, Some(lod)) => {
+                // Cross-section radius (local x = y for both).
+                let dist = (t - lod.eye).norm().max(1e-6);
+                if scale.x * lod.px_per_rad / dist < Lod::LOW_BELOW_PX {
+                    if kind == MeshKind::Sphere {
+                        MeshKind::SphereLow
+                    } else {
+                        MeshKind::CylinderLow
+                    }
+                } else {
+                    kind
+                }
+            }
+            _ => kind,
+        };
+        self.lists[kind as usize].push(InstanceRaw { model, color });
         let r = Vector3::repeat(radius);
         self.bounds_min = self.bounds_min.inf(&(t - r));
         self.bounds_max = self.bounds_max.sup(&(t + r));
@@ -309,7 +364,7 @@ impl InstanceLists {
             return Err(RenderError::InvalidScene(format!("floor_height = {} must be finite", scene.floor_height)));
         }
         for (i, inst) in scene.instances.iter().enumerate() {
-            let what = format!("instances[{i}]");
+            let what = Item("instances", i);
             let color = check_color(&what, &inst.color)?;
             let p = &inst.pose;
             if !(p.translation.vector.iter().all(|v| v.is_finite()) && p.rotation.coords.iter().all(|v| v.is_finite()))
@@ -336,7 +391,7 @@ impl InstanceLists {
             }
         }
         for (i, a) in scene.arrows.iter().enumerate() {
-            let what = format!("arrows[{i}]");
+            let what = Item("arrows", i);
             let color = check_color(&what, &a.color)?;
             check_point(&what, &a.origin)?;
             check_point(&what, &Point3::from(a.vector))?;
@@ -363,7 +418,7 @@ impl InstanceLists {
             self.push(MeshKind::Cone, &pose, s, s.norm(), color);
         }
         for (i, pl) in scene.polylines.iter().enumerate() {
-            let what = format!("polylines[{i}]");
+            let what = Item("polylines", i);
             let color = check_color(&what, &pl.color)?;
             check_len(&what, "radius", pl.radius)?;
             for p in &pl.points {
@@ -390,7 +445,7 @@ impl InstanceLists {
             }
         }
         for (i, m) in scene.floor_markers.iter().enumerate() {
-            let what = format!("floor_markers[{i}]");
+            let what = Item("floor_markers", i);
             let color = check_color(&what, &m.color)?;
             check_len(&what, "radius", m.radius)?;
             if !(m.xy[0].is_finite() && m.xy[1].is_finite()) {
@@ -471,5 +526,20 @@ mod tests {
         l.build(&scene).unwrap();
         assert_eq!(l.lists[MeshKind::Sphere as usize].len(), 4);
         assert_eq!(l.lists[MeshKind::Cylinder as usize].len(), 2);
+    }
+
+    #[test]
+    fn small_round_parts_use_the_low_detail_meshes() {
+        let sphere = |r: f32| Instance {
+            shape: Shape::Sphere { radius: r },
+            pose: Isometry3::translation(1.0, 0.0, 0.0),
+            color: [1.0; 4],
+        };
+        let scene = Scene { instances: vec![sphere(0.003), sphere(0.02)], ..Scene::default() };
+        let mut l = InstanceLists { lod: Some(Lod { eye: Vector3::zeros(), px_per_rad: 659.0 }), ..Default::default() };
+        l.build(&scene).unwrap();
+        // 0.003 m at 1 m → 2 px < 6: low; 0.02 m → 13 px: detailed.
+        assert_eq!(l.lists[MeshKind::SphereLow as usize].len(), 1);
+        assert_eq!(l.lists[MeshKind::Sphere as usize].len(), 1);
     }
 }

@@ -30,7 +30,7 @@ fn sky(dir: vec3<f32>) -> vec3<f32> {
     return mix(SKY_HORIZON, SKY_TOP, pow(t, 0.6));
 }
 
-// Fraction of light reaching `p` (1 = lit), 3×3 PCF with hardware comparison.
+// Fraction of light reaching `p` (1 = lit): PCF with hardware comparison.
 fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
     if (g.light_dir.w < 0.5) {
         return 1.0;
