@@ -10,7 +10,7 @@ pub enum ControllerError {
     #[error("{key} = {value} is invalid: a selection entry must be 0 (motion) or 1 (force)")]
     BadSelection { key: String, value: u8 },
     /// The pseudo-inverse threshold is out of range.
-    #[error("controller.pinv_rtol = {value} is invalid: allowed 0 < pinv_rtol < 1")]
+    #[error("controller.pinv_rtol = {value} is invalid: allowed 1e-7 ≤ pinv_rtol < 1")]
     BadTolerance { value: f64 },
     /// The task names a frame the model lacks.
     #[error("{key} = \"{frame}\": the model has no frame of that name (frames: {known})")]

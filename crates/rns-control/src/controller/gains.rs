@@ -5,6 +5,9 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Smallest meaningful [`Gains::pinv_rtol`] (see its doc).
+pub const MIN_PINV_RTOL: f64 = 1e-7;
+
 /// Gains of one hand (translational axes only, see the point-contact interpretation).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -36,7 +39,8 @@ pub struct Gains {
     /// Left hand gains (`LARMEE`).
     pub left_hand: HandGains,
     /// Relative singular-value threshold of every pseudo-inverse: singular values below
-    /// `pinv_rtol · σ_max` are treated as zero.
+    /// `pinv_rtol · σ_max` are treated as zero. At least [`MIN_PINV_RTOL`]: the pseudo-inverses
+    /// go through the Gram matrix, which resolves singular values down to `√ε · σ_max ≈ 1.5e-8`.
     pub pinv_rtol: f64,
 }
 
@@ -62,7 +66,7 @@ impl Default for Gains {
                 force_axes: [1, 0, 0],
             },
             left_hand: HandGains::default(),
-            pinv_rtol: 1e-10,
+            pinv_rtol: 1e-6,
         }
     }
 }
@@ -99,7 +103,7 @@ impl Gains {
                 }
             }
         }
-        if !(self.pinv_rtol > 0.0 && self.pinv_rtol < 1.0) {
+        if !(self.pinv_rtol >= MIN_PINV_RTOL && self.pinv_rtol < 1.0) {
             return Err(ControllerError::BadTolerance { value: self.pinv_rtol });
         }
         Ok(())

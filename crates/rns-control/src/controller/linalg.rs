@@ -4,8 +4,10 @@
 //! the 6×6 Gram matrix `A Aᵀ = U Σ² Uᵀ`: `A⁺ = Aᵀ U Σ⁻² Uᵀ`, where singular values
 //! `σ_i < rtol · σ_max` are treated as zero (truncated SVD). For the matrices of this controller
 //! (M_BBl, P_f, the hand rows of the internal-force map) the Gram matrices are well conditioned
-//! in f64, so squaring the condition number costs nothing measurable, and the decomposition of
-//! a fixed-size 6×6 matrix needs no heap.
+//! in f64 (condition numbers ≤ 1e3), so squaring the condition number costs nothing
+//! measurable, and the decomposition of a fixed-size 6×6 matrix needs no heap. The price: the
+//! Gram matrix resolves singular values only down to `√ε · σ_max ≈ 1.5e-8 σ_max`, so `rtol`
+//! must be larger than that (the controller requires ≥ 1e-7, default 1e-6).
 
 use nalgebra::{DMatrix, Dyn, Matrix6, OMatrix, SymmetricEigen, U6};
 
@@ -122,11 +124,11 @@ mod tests {
     #[test]
     fn pinv_truncates_rank_deficient_rows() {
         // Row 5 = row 0: rank 5; A A⁺ A = A still holds for the truncated SVD.
-        let mut a = Mat6xN::from_fn(8, |i, j| (i as f64 + 1.0) * ((j as f64) * 0.37 + i as f64).sin());
+        let mut a = Mat6xN::from_fn(8, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0 + (i == j) as u8 as f64 * 3.0);
         let r0 = a.row(0).clone_owned();
         a.row_mut(5).copy_from(&r0);
         let mut p = MatNx6::zeros(8);
-        assert_eq!(pinv_6xn(&a, 1e-9, &mut p), 5);
+        assert_eq!(pinv_6xn(&a, 1e-6, &mut p), 5);
         assert!((&a * &p * &a - &a).amax() < 1e-9);
     }
 

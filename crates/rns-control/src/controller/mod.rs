@@ -11,6 +11,6 @@ mod report;
 mod rns;
 
 pub use error::ControllerError;
-pub use gains::{Gains, HandGains};
+pub use gains::{Gains, HandGains, MIN_PINV_RTOL};
 pub use report::StepReport;
 pub use rns::{internal_force_map, MeasuredState, RnsController};

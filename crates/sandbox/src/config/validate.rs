@@ -114,11 +114,11 @@ impl SandboxConfig {
         gains_nonneg("controller.k_d", &[g.k_d])?;
         hand("controller.right_hand", &g.right_hand)?;
         hand("controller.left_hand", &g.left_hand)?;
-        if !(g.pinv_rtol > 0.0 && g.pinv_rtol < 1.0) {
+        if !(g.pinv_rtol >= rns_control::controller::MIN_PINV_RTOL && g.pinv_rtol < 1.0) {
             return Err(ConfigError::invalid(
                 "controller.pinv_rtol",
                 g.pinv_rtol,
-                "is not a relative threshold; allowed: 0 < pinv_rtol < 1",
+                "is not a usable relative threshold; allowed: 1e-7 ≤ pinv_rtol < 1",
             ));
         }
 
