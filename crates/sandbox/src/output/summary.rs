@@ -108,8 +108,9 @@ pub struct RunSummary {
     /// Largest sole displacement from its t = 0 pose over the run, mm.
     #[serde(with = "f64_or_null")]
     pub max_foot_drift_mm: f64,
-    /// Smallest ground normal force (z of the reaction) on either sole over the run, N; a
-    /// value near or below zero means a foot (nearly) lifted or is held by a constraint.
+    /// Smallest ground normal force (z of the reaction) on either sole over the run after t = 0
+    /// (the reaction of a step is known once the plant has taken it), N; a value near or below
+    /// zero means a foot (nearly) lifted or is held by a constraint.
     #[serde(with = "f64_or_null")]
     pub min_foot_normal_force_n: f64,
     /// Sum over steps of the number of joints beyond their limits (steps × joints).
@@ -311,7 +312,11 @@ impl Stats {
             self.sum_sq_com += com * com;
         }
         self.max_drift_mm = fmax(self.max_drift_mm, s.foot_drift * 1e3);
-        self.min_normal_force = fmin(self.min_normal_force, fmin(s.foot_wrench_right[2], s.foot_wrench_left[2]));
+        // The plant knows the ground reaction only once it has stepped: the t = 0 sample carries
+        // no reaction yet.
+        if s.t > 0.0 {
+            self.min_normal_force = fmin(self.min_normal_force, fmin(s.foot_wrench_right[2], s.foot_wrench_left[2]));
+        }
         self.violations += u64::from(s.joint_limit_margin_violations);
 
         let mut speed = f64::NAN;
