@@ -13,7 +13,7 @@
 //!   pixels, yellow: visible but tolerated) are written and their paths printed.
 //! * **Adding a scene** is one line in [`CASES`]: a name and a function from the [`Fixture`]
 //!   to a scene and a camera, e.g. a closed-loop frame
-//!   `("closed_loop_t02_5", |f| (f.closed_loop(2.5), Camera::default()))`.
+//!   `("closed_loop_t02_5", |f| (f.closed_loop(2.5), test_camera()))`.
 //! * Needs a wgpu adapter; without a GPU install Mesa's llvmpipe:
 //!   `apt-get install mesa-vulkan-drivers`.
 
@@ -44,15 +44,27 @@ type Build = fn(&Fixture) -> (Scene, Camera);
 /// `closed_loop_*` are frames of the closed-loop Rapier run of the shipped config, built by the
 /// same code as `frames/` of `sandbox` (robot, wall, reaction arrow, wiped stripe, CoM marker).
 const CASES: &[(&str, Build)] = &[
-    ("standing", |f| (f.standing(&f.standing_q, false), Camera::default())),
-    ("standing_overlays", |f| (f.standing(&f.standing_q, true), Camera::default())),
+    ("standing", |f| (f.standing(&f.standing_q, false), test_camera())),
+    ("standing_overlays", |f| (f.standing(&f.standing_q, true), test_camera())),
     ("standing_side", |f| (f.standing(&f.standing_q, true), side_camera())),
-    ("closed_loop_t00_0", |f| (f.closed_loop(0.0), Camera::default())),
-    ("closed_loop_t02_5", |f| (f.closed_loop(2.5), Camera::default())),
-    ("closed_loop_t05_0", |f| (f.closed_loop(5.0), Camera::default())),
-    ("closed_loop_t07_5", |f| (f.closed_loop(7.5), Camera::default())),
-    ("closed_loop_t10_0", |f| (f.closed_loop(10.0), Camera::default())),
+    ("closed_loop_t00_0", |f| (f.closed_loop(0.0), test_camera())),
+    ("closed_loop_t02_5", |f| (f.closed_loop(2.5), test_camera())),
+    ("closed_loop_t05_0", |f| (f.closed_loop(5.0), test_camera())),
+    ("closed_loop_t07_5", |f| (f.closed_loop(7.5), test_camera())),
+    ("closed_loop_t10_0", |f| (f.closed_loop(10.0), test_camera())),
 ];
+
+/// The camera of the goldens: behind-right of HOAP-2, a little above the head. Fixed here (not
+/// the config's default camera, which users may retune) because the tolerance was calibrated
+/// on this view: a quarter-pixel jitter passes, a 3° shoulder change fails.
+fn test_camera() -> Camera {
+    Camera {
+        eye: Point3::new(-0.32, -0.81, 0.135),
+        target: Point3::new(0.05, -0.02, 0.0),
+        up: Vector3::z(),
+        fov_y_deg: 40.0,
+    }
+}
 
 /// A view from the robot's right, level with the chest: the hand on the wall in profile.
 fn side_camera() -> Camera {
@@ -258,7 +270,7 @@ fn goldens_match() {
 /// render while goldens are being regenerated (so UPDATE_GOLDENS runs do not race the file).
 fn standing_reference() -> RgbaImage {
     if updating() {
-        render(&fixture().standing(&fixture().standing_q, false), &Camera::default())
+        render(&fixture().standing(&fixture().standing_q, false), &test_camera())
     } else {
         golden("standing")
     }
@@ -272,7 +284,7 @@ fn perturbed_rarm1_by_3_degrees_fails_and_sub_degree_noise_passes() {
     for deg in [0.25, 1.0, 3.0, -3.0] {
         let mut q = f.standing_q;
         q[RARM1] += f64::to_radians(deg);
-        let img = render(&f.standing(&q, false), &Camera::default());
+        let img = render(&f.standing(&q, false), &test_camera());
         let c = score(&reference, &img);
         eprintln!("RARM1 {deg:+}°: {:.4} % bad pixels, max delta {}", 100.0 * c.fraction, c.max_delta);
         if !c.passes() {
@@ -293,7 +305,7 @@ fn camera_moved_by_1_cm_fails_and_by_0_5_mm_passes() {
     let scene = f.standing(&f.standing_q, false);
     for axis in [Vector3::x(), Vector3::y(), Vector3::z(), -Vector3::x(), -Vector3::y(), -Vector3::z()] {
         for (dist, must_fail) in [(0.0005_f32, false), (0.01, true)] {
-            let base = Camera::default();
+            let base = test_camera();
             let moved = Camera { eye: base.eye + axis * dist, target: base.target + axis * dist, ..base };
             let c = score(&reference, &render(&scene, &moved));
             eprintln!(
@@ -351,7 +363,7 @@ fn bad_settings_and_scenes_are_errors_naming_the_field() {
         }
     }
     let mut r = Renderer::new(&SETTINGS).unwrap_or_else(|e| panic!("{e}"));
-    let nan_cam = Camera { fov_y_deg: f32::NAN, ..Camera::default() };
+    let nan_cam = Camera { fov_y_deg: f32::NAN, ..test_camera() };
     let err = r.render(&Scene::default(), &nan_cam).unwrap_err().to_string();
     assert!(err.contains("fov_y_deg"), "{err}");
     let mut scene = Scene::default();
@@ -361,7 +373,7 @@ fn bad_settings_and_scenes_are_errors_naming_the_field() {
         radius: 0.01,
         color: [1.0; 4],
     });
-    let err = r.render(&scene, &Camera::default()).unwrap_err().to_string();
+    let err = r.render(&scene, &test_camera()).unwrap_err().to_string();
     assert!(err.contains("arrows[0]"), "{err}");
 }
 
@@ -369,7 +381,7 @@ fn bad_settings_and_scenes_are_errors_naming_the_field() {
 fn instance_buffer_grows_only_when_needed() {
     let mut r = Renderer::new(&SETTINGS).unwrap_or_else(|e| panic!("{e}"));
     let small = fixture().standing(&fixture().standing_q, true);
-    let first = r.render(&small, &Camera::default()).unwrap();
+    let first = r.render(&small, &test_camera()).unwrap();
     let cap0 = r.instance_capacity();
     // 2000 spheres on a grid: more than the initial capacity.
     let mut big = small.clone();
@@ -380,11 +392,11 @@ fn instance_buffer_grows_only_when_needed() {
             color: [0.2, 0.8, 0.2, 1.0],
         });
     }
-    r.render(&big, &Camera::default()).unwrap();
+    r.render(&big, &test_camera()).unwrap();
     let cap1 = r.instance_capacity();
     assert!(cap1 > cap0 && cap1 >= 2000, "{cap0} -> {cap1}");
     // Back to the small scene: same capacity, same pixels as before the big frame.
-    let again = r.render(&small, &Camera::default()).unwrap();
+    let again = r.render(&small, &test_camera()).unwrap();
     assert_eq!(r.instance_capacity(), cap1);
     assert!(again == first, "a reused, larger buffer changed the image");
 }
@@ -419,7 +431,7 @@ fn tolerates_what_another_gpu_changes_but_not_a_pixel_shift() {
     let f = fixture();
     let reference = standing_reference();
     let scene = f.standing(&f.standing_q, false);
-    let base = Camera::default();
+    let base = test_camera();
     let report = |what: &str, c: &Comparison| {
         eprintln!("{what}: {:.4} % bad pixels, max delta {}", 100.0 * c.fraction, c.max_delta);
     };
@@ -455,7 +467,7 @@ fn closed_loop_frames_2_5_s_apart_fail_against_each_other() {
     let names =
         ["closed_loop_t00_0", "closed_loop_t02_5", "closed_loop_t05_0", "closed_loop_t07_5", "closed_loop_t10_0"];
     for i in 0..times.len() - 1 {
-        let (a, b) = (golden(names[i]), render(&f.closed_loop(times[i + 1]), &Camera::default()));
+        let (a, b) = (golden(names[i]), render(&f.closed_loop(times[i + 1]), &test_camera()));
         let c = score(&a, &b);
         eprintln!("{} vs frame at {} s: {:.4} % bad pixels", names[i], times[i + 1], 100.0 * c.fraction);
         assert!(!c.passes(), "{} does not tell t = {} s apart: {c:?}", names[i], times[i + 1]);

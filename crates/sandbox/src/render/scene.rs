@@ -119,9 +119,9 @@ pub struct Camera {
 /// Eye of [`Camera::default`], world frame, m (also the `[render.camera]` default).
 pub const DEFAULT_EYE: [f64; 3] = [-0.26, -0.72, 0.18];
 /// Target of [`Camera::default`], world frame, m.
-pub const DEFAULT_TARGET: [f64; 3] = [0.07, 0.0, -0.01];
+pub const DEFAULT_TARGET: [f64; 3] = [0.07, 0.0, 0.0];
 /// Vertical field of view of [`Camera::default`], degrees.
-pub const DEFAULT_FOV_DEG: f64 = 40.0;
+pub const DEFAULT_FOV_DEG: f64 = 44.0;
 
 impl Default for Camera {
     /// Behind-right of HOAP-2, a little above the head: the whole robot, the face of the wall
