@@ -1,14 +1,24 @@
 //! # sandbox
 //!
-//! HOAP-2 in Rapier under the RNS controller: config and command line, scenario runner, logs and
-//! plots, headless wgpu rendering. Conventions: `docs/conventions.md`.
+//! HOAP-2 in Rapier under the RNS controller of `rns-control`: the plant, the closed-loop
+//! scenario runner, logs and plots, headless wgpu rendering, and the configuration, command line,
+//! watch mode and sweeps around them. Conventions: `docs/conventions.md`.
+//!
+//! Modules follow the data flow: model (`rns-control`) → controller (`rns-control`) →
+//! [`plant`] → [`scenario`] → [`output`] and [`frames`]/[`render`]; [`config`], [`cli`],
+//! [`watch`] and [`sweep`] drive it.
 
-pub mod cli;
-pub mod config;
+// The physics and the run.
+pub mod plant;
+pub mod scenario;
+
+// What a run writes and shows.
 pub mod frames;
 pub mod output;
-pub mod plant;
 pub mod render;
-pub mod scenario;
+
+// How users drive it.
+pub mod cli;
+pub mod config;
 pub mod sweep;
 pub mod watch;

@@ -38,9 +38,6 @@ pub struct RunOptions {
 /// Why a run did not complete.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// Kept for the command-line tests that exercise error paths with a stand-in runner.
-    #[error("the scenario runner is not implemented")]
-    NotImplemented,
     /// The cancel flag was raised (a `--watch` restart).
     #[error("the run was cancelled")]
     Cancelled,
@@ -210,7 +207,7 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
 
     let progress = if opts.progress { ProgressBar::new(steps as u64) } else { ProgressBar::hidden() };
     progress.set_style(
-        ProgressStyle::with_template("{spinner} simulating [{bar:40}] {msg} {pos}/{len} steps ({eta} left)")
+        ProgressStyle::with_template("{spinner} simulating [{bar:40}] {pos}/{len} steps ({eta} left)")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
@@ -317,7 +314,6 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         }
         if step % 100 == 0 {
             progress.set_position(step as u64);
-            progress.set_message(format!("t = {t:5.2} s"));
         }
     }
     progress.finish_and_clear();

@@ -514,7 +514,7 @@ mod tests {
         let opts = sweep_opts("one", &["controller.k_d=1,2,3"], 2);
         let runner = |c: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
             if c.controller.k_d == 2.0 {
-                Err(RunError::NotImplemented)
+                Err(RunError::WrongRobot("stand-in failure".into()))
             } else {
                 Ok(fake_summary(c))
             }
@@ -526,12 +526,12 @@ mod tests {
         let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
         let failed: Vec<&str> = csv.lines().filter(|l| l.contains(",failed,")).collect();
         assert_eq!(failed.len(), 1, "{csv}");
-        let why = RunError::NotImplemented.to_string();
+        let why = RunError::WrongRobot("stand-in failure".into()).to_string();
         assert!(failed[0].starts_with("1,2,failed,") && failed[0].ends_with(&why), "{csv}");
 
         let all_fail = sweep_opts("fail", &["controller.k_d=1,2"], 2);
         let e = sweep_with(&all_fail, |_: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
-            Err(RunError::NotImplemented)
+            Err(RunError::WrongRobot("stand-in failure".into()))
         })
         .unwrap_err()
         .to_string();
