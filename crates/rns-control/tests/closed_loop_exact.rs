@@ -6,19 +6,16 @@
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3, Vector6};
 use rns_control::controller::{Gains, MeasuredState, RnsController};
 use rns_control::task::TaskSpec;
-use rns_control::{frame_jacobian, frame_jacobian_dot_times_v, Configuration, Data, Model};
+use rns_control::{frame_jacobian, frame_jacobian_dot_times_v, Data};
+
+mod model_support;
 
 #[test]
 fn paper_scenario_converges_on_the_exact_model() {
-    let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap();
+    let model = model_support::hoap2();
     let mut data = Data::new(&model);
     let (nv, n) = (model.nv(), model.n_joints());
-    let mut q = Configuration::neutral(&model);
-    let posture = [
-        0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, 0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, 0.6, 0.15, 0.0,
-        -1.2, 1.745329, 0.0, 0.0, -0.523599,
-    ];
-    q.joints.copy_from_slice(&posture);
+    let mut q = model_support::wiping_posture(&model);
     let mut v = DVector::zeros(nv);
     let gains = Gains::default();
     let mut ctl = RnsController::new(&model, &mut data, gains, &TaskSpec::default(), &q, &v).unwrap();

@@ -7,24 +7,14 @@ use rns_control::controller::{internal_force_map, ControllerError, Gains, Measur
 use rns_control::task::TaskSpec;
 use rns_control::{frame_jacobian, rnea, Configuration, Data, Model};
 
+mod model_support;
+
 fn model() -> Model {
-    Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).expect("HOAP-2 URDF loads")
+    model_support::hoap2()
 }
 
-/// The standing posture of the reference README with the right arm raised forward.
 fn posture(model: &Model) -> Configuration {
-    let mut q = Configuration::neutral(model);
-    let legs = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-    let arms = [[0.6, 0.15, 0.0, -1.2], [1.745329, 0.0, 0.0, -0.523599]];
-    for i in 0..6 {
-        q.joints[i] = legs[i];
-        q.joints[6 + i] = legs[i];
-    }
-    for i in 0..4 {
-        q.joints[12 + i] = arms[0][i];
-        q.joints[16 + i] = arms[1][i];
-    }
-    q
+    model_support::wiping_posture(model)
 }
 
 fn random_state(model: &Model, rng: &mut ChaCha8Rng) -> (Configuration, DVector<f64>) {

@@ -5,31 +5,11 @@
 use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rns_control::{Configuration, Data, Model};
+use rns_control::Data;
 use sandbox::plant::{Plant, PlantSettings};
 
-fn model() -> Model {
-    Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf"))
-        .expect("assets/hoap2.urdf loads")
-}
-
-/// The project's initial posture, base at the origin.
-fn q_init(model: &Model) -> Configuration {
-    let leg = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-    let mut j = Vec::new();
-    j.extend_from_slice(&leg);
-    j.extend_from_slice(&leg);
-    j.extend_from_slice(&[0.6, 0.15, 0.0, -1.2]);
-    j.extend_from_slice(&[1.745329, 0.0, 0.0, -0.523599]);
-    assert_eq!(j.len(), model.n_joints());
-    Configuration { base: Isometry3::identity(), joints: DVector::from_vec(j) }
-}
-
-fn free_settings() -> PlantSettings {
-    let mut s = PlantSettings { feet_fixed: false, gravity: 0.0, ..PlantSettings::default() };
-    s.wall.enabled = false;
-    s
-}
+mod plant_common;
+use plant_common::{free_settings, model, q_init};
 
 fn rel_err(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     (a - b).norm() / b.norm()

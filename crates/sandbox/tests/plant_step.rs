@@ -5,28 +5,8 @@ use nalgebra::{DVector, Isometry3, Vector3};
 use rns_control::{Configuration, Data, Model};
 use sandbox::plant::{Plant, PlantError, PlantSettings, WallModel};
 
-fn model() -> Model {
-    Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf"))
-        .expect("assets/hoap2.urdf loads")
-}
-
-/// The project's initial posture, base at the origin.
-fn q_init(model: &Model) -> Configuration {
-    let leg = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-    let mut j = Vec::new();
-    j.extend_from_slice(&leg);
-    j.extend_from_slice(&leg);
-    j.extend_from_slice(&[0.6, 0.15, 0.0, -1.2]);
-    j.extend_from_slice(&[1.745329, 0.0, 0.0, -0.523599]);
-    assert_eq!(j.len(), model.n_joints());
-    Configuration { base: Isometry3::identity(), joints: DVector::from_vec(j) }
-}
-
-fn free_settings() -> PlantSettings {
-    let mut s = PlantSettings { feet_fixed: false, gravity: 0.0, ..PlantSettings::default() };
-    s.wall.enabled = false;
-    s
-}
+mod plant_common;
+use plant_common::{free_settings, model, q_init};
 
 fn read(plant: &Plant, model: &Model) -> (Configuration, DVector<f64>) {
     let mut q = q_init(model);

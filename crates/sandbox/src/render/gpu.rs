@@ -9,7 +9,18 @@ use super::meshes::{self, Mesh, Vertex};
 use super::scene::{InstanceLists, InstanceRaw, Lod, MESH_KINDS, N_KINDS};
 use super::{Camera, RenderError, RenderSettings, Scene};
 
-const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const COLOR_FORMAT_SRGB: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+fn knob(name: &str) -> f64 {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(0.0)
+}
+#[allow(non_snake_case)]
+fn COLOR_FORMAT_FN() -> wgpu::TextureFormat {
+    if knob("SBX_UNORM") > 0.5 {
+        wgpu::TextureFormat::Rgba8Unorm
+    } else {
+        COLOR_FORMAT_SRGB
+    }
+}
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Checker tile of the floor (m): a few tiles under the robot make sideways motion readable.
 const CHECKER_TILE: f32 = 0.1;
@@ -147,7 +158,7 @@ fn validate_settings(s: &RenderSettings, adapter: &wgpu::Adapter, limits: &wgpu:
             reason: format!("{} must be in 16..={max}", s.shadow_map_size),
         });
     }
-    let color_ok = adapter.get_texture_format_features(COLOR_FORMAT).flags.sample_count_supported(s.msaa);
+    let color_ok = adapter.get_texture_format_features(COLOR_FORMAT_FN()).flags.sample_count_supported(s.msaa);
     let depth_ok = adapter.get_texture_format_features(DEPTH_FORMAT).flags.sample_count_supported(s.msaa);
     if !(s.msaa == 1 || s.msaa == 4 || (color_ok && depth_ok)) {
         return Err(RenderError::InvalidSettings {
@@ -334,8 +345,13 @@ impl Renderer {
             stencil: wgpu::StencilState::default(),
             bias: wgpu::DepthBiasState::default(),
         };
-        let color_targets =
-            [Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL })];
+        let color_targets = [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT_FN(),
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let consts: Vec<(&str, f64)> =
+            ["SBX_UNORM", "SBX_PCF1", "SBX_FLOORSIMPLE", "SBX_NOSHADE"].iter().map(|k| (*k, knob(k))).collect();
         let pipeline = |label: &str,
                         vs: &str,
                         fs: &str,
@@ -357,7 +373,7 @@ impl Renderer {
                 fragment: Some(wgpu::FragmentState {
                     module: &scene_shader,
                     entry_point: Some(fs),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions { constants: &consts, ..Default::default() },
                     targets: &color_targets,
                 }),
                 multiview_mask: None,
@@ -422,11 +438,15 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        let color_texture =
-            target("color", 1, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
+        let color_texture = target(
+            "color",
+            1,
+            COLOR_FORMAT_FN(),
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
         let color_view = color_texture.create_view(&wgpu::TextureViewDescriptor::default());
         let msaa_view = (settings.msaa > 1).then(|| {
-            target("color msaa", settings.msaa, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
+            target("color msaa", settings.msaa, COLOR_FORMAT_FN(), wgpu::TextureUsages::RENDER_ATTACHMENT)
                 .create_view(&wgpu::TextureViewDescriptor::default())
         });
         let depth_view = target("depth", settings.msaa, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)

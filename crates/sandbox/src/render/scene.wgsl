@@ -15,6 +15,18 @@ struct Globals {
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 
+override SBX_UNORM: f32 = 0.0;
+override SBX_PCF1: f32 = 0.0;
+override SBX_FLOORSIMPLE: f32 = 0.0;
+override SBX_NOSHADE: f32 = 0.0;
+fn enc(c: vec3<f32>) -> vec4<f32> {
+    if (SBX_UNORM > 0.5) {
+        let lo = 12.92 * c;
+        let hi = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
+        return vec4<f32>(select(hi, lo, c <= vec3<f32>(0.0031308)), 1.0);
+    }
+    return vec4<f32>(c, 1.0);
+}
 const SUN: vec3<f32> = vec3<f32>(1.0, 0.96, 0.9);
 const SKY_AMBIENT: vec3<f32> = vec3<f32>(0.42, 0.47, 0.56);
 const GROUND_AMBIENT: vec3<f32> = vec3<f32>(0.20, 0.19, 0.18);
@@ -50,6 +62,7 @@ fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
     let depth = min(ndc.z, 1.0);
     // Four bilinear comparison taps at ±0.75 texel: a smooth ~3×3-texel penumbra for the
     // price of four samples (texture fetches dominate on software rasterisers).
+    if (SBX_PCF1 > 0.5) { return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, depth); }
     let o = 0.75 * texel;
     var sum = textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-o, -o), depth);
     sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(o, -o), depth);
@@ -97,7 +110,7 @@ fn vs_sky(@builtin(vertex_index) i: u32) -> SkyOut {
 
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(sky(normalize(in.dir)), 1.0);
+    return enc(sky(normalize(in.dir)));
 }
 
 // ---------------------------------------------------------------- floor (one big quad)
@@ -131,6 +144,13 @@ fn checker(p: vec2<f32>) -> f32 {
 
 @fragment
 fn fs_floor(in: FloorOut) -> @location(0) vec4<f32> {
+    if (SBX_NOSHADE > 0.5) { return enc(vec3<f32>(0.5)); }
+    if (SBX_FLOORSIMPLE > 0.5) {
+        let cc = floor(in.world.xy / g.floor.y);
+        let c2 = (cc.x + cc.y) - 2.0 * floor(0.5 * (cc.x + cc.y));
+        let b = mix(vec3<f32>(0.55, 0.55, 0.53), vec3<f32>(0.63, 0.63, 0.61), c2);
+        return enc(shade(b, vec3<f32>(0.0, 0.0, 1.0), in.world, 0.05));
+    }
     let p = in.world.xy / g.floor.y;
     let c = checker(p);
     // 1 m lines, a bit darker, also filtered.
@@ -143,7 +163,7 @@ fn fs_floor(in: FloorOut) -> @location(0) vec4<f32> {
     let dist = distance(in.world, g.eye.xyz);
     let view_dir = normalize(in.world - g.eye.xyz);
     col = mix(col, sky(view_dir), smoothstep(FOG_START, FOG_END, dist));
-    return vec4<f32>(col, 1.0);
+    return enc(col);
 }
 
 // ---------------------------------------------------------------- instanced meshes
@@ -185,5 +205,6 @@ fn vs_mesh(in: MeshIn) -> MeshOut {
 
 @fragment
 fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(shade(in.color, in.normal, in.world, 0.25), 1.0);
+    if (SBX_NOSHADE > 0.5) { return enc(in.color); }
+    return enc(shade(in.color, in.normal, in.world, 0.25));
 }
