@@ -1,5 +1,8 @@
 //! Renderer throughput at 640×480, 4× MSAA, shadows on (`RenderSettings::default()`):
-//! `draw` = render + MSAA resolve (GPU finished), `end_to_end` = render, read back, PNG encode.
+//! `draw` = render + MSAA resolve (GPU finished), `end_to_end` = render, read back, PNG encode
+//! as the frames of a run are encoded (`frames::write_png_fast` settings);
+//! `end_to_end_pipelined` = the same per frame with the readback and encoding of one frame
+//! overlapping the rendering of the next (`Renderer::render_pipelined`, as `frames` does).
 //! Scene: HOAP-2 standing (assets/hoap2.urdf) against the wall with a force arrow, a wiped
 //! stripe and the CoM marker, the default camera. Frames per second = 1 / time per iteration.
 
@@ -49,6 +52,18 @@ fn scene() -> Scene {
     s
 }
 
+/// The PNG encoding of `sandbox::frames::write_png_fast` (fast compression, Sub filter), into
+/// memory so the disk does not enter the timing.
+fn encode_png_fast(img: &image::RgbaImage, png: &mut Vec<u8>) -> usize {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder;
+    png.clear();
+    PngEncoder::new_with_quality(&mut *png, CompressionType::Fast, FilterType::Sub)
+        .write_image(img.as_raw(), img.width(), img.height(), image::ExtendedColorType::Rgba8)
+        .expect("png");
+    png.len()
+}
+
 fn bench(c: &mut Criterion) {
     let settings = RenderSettings::default();
     let mut r = match Renderer::new(&settings) {
@@ -66,8 +81,16 @@ fn bench(c: &mut Criterion) {
     group.bench_function("end_to_end", |b| {
         b.iter(|| {
             r.render_into(&scene, &camera, &mut img).expect("render");
-            png.clear();
-            img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).expect("png");
+            encode_png_fast(&img, &mut png)
+        })
+    });
+    // The frame pipeline of a run: frame k is read back and encoded while k + 1 renders.
+    let mut r2 = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
+    group.bench_function("end_to_end_pipelined", |b| {
+        b.iter(|| {
+            if r2.render_pipelined(&scene, &camera, &mut img).expect("render") {
+                encode_png_fast(&img, &mut png);
+            }
             png.len()
         })
     });

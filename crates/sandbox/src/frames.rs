@@ -209,15 +209,23 @@ fn render_thread(
     let workers = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2).saturating_sub(1).clamp(1, 4);
     let (png_tx, png_rx) = sync_channel::<(PathBuf, RgbaImage)>(16);
     let png_rx = Arc::new(Mutex::new(png_rx));
+    // Encoded images come back for reuse: a fresh 1.2 MB image per frame costs page faults
+    // and zeroing on every frame.
+    let (spare_tx, spare_rx) = sync_channel::<RgbaImage>(16);
     let encoders: Vec<JoinHandle<Result<(), String>>> = (0..workers)
         .map(|i| {
             let rx = Arc::clone(&png_rx);
+            let spare = spare_tx.clone();
             std::thread::Builder::new()
                 .name(format!("png-{i}"))
                 .spawn(move || loop {
                     let job = rx.lock().map_err(|_| "png queue poisoned".to_string())?.recv();
                     match job {
-                        Ok((path, img)) => write_png_fast(&path, &img)?,
+                        Ok((path, img)) => {
+                            write_png_fast(&path, &img)?;
+                            // Full (the renderer has enough spares) or gone: just drop it.
+                            let _ = spare.try_send(img);
+                        }
                         Err(_) => return Ok(()),
                     }
                 })
@@ -228,8 +236,21 @@ fn render_thread(
     let mut keyframes: Vec<(f64, RgbaImage)> = Vec::new();
     let mut scene = Scene::default();
     let mut stripe: Vec<Point3<f32>> = Vec::new();
+    // Frames go out one behind: frame k is read back and queued for PNG while k + 1 renders.
     let mut count = 0usize;
+    let mut pending_t: Option<f64> = None;
+    let mut submitted = 0usize;
     let mut error: Option<String> = None;
+    let mut emit = |img: RgbaImage, t: f64, error: &mut Option<String>| {
+        if keyframe_index.contains(&count) {
+            keyframes.push((t, img.clone()));
+        }
+        if png_tx.send((frame_path(&s.frames_dir, count), img)).is_err() {
+            *error = Some("a PNG encoder stopped".into());
+        }
+        count += 1;
+    };
+    let (w, h) = (s.render.width, s.render.height);
     for state in rx {
         if error.is_some() {
             continue; // drain so the simulation never blocks on a dead renderer
@@ -238,17 +259,27 @@ fn render_thread(
             stripe.push(stripe_point(&s.wall, &state.hand));
         }
         build_scene(&model, &s.wall, s.floor_z, &state, &stripe, &mut scene);
-        match renderer.render(&scene, &s.camera) {
-            Ok(img) => {
-                if keyframe_index.contains(&count) {
-                    keyframes.push((state.t, img.clone()));
+        let mut img = spare_rx.try_recv().unwrap_or_else(|_| RgbaImage::new(w, h));
+        match renderer.render_pipelined(&scene, &s.camera, &mut img) {
+            Ok(previous) => {
+                if let (true, Some(t)) = (previous, pending_t) {
+                    emit(img, t, &mut error);
                 }
-                if png_tx.send((frame_path(&s.frames_dir, count), img)).is_err() {
-                    error = Some("a PNG encoder stopped".into());
-                }
-                count += 1;
+                pending_t = Some(state.t);
+                submitted += 1;
             }
-            Err(e) => error = Some(format!("rendering frame {count} (t = {:.3} s) failed: {e}", state.t)),
+            Err(e) => error = Some(format!("rendering frame {submitted} (t = {:.3} s) failed: {e}", state.t)),
+        }
+    }
+    if let (None, Some(t)) = (&error, pending_t) {
+        let mut img = RgbaImage::new(w, h);
+        match renderer.finish_pipelined(&mut img) {
+            Ok(true) => emit(img, t, &mut error),
+            Ok(false) => {}
+            Err(e) => {
+                let k = submitted - 1;
+                error = Some(format!("reading back frame {k} (t = {t:.3} s) failed: {e}"));
+            }
         }
     }
     drop(png_tx);

@@ -9,18 +9,7 @@ use super::meshes::{self, Mesh, Vertex};
 use super::scene::{InstanceLists, InstanceRaw, Lod, MESH_KINDS, N_KINDS};
 use super::{Camera, RenderError, RenderSettings, Scene};
 
-const COLOR_FORMAT_SRGB: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-fn knob(name: &str) -> f64 {
-    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(0.0)
-}
-#[allow(non_snake_case)]
-fn COLOR_FORMAT_FN() -> wgpu::TextureFormat {
-    if knob("SBX_UNORM") > 0.5 {
-        wgpu::TextureFormat::Rgba8Unorm
-    } else {
-        COLOR_FORMAT_SRGB
-    }
-}
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Checker tile of the floor (m): a few tiles under the robot make sideways motion readable.
 const CHECKER_TILE: f32 = 0.1;
@@ -77,8 +66,10 @@ impl GpuMesh {
     }
 }
 
-/// Offscreen renderer. Create once, render many frames: GPU buffers, targets and the
-/// readback buffer are reused, the instance buffer grows only when a frame needs more.
+/// Offscreen renderer. Create once, render many frames: GPU buffers, targets and the two
+/// readback buffers are reused, the instance buffer grows only when a frame needs more. For
+/// video, [`Renderer::render_pipelined`] overlaps the readback of one frame with the rendering
+/// of the next.
 pub struct Renderer {
     settings: RenderSettings,
     adapter_info: wgpu::AdapterInfo,
@@ -103,7 +94,12 @@ pub struct Renderer {
     depth_view: wgpu::TextureView,
     shadow_view: wgpu::TextureView,
     shadow_map_size: u32,
-    readback: wgpu::Buffer,
+    /// Two readback buffers: while one frame is copied out and encoded, the next renders
+    /// into the other ([`Renderer::render_pipelined`]).
+    readback: [wgpu::Buffer; 2],
+    /// The frame rendered by [`Renderer::render_pipelined`] and not yet read back: its
+    /// readback slot and submission.
+    pending: Option<(usize, wgpu::SubmissionIndex)>,
     padded_row_bytes: u32,
 }
 
@@ -158,7 +154,7 @@ fn validate_settings(s: &RenderSettings, adapter: &wgpu::Adapter, limits: &wgpu:
             reason: format!("{} must be in 16..={max}", s.shadow_map_size),
         });
     }
-    let color_ok = adapter.get_texture_format_features(COLOR_FORMAT_FN()).flags.sample_count_supported(s.msaa);
+    let color_ok = adapter.get_texture_format_features(COLOR_FORMAT).flags.sample_count_supported(s.msaa);
     let depth_ok = adapter.get_texture_format_features(DEPTH_FORMAT).flags.sample_count_supported(s.msaa);
     if !(s.msaa == 1 || s.msaa == 4 || (color_ok && depth_ok)) {
         return Err(RenderError::InvalidSettings {
@@ -345,13 +341,8 @@ impl Renderer {
             stencil: wgpu::StencilState::default(),
             bias: wgpu::DepthBiasState::default(),
         };
-        let color_targets = [Some(wgpu::ColorTargetState {
-            format: COLOR_FORMAT_FN(),
-            blend: None,
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
-        let consts: Vec<(&str, f64)> =
-            ["SBX_UNORM", "SBX_PCF1", "SBX_FLOORSIMPLE", "SBX_NOSHADE"].iter().map(|k| (*k, knob(k))).collect();
+        let color_targets =
+            [Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL })];
         let pipeline = |label: &str,
                         vs: &str,
                         fs: &str,
@@ -373,7 +364,7 @@ impl Renderer {
                 fragment: Some(wgpu::FragmentState {
                     module: &scene_shader,
                     entry_point: Some(fs),
-                    compilation_options: wgpu::PipelineCompilationOptions { constants: &consts, ..Default::default() },
+                    compilation_options: Default::default(),
                     targets: &color_targets,
                 }),
                 multiview_mask: None,
@@ -402,8 +393,10 @@ impl Renderer {
                 compilation_options: Default::default(),
                 buffers: &layouts,
             },
-            // No culling: thin plates must cast from both sides.
-            primitive: wgpu::PrimitiveState::default(),
+            // Every mesh is closed (the main pass culls back faces too), so the faces turned
+            // away from the light never hold the nearest depth: culling them halves the
+            // rasterised texels and leaves the map unchanged.
+            primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
             depth_stencil: Some(wgpu::DepthStencilState {
                 // Slope-scaled bias against acne; the normal offset in the shader does the rest.
                 bias: wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
@@ -438,15 +431,11 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        let color_texture = target(
-            "color",
-            1,
-            COLOR_FORMAT_FN(),
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
+        let color_texture =
+            target("color", 1, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
         let color_view = color_texture.create_view(&wgpu::TextureViewDescriptor::default());
         let msaa_view = (settings.msaa > 1).then(|| {
-            target("color msaa", settings.msaa, COLOR_FORMAT_FN(), wgpu::TextureUsages::RENDER_ATTACHMENT)
+            target("color msaa", settings.msaa, COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
                 .create_view(&wgpu::TextureViewDescriptor::default())
         });
         let depth_view = target("depth", settings.msaa, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
@@ -454,11 +443,13 @@ impl Renderer {
 
         let padded_row_bytes =
             (settings.width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: u64::from(padded_row_bytes) * u64::from(settings.height),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
+        let readback = [0, 1].map(|_| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size: u64::from(padded_row_bytes) * u64::from(settings.height),
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
         });
 
         Renderer {
@@ -485,6 +476,7 @@ impl Renderer {
             shadow_view,
             shadow_map_size,
             readback,
+            pending: None,
             padded_row_bytes,
         }
     }
@@ -526,8 +518,51 @@ impl Renderer {
         camera: &Camera,
         out: &mut image::RgbaImage,
     ) -> Result<(), RenderError> {
-        self.submit(scene, camera, true)?;
-        self.read_back(out)
+        // The slot a pipelined frame in flight does not use, so that frame stays readable.
+        let slot = self.pending.as_ref().map_or(0, |(s, _)| 1 - s);
+        let index = self.submit(scene, camera, Some(slot))?;
+        self.read_back(slot, index, out)
+    }
+
+    /// Pipelined rendering for video: submits this frame, then reads back the frame of the
+    /// previous call into `out` while this one renders (on a software rasteriser the CPU that
+    /// would wait does the copy and the caller's PNG encoding meanwhile). Returns `true` when
+    /// `out` holds the previous frame, `false` on the first call (nothing pending yet). Call
+    /// [`Renderer::finish_pipelined`] after the last frame to get it.
+    ///
+    /// # Errors
+    /// As [`Renderer::render`]; a scene error leaves the pending frame pending.
+    pub fn render_pipelined(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        out: &mut image::RgbaImage,
+    ) -> Result<bool, RenderError> {
+        let slot = self.pending.as_ref().map_or(0, |(s, _)| 1 - s);
+        let index = self.submit(scene, camera, Some(slot))?;
+        let previous = self.pending.replace((slot, index));
+        match previous {
+            Some((prev_slot, prev_index)) => {
+                self.read_back(prev_slot, prev_index, out)?;
+                Ok(true)
+            }
+            None => Ok(false),
+        }
+    }
+
+    /// Reads back the last frame of [`Renderer::render_pipelined`] into `out`; `false` when no
+    /// frame is pending.
+    ///
+    /// # Errors
+    /// [`RenderError::Gpu`] when the device fails.
+    pub fn finish_pipelined(&mut self, out: &mut image::RgbaImage) -> Result<bool, RenderError> {
+        match self.pending.take() {
+            Some((slot, index)) => {
+                self.read_back(slot, index, out)?;
+                Ok(true)
+            }
+            None => Ok(false),
+        }
     }
 
     /// Renders and resolves one frame and waits for the GPU, without reading it back
@@ -536,9 +571,9 @@ impl Renderer {
     /// # Errors
     /// As [`Renderer::render`].
     pub fn draw(&mut self, scene: &Scene, camera: &Camera) -> Result<(), RenderError> {
-        self.submit(scene, camera, false)?;
+        let index = self.submit(scene, camera, None)?;
         self.device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: None })
             .map_err(|e| RenderError::Gpu(format!("waiting for the frame: {e}")))?;
         Ok(())
     }
@@ -549,32 +584,44 @@ impl Renderer {
         let inv_view_proj = view_proj.try_inverse().unwrap_or_else(Matrix4::identity);
         let l = Vector3::from(LIGHT_TOWARDS).normalize();
 
-        // Orthographic light frustum around what casts shadows, snapped (radius to 5 cm,
-        // centre to shadow texels in light space) so the map does not shimmer when the
-        // robot moves a little.
-        let (centre, radius) = if self.lists.any {
-            let c = 0.5 * (self.lists.bounds_min + self.lists.bounds_max);
-            let r = 0.5 * (self.lists.bounds_max - self.lists.bounds_min).norm();
-            (c, r)
+        // Orthographic light frustum fitted to what casts shadows: the light-space box around
+        // the corners of the casters' bounds, so no texel is spent beyond them in either
+        // direction. Half sizes are rounded up to 5 cm and the centre snapped to shadow texels
+        // so the map does not shimmer when the robot moves a little.
+        let (lo, hi) = if self.lists.any {
+            (self.lists.bounds_min, self.lists.bounds_max)
         } else {
-            (Vector3::zeros(), 1.0)
+            (Vector3::repeat(-1.0), Vector3::repeat(1.0))
         };
-        let radius = ((radius + 0.02) / 0.05).ceil() * 0.05;
         let light_view = Matrix4::look_at_rh(
-            &Point3::from(l * (radius + 1.0)),
+            &Point3::from(l),
             &Point3::origin(),
             &if l.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() },
         );
-        let texel = 2.0 * radius / self.shadow_map_size as f32;
-        let c_light = light_view.transform_point(&Point3::from(centre));
-        let snap = |v: f32| (v / texel).round() * texel;
-        let (cx, cy, cz) = (snap(c_light.x), snap(c_light.y), c_light.z);
-        // wgpu ortho: x, y to [-1, 1], view z in [cz + r, cz - r] (looking down -z) to [0, 1].
-        let (near, far) = (-(cz + radius), -(cz - radius));
+        let mut ls_min = Vector3::repeat(f32::MAX);
+        let mut ls_max = Vector3::repeat(f32::MIN);
+        for corner in 0..8 {
+            let pick = |bit: usize, a: f32, b: f32| if corner & bit == 0 { a } else { b };
+            let p = Point3::new(pick(1, lo.x, hi.x), pick(2, lo.y, hi.y), pick(4, lo.z, hi.z));
+            let q = light_view.transform_point(&p).coords;
+            ls_min = ls_min.inf(&q);
+            ls_max = ls_max.sup(&q);
+        }
+        const MARGIN: f32 = 0.02;
+        let half = |a: f32, b: f32| ((0.5 * (b - a) + MARGIN) / 0.05).ceil() * 0.05;
+        let (hx, hy) = (half(ls_min.x, ls_max.x), half(ls_min.y, ls_max.y));
+        let n = self.shadow_map_size as f32;
+        let (texel_x, texel_y) = (2.0 * hx / n, 2.0 * hy / n);
+        let cx = (0.5 * (ls_min.x + ls_max.x) / texel_x).round() * texel_x;
+        let cy = (0.5 * (ls_min.y + ls_max.y) / texel_y).round() * texel_y;
+        let texel = texel_x.max(texel_y);
+        // wgpu ortho: x, y to [-1, 1], view z in [max + margin, min - margin] (looking down -z)
+        // to [0, 1].
+        let (near, far) = (-(ls_max.z + MARGIN), -(ls_min.z - MARGIN));
         #[rustfmt::skip]
         let ortho = Matrix4::new(
-            1.0 / radius, 0.0, 0.0, -cx / radius,
-            0.0, 1.0 / radius, 0.0, -cy / radius,
+            1.0 / hx, 0.0, 0.0, -cx / hx,
+            0.0, 1.0 / hy, 0.0, -cy / hy,
             0.0, 0.0, -1.0 / (far - near), -near / (far - near),
             0.0, 0.0, 0.0, 1.0,
         );
@@ -608,7 +655,14 @@ impl Renderer {
         ranges
     }
 
-    fn submit(&mut self, scene: &Scene, camera: &Camera, copy_out: bool) -> Result<(), RenderError> {
+    /// Records and submits one frame; with `copy_out = Some(slot)` the resolved image is copied
+    /// into readback buffer `slot`.
+    fn submit(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        copy_out: Option<usize>,
+    ) -> Result<wgpu::SubmissionIndex, RenderError> {
         camera.validate()?;
         self.lists.lod = Some(Lod {
             eye: camera.eye.coords,
@@ -675,7 +729,7 @@ impl Renderer {
             pass.set_pipeline(&self.sky_pipeline);
             pass.draw(0..3, 0..1);
         }
-        if copy_out {
+        if let Some(slot) = copy_out {
             encoder.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {
                     texture: &self.color_texture,
@@ -684,7 +738,7 @@ impl Renderer {
                     aspect: wgpu::TextureAspect::All,
                 },
                 wgpu::TexelCopyBufferInfo {
-                    buffer: &self.readback,
+                    buffer: &self.readback[slot],
                     layout: wgpu::TexelCopyBufferLayout {
                         offset: 0,
                         bytes_per_row: Some(self.padded_row_bytes),
@@ -694,10 +748,10 @@ impl Renderer {
                 wgpu::Extent3d { width: self.settings.width, height: self.settings.height, depth_or_array_layers: 1 },
             );
         }
-        self.queue.submit(Some(encoder.finish()));
+        let index = self.queue.submit(Some(encoder.finish()));
         match pollster::block_on(scope.pop()) {
             Some(e) => Err(RenderError::Gpu(format!("rendering the frame: {e}"))),
-            None => Ok(()),
+            None => Ok(index),
         }
     }
 
@@ -715,15 +769,23 @@ impl Renderer {
         }
     }
 
-    fn read_back(&mut self, out: &mut image::RgbaImage) -> Result<(), RenderError> {
+    /// Waits for submission `index` only (a later frame may still be rendering) and copies
+    /// readback buffer `slot` into `out`.
+    fn read_back(
+        &mut self,
+        slot: usize,
+        index: wgpu::SubmissionIndex,
+        out: &mut image::RgbaImage,
+    ) -> Result<(), RenderError> {
         let (w, h) = (self.settings.width, self.settings.height);
         let (tx, rx) = mpsc::channel();
-        self.readback.map_async(wgpu::MapMode::Read, .., move |r| {
+        let readback = &self.readback[slot];
+        readback.map_async(wgpu::MapMode::Read, .., move |r| {
             // The receiver lives until after the poll below; a send error cannot happen.
             let _ = tx.send(r);
         });
         self.device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait { submission_index: Some(index), timeout: None })
             .map_err(|e| RenderError::Gpu(format!("waiting for the readback: {e}")))?;
         rx.recv()
             .map_err(|_| RenderError::Gpu("readback callback never ran".to_string()))?
@@ -732,8 +794,7 @@ impl Renderer {
             *out = image::RgbaImage::new(w, h);
         }
         {
-            let data = self
-                .readback
+            let data = readback
                 .get_mapped_range(..)
                 .map_err(|e| RenderError::Gpu(format!("reading the readback buffer: {e}")))?;
             let row = (w * 4) as usize;
@@ -743,7 +804,62 @@ impl Renderer {
                 chunk.copy_from_slice(&data[start..start + row]);
             }
         }
-        self.readback.unmap();
+        readback.unmap();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{FloorMarker, Instance, Shape};
+    use nalgebra::Isometry3;
+
+    /// Three different frames: a box moving along y over a marker.
+    fn scenes() -> Vec<Scene> {
+        (0..3)
+            .map(|k| {
+                let y = 0.05 * k as f32;
+                let mut s = Scene::default();
+                s.instances.push(Instance {
+                    shape: Shape::Box { half_extents: Vector3::new(0.05, 0.05, 0.1) },
+                    pose: Isometry3::translation(0.0, y, -0.1),
+                    color: [0.2, 0.3, 0.8, 1.0],
+                });
+                s.floor_markers.push(FloorMarker { xy: [0.1, -y], radius: 0.02, color: [0.9, 0.7, 0.1, 1.0] });
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn pipelined_frames_equal_one_shot_frames_in_order() {
+        let settings = RenderSettings { width: 96, height: 72, msaa: 4, shadows: true, shadow_map_size: 256 };
+        let mut r = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
+        let camera = Camera::default();
+        let scenes = scenes();
+        let expected: Vec<image::RgbaImage> = scenes.iter().map(|s| r.render(s, &camera).expect("render")).collect();
+        // The frames differ, so an off-by-one in the pipelining cannot pass.
+        assert_ne!(expected[0], expected[1]);
+        let mut got = Vec::new();
+        let mut img = image::RgbaImage::new(1, 1);
+        for (k, s) in scenes.iter().enumerate() {
+            let previous = r.render_pipelined(s, &camera, &mut img).expect("render_pipelined");
+            assert_eq!(previous, k > 0, "frame {k}");
+            if previous {
+                got.push(img.clone());
+            }
+            // A one-shot frame in between must not disturb the pending one.
+            if k == 1 {
+                assert_eq!(r.render(&scenes[0], &camera).expect("render"), expected[0]);
+            }
+        }
+        assert!(r.finish_pipelined(&mut img).expect("finish"));
+        got.push(img.clone());
+        assert!(!r.finish_pipelined(&mut img).expect("finish twice"), "nothing is pending any more");
+        assert_eq!(got.len(), expected.len());
+        for (k, (g, e)) in got.iter().zip(&expected).enumerate() {
+            assert!(g == e, "pipelined frame {k} differs from the one-shot frame");
+        }
     }
 }

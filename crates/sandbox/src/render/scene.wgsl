@@ -15,18 +15,6 @@ struct Globals {
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 
-override SBX_UNORM: f32 = 0.0;
-override SBX_PCF1: f32 = 0.0;
-override SBX_FLOORSIMPLE: f32 = 0.0;
-override SBX_NOSHADE: f32 = 0.0;
-fn enc(c: vec3<f32>) -> vec4<f32> {
-    if (SBX_UNORM > 0.5) {
-        let lo = 12.92 * c;
-        let hi = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
-        return vec4<f32>(select(hi, lo, c <= vec3<f32>(0.0031308)), 1.0);
-    }
-    return vec4<f32>(c, 1.0);
-}
 const SUN: vec3<f32> = vec3<f32>(1.0, 0.96, 0.9);
 const SKY_AMBIENT: vec3<f32> = vec3<f32>(0.42, 0.47, 0.56);
 const GROUND_AMBIENT: vec3<f32> = vec3<f32>(0.20, 0.19, 0.18);
@@ -62,7 +50,6 @@ fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
     let depth = min(ndc.z, 1.0);
     // Four bilinear comparison taps at ±0.75 texel: a smooth ~3×3-texel penumbra for the
     // price of four samples (texture fetches dominate on software rasterisers).
-    if (SBX_PCF1 > 0.5) { return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, depth); }
     let o = 0.75 * texel;
     var sum = textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-o, -o), depth);
     sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(o, -o), depth);
@@ -110,7 +97,7 @@ fn vs_sky(@builtin(vertex_index) i: u32) -> SkyOut {
 
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
-    return enc(sky(normalize(in.dir)));
+    return vec4<f32>(sky(normalize(in.dir)), 1.0);
 }
 
 // ---------------------------------------------------------------- floor (one big quad)
@@ -135,35 +122,40 @@ fn vs_floor(@builtin(vertex_index) i: u32) -> FloorOut {
     return out;
 }
 
-// Box-filtered checker (integral of the checker over the pixel footprint): no moiré far away.
-fn checker(p: vec2<f32>) -> f32 {
-    let w = max(fwidth(p), vec2<f32>(1e-4));
+// Box-filtered checker (integral of the checker over the pixel footprint `w`, in tiles): no
+// moiré far away.
+fn checker(p: vec2<f32>, w: vec2<f32>) -> f32 {
     let i = 2.0 * (abs(fract((p - 0.5 * w) * 0.5) - 0.5) - abs(fract((p + 0.5 * w) * 0.5) - 0.5)) / w;
     return 0.5 - 0.5 * i.x * i.y;
 }
 
 @fragment
 fn fs_floor(in: FloorOut) -> @location(0) vec4<f32> {
-    if (SBX_NOSHADE > 0.5) { return enc(vec3<f32>(0.5)); }
-    if (SBX_FLOORSIMPLE > 0.5) {
-        let cc = floor(in.world.xy / g.floor.y);
-        let c2 = (cc.x + cc.y) - 2.0 * floor(0.5 * (cc.x + cc.y));
-        let b = mix(vec3<f32>(0.55, 0.55, 0.53), vec3<f32>(0.63, 0.63, 0.61), c2);
-        return enc(shade(b, vec3<f32>(0.0, 0.0, 1.0), in.world, 0.05));
-    }
-    let p = in.world.xy / g.floor.y;
-    let c = checker(p);
-    // 1 m lines, a bit darker, also filtered.
+    // One derivative for both patterns: the footprint of the 1 m lines is the tile footprint
+    // times the tile size.
     let q = in.world.xy;
-    let wq = max(fwidth(q), vec2<f32>(1e-4));
+    let wq = max(fwidth(q), vec2<f32>(1e-4 * g.floor.y));
+    let c = checker(q / g.floor.y, wq / g.floor.y);
+    // 1 m lines, a bit darker, also filtered.
     let d = abs(fract(q + 0.5) - 0.5) / wq;
     let line = 1.0 - clamp(min(d.x, d.y) - 0.5, 0.0, 1.0);
     let base = mix(vec3<f32>(0.55, 0.55, 0.53), vec3<f32>(0.63, 0.63, 0.61), c) * (1.0 - 0.25 * line);
-    var col = shade(base, vec3<f32>(0.0, 0.0, 1.0), in.world, 0.05);
-    let dist = distance(in.world, g.eye.xyz);
-    let view_dir = normalize(in.world - g.eye.xyz);
-    col = mix(col, sky(view_dir), smoothstep(FOG_START, FOG_END, dist));
-    return enc(col);
+    // `shade` with the floor's constant normal folded in (the eye may be below the floor: the
+    // plane is lit two-sided like every surface).
+    let to_eye = g.eye.xyz - in.world;
+    let dist = length(to_eye);
+    let v = to_eye / dist;
+    let up = select(-1.0, 1.0, v.z >= 0.0);
+    let n = vec3<f32>(0.0, 0.0, up);
+    let l = g.light_dir.xyz;
+    let ndl = max(l.z * up, 0.0);
+    let lit = shadow_factor(in.world, n);
+    let hemi = mix(GROUND_AMBIENT, SKY_AMBIENT, up * 0.5 + 0.5);
+    let h = normalize(l + v);
+    let spec = 0.05 * pow(max(h.z * up, 0.0), 40.0) * lit;
+    var col = base * (hemi * 0.55 + SUN * ndl * lit * 0.85) + SUN * spec;
+    col = mix(col, sky(-v), smoothstep(FOG_START, FOG_END, dist));
+    return vec4<f32>(col, 1.0);
 }
 
 // ---------------------------------------------------------------- instanced meshes
@@ -205,6 +197,5 @@ fn vs_mesh(in: MeshIn) -> MeshOut {
 
 @fragment
 fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
-    if (SBX_NOSHADE > 0.5) { return enc(in.color); }
-    return enc(shade(in.color, in.normal, in.world, 0.25));
+    return vec4<f32>(shade(in.color, in.normal, in.world, 0.25), 1.0);
 }
