@@ -168,6 +168,17 @@ impl SandboxConfig {
                 "is not a supported sample count; allowed: 1 or 4",
             ));
         }
+        // Frames are taken at control steps: more frames per second than steps cannot be honoured.
+        if o.frames && f64::from(v.fps) * s.dt > 1.0 + 1e-9 {
+            return Err(ConfigError::invalid(
+                "render.fps",
+                v.fps,
+                format!(
+                    "is above the control rate; allowed: ≤ 1 / simulation.dt = {} frames/s (frames are taken at control steps)",
+                    (1.0 / s.dt).floor()
+                ),
+            ));
+        }
         // Only a rendering run shows the contact sheet; a shorter run without frames is fine.
         let times: &[f64] = if o.frames { &v.contact_sheet_times } else { &[] };
         for (i, &t) in times.iter().enumerate() {
@@ -300,6 +311,14 @@ mod tests {
         reject(|c| c.render.msaa = 2, "render.msaa", &["= 2", "1 or 4"]);
         reject(|c| c.render.width = 8, "render.width", &["16 ..= 4096"]);
         reject(|c| c.render.fps = 0, "render.fps", &["1 ..= 240"]);
+        reject(
+            |c| {
+                c.render.fps = 240;
+                c.simulation.dt = 0.01;
+            },
+            "render.fps",
+            &["≤ 1 / simulation.dt = 100 frames/s"],
+        );
         reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[7]", &["= 13", "0 ..= 12 s"]);
         reject(|c| c.output.log_every = 0, "output.log_every", &["≥ 1"]);
         reject(|c| c.wall.stiffness = 0.0, "wall.stiffness", &["> 0"]);
