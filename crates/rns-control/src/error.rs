@@ -10,6 +10,16 @@ use thiserror::Error;
 /// refused.
 #[derive(Debug, Error)]
 pub enum ModelError {
+    /// A visual's dimensions are not all finite and positive.
+    #[error("{file}: link `{link}` has a visual with dimensions {dims:?}; sizes, radii, lengths and mesh scales must be finite and > 0")]
+    InvalidGeometry {
+        /// Source file name.
+        file: String,
+        /// The link.
+        link: String,
+        /// The dimensions given.
+        dims: Vec<f64>,
+    },
     /// The URDF file could not be read.
     #[error("cannot read URDF file `{path}`: {source}")]
     Io {

@@ -12,6 +12,9 @@ use thiserror::Error;
 
 use crate::trajectory::{Axes3, Sample3, Timeline};
 
+/// Shortest allowed segment, s (the paper's 1 ms control step).
+pub const MIN_SEGMENT_DURATION: f64 = 1e-3;
+
 /// One quintic segment: from the previous segment's end value (0 for the first) to `to`, over
 /// `[start, end]` seconds, with zero velocity and acceleration at both ends.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -96,7 +99,7 @@ pub enum TaskError {
         value: f64,
     },
     /// A segment does not end after it starts.
-    #[error("{key}: ends at {end:?} s, not after its start at {start:?} s (a segment needs a positive duration)")]
+    #[error("{key}: ends at {end:?} s, not at least 1 ms after its start at {start:?} s (a segment needs a positive duration ≥ 0.001 s)")]
     NonPositiveDuration {
         /// Key path of the segment.
         key: String,
@@ -327,7 +330,9 @@ fn axis(key: &str, segments: &[SegmentSpec]) -> Result<Timeline, TaskError> {
             }
             _ => {}
         }
-        if seg.end <= seg.start {
+        // A quintic over a vanishing interval has unbounded derivatives (∝ 1/T²): 1 ms, the
+        // paper's control step, is the shortest segment a controller can follow.
+        if seg.end - seg.start < MIN_SEGMENT_DURATION {
             return Err(TaskError::NonPositiveDuration { key, start: seg.start, end: seg.end });
         }
         // Finite, contiguous, positive duration, starting at the chain's final value: everything
@@ -455,8 +460,8 @@ mod tests {
         );
         assert_eq!(
             e.to_string(),
-            "task.left_hand.position.z[1]: ends at 1.0 s, not after its start at 2.0 s (a segment \
-             needs a positive duration)"
+            "task.left_hand.position.z[1]: ends at 1.0 s, not at least 1 ms after its start at 2.0 s \
+             (a segment needs a positive duration ≥ 0.001 s)"
         );
     }
 

@@ -131,6 +131,15 @@ fn visual_of(
             scale: scale.map(|s| Vector3::from(s.0)).unwrap_or_else(|| Vector3::new(1.0, 1.0, 1.0)),
         },
     };
+    let dims: Vec<f64> = match &geometry {
+        Geometry::Box { size } => size.iter().copied().collect(),
+        Geometry::Cylinder { radius, length } | Geometry::Capsule { radius, length } => vec![*radius, *length],
+        Geometry::Sphere { radius } => vec![*radius],
+        Geometry::Mesh { scale, .. } => scale.iter().copied().collect(),
+    };
+    if dims.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+        return Err(ModelError::InvalidGeometry { file: file.to_string(), link: link.to_string(), dims });
+    }
     let to_rgba = |c: &urdf_rs::Color| c.rgba.0.map(|x| x as f32);
     let rgba = match &v.material {
         None => DEFAULT_RGBA,

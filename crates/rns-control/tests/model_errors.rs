@@ -262,3 +262,11 @@ fn set_armature_wrong_length_and_bad_value() {
     m.set_armature(&[0.3]).unwrap();
     assert_eq!(m.armature(), [0.3]);
 }
+
+#[test]
+fn visual_with_a_negative_radius() {
+    let bad = r#"<link name="b"><visual><geometry><cylinder radius="-5" length="0.1"/></geometry></visual></link>"#;
+    let xml = robot(&format!("{}{}{}", link("a"), bad, joint("j", "revolute", "a", "b", LIMIT)));
+    let err = fails(&xml, &["link `b`", "must be finite and > 0"]);
+    assert!(matches!(err, ModelError::InvalidGeometry { .. }), "{err:?}");
+}

@@ -116,9 +116,8 @@ pub struct FramePipelineSettings {
     pub frames_dir: PathBuf,
     pub wall: WallGeometry,
     pub floor_z: f64,
-    /// Simulated times to keep for the contact sheet, s (the nearest frame is used).
-    pub keyframe_times: Vec<f64>,
-    pub fps: f64,
+    /// Indices of the frames to keep for the contact sheet (see [`keyframe_indices`]).
+    pub keyframes: Vec<usize>,
 }
 
 /// What the pipeline produced.
@@ -232,7 +231,6 @@ fn render_thread(
                 .expect("spawning a PNG encoder thread")
         })
         .collect();
-    let keyframe_index: Vec<usize> = s.keyframe_times.iter().map(|t| (t * s.fps).round() as usize).collect();
     let mut keyframes: Vec<(f64, RgbaImage)> = Vec::new();
     let mut scene = Scene::default();
     let mut stripe: Vec<Point3<f32>> = Vec::new();
@@ -242,7 +240,7 @@ fn render_thread(
     let mut submitted = 0usize;
     let mut error: Option<String> = None;
     let mut emit = |img: RgbaImage, t: f64, error: &mut Option<String>| {
-        if keyframe_index.contains(&count) {
+        if s.keyframes.contains(&count) {
             keyframes.push((t, img.clone()));
         }
         if png_tx.send((frame_path(&s.frames_dir, count), img)).is_err() {
@@ -308,8 +306,15 @@ pub fn write_png_fast(path: &Path, img: &RgbaImage) -> Result<(), String> {
         .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
+/// The frames shown for the requested contact-sheet times: frame `round(t · fps)`, clamped to
+/// the last frame of a run of `frames` frames (so a time at the very end of a run whose length is
+/// not a whole number of frame periods still gets a tile).
+pub fn keyframe_indices(times: &[f64], fps: f64, frames: usize) -> Vec<usize> {
+    times.iter().map(|t| ((t * fps).round().max(0.0) as usize).min(frames.saturating_sub(1))).collect()
+}
+
 /// Tiles the keyframes into one image, four per row.
 pub fn write_contact_sheet(path: &Path, keyframes: &[(f64, RgbaImage)]) -> Result<(), String> {
     let sheet = contact_sheet(keyframes, keyframes.len().clamp(1, 4));
-    sheet.save(path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    write_png_fast(path, &sheet)
 }

@@ -56,6 +56,9 @@ pub enum RunError {
     /// No renderer could be had, or rendering failed.
     #[error("rendering: {0} (run with --no-render to write the CSV, summary and plots only)")]
     Render(String),
+    /// A frame or the contact sheet could not be written (the message names the file).
+    #[error("{0}")]
+    Frames(String),
     /// An output file could not be written.
     #[error("cannot write {path}: {message}")]
     Output { path: PathBuf, message: String },
@@ -197,8 +200,11 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             frames_dir: out.join("frames"),
             wall,
             floor_z,
-            keyframe_times: config.render.contact_sheet_times.clone(),
-            fps,
+            keyframes: crate::frames::keyframe_indices(
+                &config.render.contact_sheet_times,
+                fps,
+                (steps as f64 / frame_every + 1e-9).floor() as usize + 1,
+            ),
         };
         Some(FramePipeline::start(Arc::clone(&model), settings).map_err(RunError::Render)?)
     } else {
@@ -331,8 +337,11 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     }
     if let Some(frames) = frames {
         let written = frames.map_err(RunError::Render)?;
-        let path = out.join("contact_sheet.png");
-        crate::frames::write_contact_sheet(&path, &written.keyframes).map_err(|e| output_err(&path, e))?;
+        // No contact-sheet times: no sheet (an empty image is not a PNG anyone wants).
+        if !written.keyframes.is_empty() {
+            let path = out.join("contact_sheet.png");
+            crate::frames::write_contact_sheet(&path, &written.keyframes).map_err(RunError::Frames)?;
+        }
     }
     Ok(record.summary)
 }

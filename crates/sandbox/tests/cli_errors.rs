@@ -104,7 +104,7 @@ fn negative_gain() {
 
 #[test]
 fn dt_out_of_range() {
-    config_case("dt", "[simulation]\ndt = 0.5\n", &["bad.toml:5:6: simulation.dt = 0.5", "0 < dt ≤ 0.01"]);
+    config_case("dt", "[simulation]\ndt = 0.5\n", &["bad.toml:5:6: simulation.dt = 0.5", "1e-5 ≤ dt ≤ 0.01"]);
 }
 
 #[test]
@@ -279,7 +279,7 @@ fn set_unknown_key_names_the_argument() {
 fn set_out_of_range_and_unparsable() {
     let dir = scratch("set_value");
     let out = run(&dir, &["--set", "simulation.dt=-1"]);
-    expect(&out, &dir, 1, &["in `--set simulation.dt=-1`: simulation.dt = -1", "0 < dt ≤ 0.01"]);
+    expect(&out, &dir, 1, &["in `--set simulation.dt=-1`: simulation.dt = -1", "1e-5 ≤ dt ≤ 0.01"]);
     let out = run(&dir, &["--set", "controller.k_pv=[1,"]);
     expect(&out, &dir, 1, &["--set controller.k_pv=[1,", "is not a TOML value"]);
     let out = run(&dir, &["--set", "simulation.substeps=2.5"]);

@@ -48,6 +48,23 @@ pub fn pinv_6xn(a: &Mat6xN, rtol: f64, out: &mut MatNx6) -> usize {
     rank
 }
 
+/// Pseudo-inverse of a symmetric positive semi-definite 6×6 matrix (truncated eigen-decomposition:
+/// eigenvalues below `rtol · λ_max` count as zero). Used for `M_H = (J_H M_l⁻¹ J_Hᵀ)⁺`, which near
+/// an arm singularity keeps the well-conditioned directions instead of blowing up or vanishing.
+pub fn sym_pinv_6(a: &Matrix6<f64>, rtol: f64) -> Matrix6<f64> {
+    let eig = SymmetricEigen::new(*a);
+    let lambda_max = eig.eigenvalues.iter().cloned().fold(0.0_f64, f64::max);
+    let mut inv = Matrix6::<f64>::zeros();
+    for k in 0..6 {
+        let l = eig.eigenvalues[k];
+        if l > rtol * lambda_max && l > 0.0 {
+            let u = eig.eigenvectors.column(k);
+            inv += (u * u.transpose()) / l;
+        }
+    }
+    inv
+}
+
 /// In-place Cholesky factorisation `a = L Lᵀ` of a symmetric positive-definite matrix; the lower
 /// triangle of `a` is overwritten with `L` (the upper triangle is left untouched). Returns false
 /// if `a` is not positive definite.
@@ -130,6 +147,18 @@ mod tests {
         let mut p = MatNx6::zeros(8);
         assert_eq!(pinv_6xn(&a, 1e-6, &mut p), 5);
         assert!((&a * &p * &a - &a).amax() < 1e-9);
+    }
+
+    #[test]
+    fn symmetric_pinv_inverts_regular_and_truncates_singular() {
+        let b = Matrix6::from_fn(|i, j| ((i * 5 + j * 7) % 9) as f64 - 4.0);
+        let a = b * b.transpose() + Matrix6::identity();
+        assert!((sym_pinv_6(&a, 1e-9) * a - Matrix6::identity()).amax() < 1e-10);
+        // Rank 3: the pseudo-inverse satisfies A A⁺ A = A and stays bounded.
+        let c = b.columns(0, 3) * b.columns(0, 3).transpose();
+        let p = sym_pinv_6(&c, 1e-9);
+        assert!((c * p * c - c).amax() < 1e-9 * c.amax());
+        assert!(p.amax() < 1e6);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, SMatrix, Vector3, Vector6};
 
-use super::linalg::{cholesky_in_place, cholesky_solve_in_place, pinv_6xn, Mat6xN, MatNx6};
+use super::linalg::{cholesky_in_place, cholesky_solve_in_place, pinv_6xn, sym_pinv_6, Mat6xN, MatNx6};
 use super::{ControllerError, Gains, StepReport};
 use crate::task::{TaskSpec, TaskTimeline};
 use crate::{frame_jacobian, update_all, Configuration, Data, FrameId, Model};
@@ -234,8 +234,9 @@ impl RnsController {
                 }
             }
         }
-        // M_H = (J_H M_l⁻¹ J_Hᵀ)⁻¹; singular only at an arm singularity.
-        let m_h = lambda_inv.try_inverse().unwrap_or_else(Matrix6::zeros);
+        // M_H = (J_H M_l⁻¹ J_Hᵀ)⁻¹, as a pseudo-inverse so that an arm singularity drops only the
+        // direction it loses.
+        let m_h = sym_pinv_6(&lambda_inv, g.pinv_rtol);
         let mut vdot_h = Vector6::zeros();
         for h in 0..2 {
             let hg = if h == 0 { &g.right_hand } else { &g.left_hand };

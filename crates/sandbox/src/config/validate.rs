@@ -133,14 +133,22 @@ impl SandboxConfig {
         positive("wall.size[1]", w.size[1], "the wall height")?;
 
         let s = &self.simulation;
-        if !(s.dt > 0.0 && s.dt <= 0.01) {
-            return Err(ConfigError::invalid("simulation.dt", s.dt, "is out of range; allowed: 0 < dt ≤ 0.01 s"));
+        if !(s.dt >= 1e-5 && s.dt <= 0.01) {
+            return Err(ConfigError::invalid("simulation.dt", s.dt, "is out of range; allowed: 1e-5 ≤ dt ≤ 0.01 s"));
         }
         if !(s.duration > 0.0 && s.duration <= 3600.0) {
             return Err(ConfigError::invalid(
                 "simulation.duration",
                 s.duration,
                 "is out of range; allowed: 0 < duration ≤ 3600 s",
+            ));
+        }
+        let steps = s.duration / s.dt;
+        if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
+            return Err(ConfigError::invalid(
+                "simulation.duration",
+                s.duration,
+                format!("is not a whole number of steps of simulation.dt = {} s; allowed: a multiple of dt", s.dt),
             ));
         }
         in_range("simulation.substeps", s.substeps, 1, 64, "")?;
@@ -305,12 +313,22 @@ mod tests {
             "controller.right_hand.force_axes[2]",
             &["= 2", "0", "1"],
         );
-        reject(|c| c.simulation.dt = 0.0, "simulation.dt", &["= 0", "0 < dt ≤ 0.01"]);
+        reject(|c| c.simulation.dt = 0.0, "simulation.dt", &["= 0", "1e-5 ≤ dt ≤ 0.01"]);
         reject(|c| c.simulation.substeps = 65, "simulation.substeps", &["= 65", "1 ..= 64"]);
         reject(|c| c.simulation.solver_iterations = 0, "simulation.solver_iterations", &["1 ..= 1000"]);
         reject(|c| c.render.msaa = 2, "render.msaa", &["= 2", "1 or 4"]);
         reject(|c| c.render.width = 8, "render.width", &["16 ..= 4096"]);
         reject(|c| c.render.fps = 0, "render.fps", &["1 ..= 240"]);
+        reject(|c| c.simulation.dt = 1e-300, "simulation.dt", &["1e-5 ≤ dt ≤ 0.01 s"]);
+        reject(
+            |c| {
+                c.simulation.dt = 0.003;
+                c.simulation.duration = 0.01;
+                c.output.frames = false;
+            },
+            "simulation.duration",
+            &["whole number of steps"],
+        );
         reject(
             |c| {
                 c.render.fps = 240;

@@ -410,7 +410,7 @@ impl Recorder {
         }
 
         self.last_in_csv = false;
-        if index % self.log_every as u64 == 0 {
+        if index.is_multiple_of(self.log_every as u64) {
             if let Some(csv) = &mut self.csv {
                 csv.write_sample(s, &e)?;
                 self.last_in_csv = true;
