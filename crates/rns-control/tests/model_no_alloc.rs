@@ -1,4 +1,5 @@
-//! The per-step functions allocate nothing once `Data` exists, and are deterministic.
+//! The per-step functions (the model's and the RNS controller step) allocate nothing once
+//! `Data` and the controller exist, and are deterministic.
 //! (A single test in this binary, so that the counting allocator sees only it.)
 
 mod model_support;
@@ -45,6 +46,17 @@ fn step_functions_allocate_nothing_and_are_deterministic() {
     let mut jac = Matrix6xX::zeros(model.nv());
     let frames: Vec<_> = ["RLEGEE", "LLEGEE", "RARMEE", "LARMEE"].iter().map(|n| model.frame_id(n).unwrap()).collect();
     let mut q2 = q.clone();
+    let q0 = wiping_posture(&model);
+    let mut ctl = rns_control::controller::RnsController::new(
+        &model,
+        &mut data,
+        rns_control::controller::Gains::default(),
+        &rns_control::task::TaskSpec::default(),
+        &q0,
+        &nalgebra::DVector::zeros(model.nv()),
+    )
+    .unwrap();
+    let push = [nalgebra::Vector3::new(1.5, 0.0, 0.0), nalgebra::Vector3::zeros()];
 
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     for _ in 0..3 {
@@ -61,6 +73,8 @@ fn step_functions_allocate_nothing_and_are_deterministic() {
         }
         rnea(&model, &mut data, &q, &v, &a);
         q2.integrate(&v, 1e-3);
+        let state = rns_control::controller::MeasuredState { q: &q0, v: &v, hand_push_force: push };
+        std::hint::black_box(ctl.step(&model, &mut data, 2.5, &state).unwrap().tau_ref[0]);
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(after - before, 0, "the step functions allocated {} times", after - before);
