@@ -11,11 +11,9 @@ use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::{load_config, parse_set_arg, ConfigError, SandboxConfig, SetArg};
-use crate::scenario::{self, RunError, RunOptions};
-
-/// The shipped config, for running from a checkout without `--config`.
-const COMPILED_DEFAULT_CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml");
+use crate::config::{parse_set_arg, SetArg};
+use crate::scenario::{self, RunOptions};
+use crate::session::{config_path, load_checked, write_config_used, Overrides, SessionError};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -114,80 +112,6 @@ fn parse_set_flag(raw: &str) -> Result<SetArg, String> {
     parse_set_arg(raw).map_err(|e| e.to_string())
 }
 
-/// Why the command failed (after the command line itself parsed).
-#[derive(Debug, thiserror::Error)]
-pub enum CliError {
-    /// The config (or the URDF it names) is bad.
-    #[error("{0}")]
-    Config(#[from] ConfigError),
-    /// The run failed.
-    #[error("run failed: {0}")]
-    Run(#[from] RunError),
-    /// A file or folder could not be written.
-    #[error("cannot write {}: {source}", path.display())]
-    Write {
-        /// The file or folder.
-        path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
-    },
-    /// A sweep could not be set up or finished.
-    #[error("{0}")]
-    Sweep(String),
-}
-
-/// Command-line overrides applied on top of the loaded config.
-#[derive(Clone, Debug, Default)]
-pub struct Overrides {
-    /// `--out DIR`.
-    pub out: Option<PathBuf>,
-    /// `--no-render`.
-    pub no_render: bool,
-}
-
-/// Load and check the config at `path` with the `--set` overrides, then apply `--out` and
-/// `--no-render`. Everything is checked here, before any run: syntax, keys, ranges, the URDF.
-///
-/// `--no-render` is applied as the override `output.frames=false` before validation, so the
-/// checks that only matter for rendering (the contact-sheet times) do not get in the way.
-pub fn load_checked(path: &Path, sets: &[SetArg], overrides: &Overrides) -> Result<SandboxConfig, ConfigError> {
-    let mut config = if overrides.no_render {
-        let mut sets = sets.to_vec();
-        let mut off = parse_set_arg("output.frames=false")?;
-        off.flag = "--no-render";
-        sets.push(off);
-        load_config(path, &sets)?
-    } else {
-        load_config(path, sets)?
-    };
-    if let Some(out) = &overrides.out {
-        config.output.dir = out.clone();
-    }
-    Ok(config)
-}
-
-/// The config file to use: `--config`, else `assets/sandbox.toml` in the current folder, else
-/// the one shipped with the source tree.
-pub fn config_path(cli_config: Option<&Path>) -> PathBuf {
-    if let Some(p) = cli_config {
-        return p.to_path_buf();
-    }
-    let local = Path::new("assets/sandbox.toml");
-    if local.is_file() {
-        local.to_path_buf()
-    } else {
-        PathBuf::from(COMPILED_DEFAULT_CONFIG)
-    }
-}
-
-/// Write `config_used.toml` into `dir` (created if missing).
-pub fn write_config_used(config: &SandboxConfig, dir: &Path) -> Result<PathBuf, CliError> {
-    std::fs::create_dir_all(dir).map_err(|source| CliError::Write { path: dir.to_path_buf(), source })?;
-    let path = dir.join("config_used.toml");
-    std::fs::write(&path, config.to_toml_string()).map_err(|source| CliError::Write { path: path.clone(), source })?;
-    Ok(path)
-}
-
 /// The binary's entry point: parse the command line, run, map errors to exit codes.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -202,13 +126,13 @@ pub fn main() -> ExitCode {
 }
 
 /// Run what the command line asks for.
-pub fn execute(cli: &Cli) -> Result<(), CliError> {
+pub fn execute(cli: &Cli) -> Result<(), SessionError> {
     let path = config_path(cli.config.as_deref());
     let overrides = Overrides { out: cli.out.clone(), no_render: cli.no_render };
     match &cli.command {
         Some(Command::Sweep(args)) => {
             if cli.no_render || cli.watch {
-                return Err(CliError::Sweep(
+                return Err(SessionError::Sweep(
                     "`sandbox sweep` takes neither --watch nor --no-render (variants never render)".into(),
                 ));
             }
@@ -238,7 +162,7 @@ pub fn execute(cli: &Cli) -> Result<(), CliError> {
     }
 }
 
-fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) -> Result<(), CliError> {
+fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) -> Result<(), SessionError> {
     let config = load_checked(path, sets, overrides)?;
     let out_dir = config.output.dir.clone();
     let used = write_config_used(&config, &out_dir)?;

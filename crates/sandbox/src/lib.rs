@@ -5,8 +5,8 @@
 //! watch mode and sweeps around them. Conventions: `docs/conventions.md`.
 //!
 //! Modules follow the data flow: model (`rns-control`) → controller (`rns-control`) →
-//! [`plant`] → [`scenario`] → [`output`] and [`frames`]/[`render`]; [`config`], [`cli`],
-//! [`watch`] and [`sweep`] drive it.
+//! [`plant`] → [`scenario`] → [`output`] and [`frames`]/[`render`]; [`config`], [`session`],
+//! [`watch`] and [`sweep`] drive it, and [`cli`] parses the command line on top of them.
 
 // The physics and the run.
 pub mod plant;
@@ -17,8 +17,10 @@ pub mod frames;
 pub mod output;
 pub mod render;
 
-// How users drive it.
-pub mod cli;
+// How users drive it: the config, what run/watch/sweep share, and the command line on top.
 pub mod config;
+pub mod session;
 pub mod sweep;
 pub mod watch;
+
+pub mod cli;

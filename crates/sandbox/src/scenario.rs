@@ -17,7 +17,7 @@ use rns_control::{Configuration, Data, Model, ModelError};
 use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
 use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
 use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
-use crate::plant::{Plant, PlantError, PlantSettings, WallModel, WallSettings};
+use crate::plant::{Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
 use crate::render::{Camera, RenderSettings};
 
 /// What one run writes and shows, beyond what the config says.
@@ -75,7 +75,7 @@ fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
 pub struct Setup {
     pub model: Model,
     pub data: Data,
-    pub plant: Plant,
+    pub plant: Box<dyn Plant + Send>,
     pub controller: RnsController,
     pub q: Configuration,
     pub v: DVector<f64>,
@@ -131,7 +131,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         foot_drift_limit: config.simulation.foot_drift_limit,
         joint_damper_kd: config.controller.k_d,
     };
-    let plant = Plant::new(&model, &q, &settings).map_err(RunError::Plant)?;
+    let plant = build_plant(&model, &q, &settings)?;
     let mut data = Data::new(&model);
     let controller = RnsController::new(&model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
     let sole = controller.frames()[0];
@@ -144,6 +144,11 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         size: w.size,
     };
     Ok(Setup { model, data, plant, controller, q, v, floor_z, wall })
+}
+
+/// The plant of a config: the engine and foot model behind the [`Plant`] interface.
+fn build_plant(model: &Model, q: &Configuration, settings: &PlantSettings) -> Result<Box<dyn Plant + Send>, RunError> {
+    Ok(Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?))
 }
 
 /// The render settings and camera of a config.

@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use crate::cli::{load_checked, write_config_used, CliError, Overrides};
 use crate::config::{did_you_mean, parse_set_arg, SandboxConfig, SetArg};
 use crate::output::RunSummary;
 use crate::scenario::{RunError, RunOptions};
+use crate::session::{load_checked, write_config_used, Overrides, SessionError};
 
 /// The metric plotted by default: the RMS force-tracking error of the wiping hand, the main
 /// outcome of the paper's force-controlled axis.
@@ -105,17 +105,17 @@ pub struct Variant {
 }
 
 /// The grid of variants, each loaded and checked; the first `--vary` varies slowest.
-pub fn build_variants(opts: &SweepOptions, base_out: &Path) -> Result<Vec<Variant>, CliError> {
+pub fn build_variants(opts: &SweepOptions, base_out: &Path) -> Result<Vec<Variant>, SessionError> {
     for (i, v) in opts.vary.iter().enumerate() {
         if opts.vary[..i].iter().any(|w| w.key == v.key) {
-            return Err(CliError::Sweep(format!("--vary {}: the key is varied twice", v.key)));
+            return Err(SessionError::Sweep(format!("--vary {}: the key is varied twice", v.key)));
         }
     }
     let count = opts.vary.iter().try_fold(1usize, |n, v| n.checked_mul(v.values.len()));
     let count = match count {
         Some(n) if n <= MAX_VARIANTS => n,
         _ => {
-            return Err(CliError::Sweep(format!(
+            return Err(SessionError::Sweep(format!(
                 "the grid has more than {MAX_VARIANTS} variants; vary fewer keys or values"
             )));
         }
@@ -131,7 +131,7 @@ pub fn build_variants(opts: &SweepOptions, base_out: &Path) -> Result<Vec<Varian
         let mut sets = opts.sets.clone();
         let mut values = Vec::with_capacity(opts.vary.len());
         for (v, &p) in opts.vary.iter().zip(&picks) {
-            let mut set = parse_set_arg(&format!("{}={}", v.key, v.values[p])).map_err(CliError::Config)?;
+            let mut set = parse_set_arg(&format!("{}={}", v.key, v.values[p])).map_err(SessionError::Config)?;
             set.flag = "--vary";
             sets.push(set);
             values.push(v.values[p].clone());
@@ -148,12 +148,12 @@ fn variant_dir(base_out: &Path, index: usize) -> PathBuf {
 }
 
 /// Run the sweep with the real runner.
-pub fn sweep(opts: &SweepOptions) -> Result<(), CliError> {
+pub fn sweep(opts: &SweepOptions) -> Result<(), SessionError> {
     sweep_with(opts, crate::scenario::run)
 }
 
 /// Run the sweep with `runner` (the real one in the binary; tests pass their own).
-pub fn sweep_with<F>(opts: &SweepOptions, runner: F) -> Result<(), CliError>
+pub fn sweep_with<F>(opts: &SweepOptions, runner: F) -> Result<(), SessionError>
 where
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
@@ -161,7 +161,7 @@ where
     if !fields.contains(&opts.metric.as_str()) {
         let hint = did_you_mean(&opts.metric, fields.iter().copied())
             .map_or(String::new(), |s| format!("did you mean `{s}`? "));
-        return Err(CliError::Sweep(format!(
+        return Err(SessionError::Sweep(format!(
             "--metric {}: not a summary metric; {hint}metrics: {}",
             opts.metric,
             fields.join(", ")
@@ -208,7 +208,7 @@ where
 
     let csv_path = base_out.join("sweep.csv");
     let csv = sweep_csv(opts, &variants, &results, fields);
-    std::fs::write(&csv_path, csv).map_err(|source| CliError::Write { path: csv_path.clone(), source })?;
+    std::fs::write(&csv_path, csv).map_err(|source| SessionError::Write { path: csv_path.clone(), source })?;
     if !opts.quiet {
         eprintln!("[sweep] wrote {}", csv_path.display());
     }
@@ -216,7 +216,7 @@ where
     let ok = results.iter().filter(|r| r.is_ok()).count();
     if ok == 0 {
         let first = results.iter().find_map(|r| r.as_ref().err()).cloned().unwrap_or_default();
-        return Err(CliError::Sweep(format!("all {n} variants failed; the first: {first}")));
+        return Err(SessionError::Sweep(format!("all {n} variants failed; the first: {first}")));
     }
     if let [vary] = opts.vary.as_slice() {
         write_plot(opts, vary, &variants, &results, &base_out)?;
@@ -247,7 +247,7 @@ fn write_plot(
     variants: &[Variant],
     results: &[Result<RunSummary, String>],
     out: &Path,
-) -> Result<(), CliError> {
+) -> Result<(), SessionError> {
     let mut points = Vec::new();
     for (variant, result) in variants.iter().zip(results) {
         let Ok(x) = variant.values[0].parse::<f64>() else {
@@ -260,14 +260,14 @@ fn write_plot(
             match metric_value(summary, &opts.metric) {
                 Some(y) => points.push((x, y)),
                 None => {
-                    return Err(CliError::Sweep(format!("--metric {}: not a numeric summary metric", opts.metric)));
+                    return Err(SessionError::Sweep(format!("--metric {}: not a numeric summary metric", opts.metric)));
                 }
             }
         }
     }
     let path = out.join("sweep.png");
     crate::output::write_metric_plot(&path, &vary.key, &opts.metric, &points)
-        .map_err(|source| CliError::Write { path: path.clone(), source })?;
+        .map_err(|source| SessionError::Write { path: path.clone(), source })?;
     if !opts.quiet {
         eprintln!("[sweep] wrote {}", path.display());
     }

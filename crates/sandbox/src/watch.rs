@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, SystemTime};
 
-use crate::cli::{load_checked, write_config_used, CliError, Overrides};
 use crate::config::{SandboxConfig, SetArg};
 use crate::output::RunSummary;
 use crate::scenario::{RunError, RunOptions};
+use crate::session::{load_checked, write_config_used, Overrides, SessionError};
 
 /// What `--watch` watches and how it runs.
 #[derive(Clone, Debug)]
@@ -79,7 +79,7 @@ fn settle(path: &Path, fp: &mut Fingerprint, poll: Duration) {
 }
 
 /// The watch loop. `runner` is [`crate::scenario::run`] in the binary; tests pass their own.
-pub fn watch<W, F>(opts: &WatchOptions, out: &mut W, runner: F) -> Result<(), CliError>
+pub fn watch<W, F>(opts: &WatchOptions, out: &mut W, runner: F) -> Result<(), SessionError>
 where
     W: Write,
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
@@ -145,7 +145,7 @@ fn run_one<W, F>(
     out: &mut W,
     fp: &mut Fingerprint,
     runner: &F,
-) -> Result<Outcome, CliError>
+) -> Result<Outcome, SessionError>
 where
     W: Write,
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,

@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rns_control::Data;
-use sandbox::plant::{Plant, PlantSettings};
+use sandbox::plant::{PlantSettings, RapierPlant};
 
 mod plant_common;
 use plant_common::{free_settings, model, q_init};
@@ -38,7 +38,7 @@ fn mass_matrix_matches_rns_control_at_random_configurations() {
                 q.joints[k] = rng.random_range(lo.max(-1.5)..hi.min(1.5));
             }
         }
-        let mut plant = Plant::new(&model, &q, &free_settings()).expect("plant builds");
+        let mut plant = RapierPlant::new(&model, &q, &free_settings()).expect("plant builds");
         let m_rapier = plant.generalized_mass_matrix();
         rns_control::forward_kinematics(&model, &mut data, &q, &zero);
         rns_control::mass_matrix(&model, &mut data);
@@ -57,7 +57,7 @@ fn one_step_from_rest_follows_inverse_mass_times_torque() {
     let model = model();
     let q = q_init(&model);
     let settings = free_settings();
-    let mut plant = Plant::new(&model, &q, &settings).expect("plant builds");
+    let mut plant = RapierPlant::new(&model, &q, &settings).expect("plant builds");
     let mut data = Data::new(&model);
     let zero = DVector::zeros(model.nv());
     rns_control::forward_kinematics(&model, &mut data, &q, &zero);
@@ -87,7 +87,7 @@ fn free_floating_run(dt: f64) -> (f64, f64, f64) {
     let model = model();
     let q0 = q_init(&model);
     let settings = PlantSettings { dt, ..free_settings() };
-    let mut plant = Plant::new(&model, &q0, &settings).expect("plant builds");
+    let mut plant = RapierPlant::new(&model, &q0, &settings).expect("plant builds");
     let mut data = Data::new(&model);
     let mut q = q0.clone();
     let mut v = DVector::zeros(model.nv());

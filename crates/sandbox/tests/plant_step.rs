@@ -3,12 +3,12 @@
 
 use nalgebra::{DVector, Isometry3, Vector3};
 use rns_control::{Configuration, Data, Model};
-use sandbox::plant::{Plant, PlantError, PlantSettings, WallModel};
+use sandbox::plant::{PlantError, PlantSettings, RapierPlant, WallModel};
 
 mod plant_common;
 use plant_common::{free_settings, model, q_init};
 
-fn read(plant: &Plant, model: &Model) -> (Configuration, DVector<f64>) {
+fn read(plant: &RapierPlant, model: &Model) -> (Configuration, DVector<f64>) {
     let mut q = q_init(model);
     let mut v = DVector::zeros(model.nv());
     plant.state(&mut q, &mut v);
@@ -25,7 +25,7 @@ fn a_pure_joint_torque_acts_on_its_dof_only() {
     rns_control::mass_matrix(&model, &mut data);
     for name in ["RLEG4", "LLEG2", "RARM2", "LARM1"] {
         let j = model.joint_index(name).unwrap().index();
-        let mut plant = Plant::new(&model, &q0, &settings).unwrap();
+        let mut plant = RapierPlant::new(&model, &q0, &settings).unwrap();
         let mut tau = DVector::zeros(model.n_joints());
         tau[j] = 0.2;
         plant.step(&tau).unwrap();
@@ -56,7 +56,7 @@ fn state_read_back_matches_rns_control_kinematics() {
     let model = model();
     let q0 = q_init(&model);
     let settings = free_settings();
-    let mut plant = Plant::new(&model, &q0, &settings).unwrap();
+    let mut plant = RapierPlant::new(&model, &q0, &settings).unwrap();
     let hand = model.frame_id("RARMEE").unwrap();
     let mut data = Data::new(&model);
 
@@ -138,7 +138,7 @@ fn welded_feet_check(substeps: usize) {
     let q0 = q_init(&model);
     let mut settings = PlantSettings { substeps, ..PlantSettings::default() };
     settings.wall.enabled = false;
-    let mut plant = Plant::new(&model, &q0, &settings).unwrap();
+    let mut plant = RapierPlant::new(&model, &q0, &settings).unwrap();
     let mut q = q0.clone();
     let mut v = DVector::zeros(model.nv());
     let mut tau = DVector::zeros(model.n_joints());
@@ -204,7 +204,7 @@ fn welded_feet_hold_a_limp_robot() {
     let model = model();
     let mut settings = PlantSettings::default();
     settings.wall.enabled = false;
-    let mut plant = Plant::new(&model, &q_init(&model), &settings).unwrap();
+    let mut plant = RapierPlant::new(&model, &q_init(&model), &settings).unwrap();
     let tau = DVector::zeros(model.n_joints());
     let mut max_drift: f64 = 0.0;
     for _ in 0..500 {
@@ -229,7 +229,7 @@ fn spring_wall_pushes_k_delta_and_makes_no_contact() {
     settings.wall.offset = -delta; // the face is δ behind the hand: the hand is δ past it
     settings.wall.stiffness = 1000.0;
     settings.wall.damping = 5.0;
-    let mut plant = Plant::new(&model, &q0, &settings).unwrap();
+    let mut plant = RapierPlant::new(&model, &q0, &settings).unwrap();
     let hand_x = plant.hand_pose().translation.x;
     assert!((plant.wall_face_x() - (hand_x - delta)).abs() < 1e-15);
     // At rest: k δ (the damper sees no rate). δ itself carries rounding of x − face_x.
@@ -239,7 +239,7 @@ fn spring_wall_pushes_k_delta_and_makes_no_contact() {
     let tau = DVector::zeros(model.n_joints());
     let mut no_wall = free_settings();
     no_wall.wall.enabled = false;
-    let mut reference = Plant::new(&model, &q0, &no_wall).unwrap();
+    let mut reference = RapierPlant::new(&model, &q0, &no_wall).unwrap();
     plant.step(&tau).unwrap();
     reference.step(&tau).unwrap();
     assert!(plant.hand_pose().translation.x < reference.hand_pose().translation.x);
@@ -247,8 +247,8 @@ fn spring_wall_pushes_k_delta_and_makes_no_contact() {
     // Contact off: with k = c = 0 the wall is invisible, bit for bit.
     settings.wall.stiffness = 0.0;
     settings.wall.damping = 0.0;
-    let mut ghost = Plant::new(&model, &q0, &settings).unwrap();
-    let mut reference = Plant::new(&model, &q0, &no_wall).unwrap();
+    let mut ghost = RapierPlant::new(&model, &q0, &settings).unwrap();
+    let mut reference = RapierPlant::new(&model, &q0, &no_wall).unwrap();
     let tau = DVector::from_fn(model.n_joints(), |k, _| 0.2 * (k as f64).sin());
     for _ in 0..50 {
         ghost.step(&tau).unwrap();
@@ -268,7 +268,7 @@ fn rapier_contact_wall_pushes_back() {
     let mut settings = PlantSettings::default();
     settings.wall.model = WallModel::RapierContact;
     settings.wall.offset = -0.002;
-    let mut plant = Plant::new(&model, &q0, &settings).unwrap();
+    let mut plant = RapierPlant::new(&model, &q0, &settings).unwrap();
     let mut q = q0.clone();
     let mut v = DVector::zeros(model.nv());
     let mut tau = DVector::zeros(model.n_joints());
@@ -290,20 +290,20 @@ fn settings_and_inputs_are_checked() {
     let model = model();
     let q0 = q_init(&model);
     let s = PlantSettings { dt: 0.0, ..PlantSettings::default() };
-    let e = Plant::new(&model, &q0, &s).err().unwrap();
+    let e = RapierPlant::new(&model, &q0, &s).err().unwrap();
     assert!(e.to_string().contains("simulation.dt"), "{e}");
     // The explicit damper limit: refuse a K_d above it, accept the default gain 10 1/s.
-    let plant = Plant::new(&model, &q0, &PlantSettings::default()).unwrap();
+    let plant = RapierPlant::new(&model, &q0, &PlantSettings::default()).unwrap();
     let limit = plant.max_stable_joint_damper();
     println!("max stable K_d = {limit:.1} 1/s at dt = 1 ms");
     assert!(limit > 10.0 && limit.is_finite());
     let s = PlantSettings { joint_damper_kd: limit * 1.01, ..PlantSettings::default() };
-    match Plant::new(&model, &q0, &s) {
+    match RapierPlant::new(&model, &q0, &s) {
         Err(e @ PlantError::UnstableDamping { .. }) => assert!(e.to_string().contains("controller.k_d"), "{e}"),
         other => panic!("expected UnstableDamping, got {:?}", other.err()),
     }
     let s = PlantSettings { joint_damper_kd: 10.0, ..PlantSettings::default() };
-    let mut plant = Plant::new(&model, &q0, &s).unwrap();
+    let mut plant = RapierPlant::new(&model, &q0, &s).unwrap();
     // Torque checks.
     let e = plant.step(&DVector::zeros(3)).unwrap_err();
     assert!(matches!(e, PlantError::Torque(_)), "{e}");
@@ -313,7 +313,7 @@ fn settings_and_inputs_are_checked() {
     assert!(e.to_string().contains("RLEG3"), "{e}");
     // Divergence: a huge torque tears the sole off its weld beyond the drift limit.
     let mut plant =
-        Plant::new(&model, &q0, &PlantSettings { foot_drift_limit: 1e-6, ..PlantSettings::default() }).unwrap();
+        RapierPlant::new(&model, &q0, &PlantSettings { foot_drift_limit: 1e-6, ..PlantSettings::default() }).unwrap();
     let mut tau = DVector::zeros(model.n_joints());
     tau[3] = 500.0;
     let mut err = None;
@@ -335,7 +335,7 @@ fn same_inputs_give_bit_identical_runs() {
     let q0 = q_init(&model);
     let settings = PlantSettings::default();
     let run = || {
-        let mut plant = Plant::new(&model, &q0, &settings).unwrap();
+        let mut plant = RapierPlant::new(&model, &q0, &settings).unwrap();
         let mut q = q0.clone();
         let mut v = DVector::zeros(model.nv());
         let mut tau = DVector::zeros(model.n_joints());
@@ -351,7 +351,7 @@ fn same_inputs_give_bit_identical_runs() {
     let b = run();
     assert_eq!(a, b);
     // Print the per-joint damper limits for the record.
-    let plant = Plant::new(&model, &q0, &settings).unwrap();
+    let plant = RapierPlant::new(&model, &q0, &settings).unwrap();
     for (name, l) in model.joint_names().iter().zip(plant.joint_damper_limits()) {
         print!("{name} {l:.0}  ");
     }

@@ -5,8 +5,9 @@ use rapier3d_f64::glamx::DVec3;
 use rapier3d_f64::prelude::*;
 use rns_control::{Configuration, Data, JointKind, Model};
 
+use super::super::{PlantError, PlantSettings, WallModel, HAND_FRAME, HAND_RADIUS, SOLE_FRAMES};
 use super::convert::{pose_from_r, pose_to_r, rot_to_r, vec_to_r};
-use super::{Plant, PlantError, PlantSettings, Sole, Wall, WallModel, HAND_FRAME, HAND_RADIUS, SOLE_FRAMES};
+use super::{RapierPlant, Sole, Wall};
 
 /// Rapier's link poses must reproduce `rns_control`'s forward kinematics at t = 0 to this
 /// distance (m) / angle (rad): both compose the same f64 isometries, so only rounding differs.
@@ -75,7 +76,7 @@ fn frame_of(model: &Model, name: &'static str, why: &'static str) -> Result<rns_
     model.frame_id(name).ok_or_else(|| PlantError::MissingFrame { model: model.source().to_string(), name, why })
 }
 
-pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings) -> Result<Plant, PlantError> {
+pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings) -> Result<RapierPlant, PlantError> {
     check_settings(settings)?;
     let n = model.n_joints();
     let nb = model.bodies().len();
@@ -273,7 +274,7 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
     };
 
     // Rapier only folds `additional_mass_properties` into a body's mass properties during a
-    // step; do it now so that M (and `Plant::generalized_mass_matrix`) is right from t = 0.
+    // step; do it now so that M (and `RapierPlant::generalized_mass_matrix`) is right from t = 0.
     for &h in &handles {
         bodies[h].recompute_mass_properties_from_colliders(&colliders);
     }
@@ -305,7 +306,7 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
     }
 
     let joint_ids = model.joint_names().iter().map(|nm| model.joint_index(nm).expect("own joint name")).collect();
-    let mut plant = Plant {
+    let mut plant = RapierPlant {
         settings: settings.clone(),
         model_name: model.source().to_string(),
         joint_names: model.joint_names().to_vec(),
@@ -346,7 +347,7 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
     Ok(plant)
 }
 
-/// Per joint `2 I_eff,j / (dt M_jj)` (see `Plant::max_stable_joint_damper`), with
+/// Per joint `2 I_eff,j / (dt M_jj)` (see `RapierPlant::max_stable_joint_damper`), with
 /// `1 / I_eff,j` the joint's diagonal entry of `M⁻¹` projected on the foot welds.
 fn damper_limits(model: &Model, data: &Data, settings: &PlantSettings, soles: &[rns_control::FrameId; 2]) -> Vec<f64> {
     let nv = model.nv();

@@ -1,0 +1,524 @@
+//! The Rapier plant of HOAP-2: the "real" robot the RNS controller drives.
+//!
+//! # What is simulated
+//! - The model's bodies (from [`rns_control::Model`], same masses, CoMs, inertias, armature) form
+//!   **one reduced-coordinate multibody**: the waist is its free root, each movable joint a
+//!   multibody revolute joint with the URDF axis. Rapier's default joint damping (0.1 N·m·s/rad
+//!   on every angular DOF, the free root's included) is zeroed; the armature goes to
+//!   `Multibody::armature_mut` (root DOFs 0), i.e. onto the diagonal of `M_l` only, as in
+//!   `docs/conventions.md`.
+//! - **Joint limits are not enforced by Rapier** (no limit rows): they are monitored, see
+//!   [`RapierPlant::worst_joint_limit_margin`]. A Rapier limit would silently add impulses the
+//!   controller does not know about.
+//! - Both soles are welded to a fixed ground body at their t = 0 pose by impulse `FixedJoint`s
+//!   (a multibody cannot close a loop); this is the paper's Lagrange-multiplier foot constraint.
+//!   [`RapierPlant::foot_wrenches`] decodes the joint impulses into the ground's wrench on each sole.
+//! - Gravity along −z. Sleeping, self contacts and joint contacts are off.
+//! - The wall (see [`WallSettings`]): a kinematic cuboid whose face is at the hand's x at t = 0
+//!   plus an offset, with either a virtual spring on the hand point or a real Rapier contact.
+//!
+//! # Rapier's root velocity and how it is mapped (measured from the 0.36.1 sources and tested)
+//! Rapier's free-root generalized velocity `[v; ω]` is **the world velocity of the root rigid
+//! body's centre of mass** (the root link's body Jacobian is the identity and its children's
+//! lever arms start at the root's world CoM), while the root *pose* is integrated as
+//! `origin += v dt`. The two agree only when the root's local CoM is its frame origin (measured:
+//! a lone root with its CoM 0.1 m off its origin, given ω = 1 rad/s and v = 0, keeps its origin
+//! fixed and swings its CoM round it, i.e. moves its CoM with zero momentum). So the
+//! plant puts the root rigid body's frame **at the waist CoM** (waist axes): `P_root = P_B ·
+//! T(c_B)`, with `c_B` the waist CoM in the waist frame. Our `V_B` (velocity of the waist
+//! origin) follows from `v_B = v_c + [r]× ω`, `r = R_B c_B`, i.e. `ν = T ν_rapier` with
+//! `T = [[I, [r]×, 0], [0, I, 0], [0, 0, I]]`, and `M = T⁻ᵀ M_rapier T⁻¹`
+//! (`tests/plant_model.rs` checks this against `rns_control::mass_matrix` to 1e-9).
+//!
+//! # Solver
+//! `dt`, `substeps` (Rapier's `num_solver_iterations`: the TGS-soft substeps) and
+//! `solver_iterations` (`num_internal_pgs_iterations` per substep) come from [`PlantSettings`].
+//!
+//! # Allocation
+//! The plant's own per-step code allocates nothing after [`RapierPlant::new`]; Rapier 0.36 itself
+//! still allocates inside its step (the multibody LU factorisations are rebuilt each step).
+
+mod build;
+mod convert;
+
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Translation3, Vector3, Vector6};
+use rapier3d_f64::glamx::{DMat3, DQuat, DVec3};
+use rapier3d_f64::prelude::*;
+use rns_control::{Configuration, JointIndex};
+
+use convert::{pose_from_r, vec_to_r};
+
+use super::{spring_push, Plant, PlantError, PlantSettings, WallModel, SOLE_FRAMES};
+
+/// A sole welded to the ground.
+#[derive(Clone, Debug)]
+struct Sole {
+    body: usize,
+    /// Sole frame in its body frame.
+    placement: Isometry3<f64>,
+    /// Sole frame in the world at t = 0.
+    pose0: Isometry3<f64>,
+    joint: Option<ImpulseJointHandle>,
+}
+
+/// The wall as built.
+#[derive(Clone, Debug)]
+struct Wall {
+    face_x: f64,
+    collider: ColliderHandle,
+    hand_collider: Option<ColliderHandle>,
+}
+
+/// HOAP-2 in Rapier. See the [module docs](self).
+pub struct RapierPlant {
+    settings: PlantSettings,
+    model_name: String,
+    joint_names: Vec<String>,
+    joint_ids: Vec<JointIndex>,
+    joint_limits: Vec<(f64, f64)>,
+    t: f64,
+
+    pipeline: PhysicsPipeline,
+    params: IntegrationParameters,
+    gravity: DVec3,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+
+    mb: MultibodyIndex,
+    /// Per model body: rigid body and multibody link id.
+    handles: Vec<RigidBodyHandle>,
+    links: Vec<usize>,
+    /// Per DOF: child body, parent body, axis in the child frame, generalized-velocity index.
+    dof_child: Vec<usize>,
+    dof_parent: Vec<usize>,
+    dof_axis: Vec<DVec3>,
+    dof_col: Vec<usize>,
+    /// Waist CoM in the waist frame (the root rigid body's frame origin).
+    root_com: Vector3<f64>,
+    /// Local CoM per model body (body frame; the root's is `root_com`).
+    body_com: Vec<Vector3<f64>>,
+
+    hand_body: usize,
+    hand_placement: Isometry3<f64>,
+    soles: [Sole; 2],
+    wall: Option<Wall>,
+    /// Current push force of the hand on the wall, N (+x).
+    push: f64,
+    /// Per-joint explicit-damper limits, 1/s.
+    damper_limits: Vec<f64>,
+}
+
+impl RapierPlant {
+    /// Builds the world from `model` at `q0` (ν = 0). See the module docs for what is built.
+    ///
+    /// # Errors
+    /// Bad settings (named by their config key), a model without the frames `RARMEE`,
+    /// `RLEGEE`, `LLEGEE`, a prismatic joint, a `q0` that does not fit, or a joint damper above
+    /// the stability limit ([`PlantError::UnstableDamping`]).
+    pub fn new(
+        model: &rns_control::Model,
+        q0: &Configuration,
+        settings: &PlantSettings,
+    ) -> Result<RapierPlant, PlantError> {
+        build::build(model, q0, settings)
+    }
+
+    /// The settings the plant was built with.
+    pub fn settings(&self) -> &PlantSettings {
+        &self.settings
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn multibody(&self) -> &Multibody {
+        self.multibody_joints.get_multibody(self.mb).expect("the plant's multibody exists for its lifetime")
+    }
+
+    /// World pose of the waist (model body 0) from the root rigid body at the waist CoM.
+    fn waist_pose(&self) -> Isometry3<f64> {
+        let root = pose_from_r(self.multibody().link(0).expect("root link").local_to_world());
+        root * Translation3::from(-self.root_com)
+    }
+
+    /// World pose of model body `b`.
+    fn body_pose(&self, b: usize) -> Isometry3<f64> {
+        if b == 0 {
+            self.waist_pose()
+        } else {
+            pose_from_r(self.multibody().link(self.links[b]).expect("link").local_to_world())
+        }
+    }
+
+    /// Reads the state in the project's convention: `q.base` the waist pose, `q.joints` = θ,
+    /// `v = [v_B; ω_B; θ̇]` with `v_B` the world velocity of the waist origin. Allocation free.
+    ///
+    /// # Panics
+    /// If `q.joints` or `v` does not have the model's sizes.
+    pub fn state(&self, q: &mut Configuration, v: &mut DVector<f64>) {
+        let n = self.dof_col.len();
+        assert!(
+            q.joints.len() == n && v.len() == n + 6,
+            "RapierPlant::state: buffers must have {n} joints and {} velocities",
+            n + 6
+        );
+        let mb = self.multibody();
+        q.base = self.waist_pose();
+        let nu = mb.generalized_velocity();
+        let vc = Vector3::new(nu[0], nu[1], nu[2]);
+        let w = Vector3::new(nu[3], nu[4], nu[5]);
+        let r = q.base.rotation * self.root_com;
+        let vb = vc + r.cross(&w);
+        v.fixed_rows_mut::<3>(0).copy_from(&vb);
+        v.fixed_rows_mut::<3>(3).copy_from(&w);
+        for k in 0..n {
+            let link = mb.link(self.links[self.dof_child[k]]).expect("link");
+            // Revolute joints keep their angle in the AngX coordinate of the joint frame.
+            q.joints[k] = link.joint().coords()[3];
+            v[6 + k] = nu[self.dof_col[k]];
+        }
+    }
+
+    /// World velocity of a point `p` (world) of model body `b`, from Rapier's body Jacobian
+    /// (`[v_com; ω] = J_b ν_rapier`). Allocation free.
+    fn point_velocity(&self, b: usize, p: &Vector3<f64>) -> Vector3<f64> {
+        let mb = self.multibody();
+        let link = self.links[b];
+        let jac = mb.body_jacobian(link);
+        let nu = mb.generalized_velocity();
+        let mut tw = [0.0; 6];
+        for (c, &x) in nu.iter().enumerate() {
+            for (r, t) in tw.iter_mut().enumerate() {
+                *t += jac[(r, c)] * x;
+            }
+        }
+        let com = self.body_pose(b) * nalgebra::Point3::from(self.body_com[b]);
+        let vc = Vector3::new(tw[0], tw[1], tw[2]);
+        let w = Vector3::new(tw[3], tw[4], tw[5]);
+        vc + w.cross(&(p - com.coords))
+    }
+
+    /// World pose of the hand frame `RARMEE`.
+    pub fn hand_pose(&self) -> Isometry3<f64> {
+        self.body_pose(self.hand_body) * self.hand_placement
+    }
+
+    /// The force the right hand exerts **on the wall** along +x, N (≥ 0 = pressing;
+    /// `f_H,x = −push` on the hand, `docs/conventions.md`). Spring model: the spring law at the
+    /// current state (the force the next [`step`](Self::step) applies). Contact model: the
+    /// contact impulse of the last substep divided by its length. 0 without a wall.
+    pub fn hand_push_force(&self) -> Vector3<f64> {
+        Vector3::new(self.push, 0.0, 0.0)
+    }
+
+    /// The spring model's push at the current state.
+    fn spring_force_now(&self) -> f64 {
+        let Some(wall) = &self.wall else { return 0.0 };
+        let p = self.hand_pose().translation.vector;
+        let xdot = self.point_velocity(self.hand_body, &p).x;
+        let w = &self.settings.wall;
+        spring_push(p.x, xdot, wall.face_x, w.stiffness, w.damping)
+    }
+
+    /// The contact model's push from the last step's contact impulse.
+    fn contact_force_now(&self) -> f64 {
+        let Some(wall) = &self.wall else { return 0.0 };
+        let Some(hand) = wall.hand_collider else { return 0.0 };
+        let Some(pair) = self.narrow_phase.contact_pair(wall.collider, hand) else { return 0.0 };
+        // total_impulse() is Σ normal·λ with the normal from collider1 to collider2: the impulse
+        // on collider2. Turn it into the impulse on the hand, then the push on the wall is −x.
+        let imp = pair.total_impulse();
+        let on_hand = if pair.collider2 == hand { imp } else { -imp };
+        -on_hand.x / self.substep_dt()
+    }
+
+    fn substep_dt(&self) -> f64 {
+        self.settings.dt / self.settings.substeps as f64
+    }
+
+    /// Applies `tau` (one torque per DOF, N·m) as pure joint torques (`+τ a` on the child body,
+    /// `−τ a` on the parent, `a` the world joint axis, so that exactly τ acts on that DOF and
+    /// nothing on the others), plus the wall spring on the hand point (spring model), and steps
+    /// `dt`. Allocation free in the plant's own code.
+    ///
+    /// # Errors
+    /// A `tau` of the wrong length or with a non-finite entry; [`PlantError::Diverged`] on a
+    /// non-finite state or a sole drifting farther than `foot_drift_limit`.
+    pub fn step(&mut self, tau: &DVector<f64>) -> Result<(), PlantError> {
+        let n = self.dof_col.len();
+        if tau.len() != n {
+            return Err(PlantError::Torque(format!("{} entries given, the model has {n} joints", tau.len())));
+        }
+        if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
+            return Err(PlantError::Torque(format!("τ[{k}] (joint `{}`) = {}", self.joint_names[k], tau[k])));
+        }
+        for &h in &self.handles {
+            let rb = &mut self.bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        for k in 0..n {
+            let child = self.handles[self.dof_child[k]];
+            let parent = self.handles[self.dof_parent[k]];
+            let a = *self.bodies[child].rotation() * self.dof_axis[k];
+            let t = a * tau[k];
+            self.bodies[child].add_torque(t, false);
+            self.bodies[parent].add_torque(-t, false);
+        }
+        if self.settings.wall.model == WallModel::Spring && self.push > 0.0 {
+            let p = vec_to_r(&self.hand_pose().translation.vector);
+            let h = self.handles[self.hand_body];
+            self.bodies[h].add_force_at_point(DVec3::new(-self.push, 0.0, 0.0), p, false);
+        }
+        self.pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+        self.t += self.settings.dt;
+        self.check_state()?;
+        self.push = match (&self.wall, self.settings.wall.model) {
+            (None, _) => 0.0,
+            (Some(_), WallModel::Spring) => self.spring_force_now(),
+            (Some(_), WallModel::RapierContact) => self.contact_force_now(),
+        };
+        Ok(())
+    }
+
+    fn check_state(&self) -> Result<(), PlantError> {
+        let mb = self.multibody();
+        if let Some(i) = mb.generalized_velocity().iter().position(|x| !x.is_finite()) {
+            let what = if i < 6 { "base twist".to_string() } else { self.dof_name(i) };
+            return Err(PlantError::Diverged { t: self.t, quantity: format!("non-finite velocity of {what}") });
+        }
+        let root = mb.link(0).expect("root").local_to_world();
+        if !(root.translation.is_finite() && root.rotation.is_finite()) {
+            return Err(PlantError::Diverged { t: self.t, quantity: "non-finite base pose".into() });
+        }
+        for (sole, name) in self.soles.iter().zip(SOLE_FRAMES) {
+            if sole.joint.is_none() {
+                continue;
+            }
+            let d = self.sole_drift(sole);
+            if d.is_nan() || d > self.settings.foot_drift_limit {
+                return Err(PlantError::Diverged {
+                    t: self.t,
+                    quantity: format!(
+                        "sole `{name}` moved {:.3} mm from its initial pose (simulation.foot_drift_limit = {} mm)",
+                        d * 1e3,
+                        self.settings.foot_drift_limit * 1e3
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn dof_name(&self, col: usize) -> String {
+        match self.dof_col.iter().position(|&c| c == col) {
+            Some(k) => format!("joint `{}`", self.joint_names[k]),
+            None => format!("DOF {col}"),
+        }
+    }
+
+    fn sole_drift(&self, sole: &Sole) -> f64 {
+        let p = self.body_pose(sole.body) * sole.placement;
+        (p.translation.vector - sole.pose0.translation.vector).norm()
+    }
+
+    /// Largest translation of either sole frame from its t = 0 pose, m.
+    pub fn foot_drift(&self) -> f64 {
+        self.soles.iter().map(|s| self.sole_drift(s)).fold(0.0, f64::max)
+    }
+
+    /// The ground's reaction wrench on each sole `[right, left]`, `[f; n]` in world axes, the
+    /// moment about the current sole frame origin (N, N·m), averaged over the last substep
+    /// (Rapier keeps the last substep's impulses: wrench = impulse / (dt / substeps)). Zero with
+    /// `feet_fixed = false`.
+    ///
+    /// Decoding of the `FixedJoint` impulses (Rapier 0.36 `JointConstraintHelper`): the three
+    /// linear rows push along the axes of the joint's first frame (the sole's t = 0 frame, as the
+    /// ground is body 1) at the sole origin; the three angular rows use the basis
+    /// `sgn · D(q₁, q₂)ᵀ` of the quaternion-error derivative, `D = ½ (v₁v₂ᵀ + w₁w₂ I −
+    /// [w₂v₁ + w₁v₂]× + [v₁]×[v₂]×)` (≈ ½ R₁ while the weld holds).
+    pub fn foot_wrenches(&self) -> [Vector6<f64>; 2] {
+        let h = self.substep_dt();
+        let mut out = [Vector6::zeros(); 2];
+        for (o, sole) in out.iter_mut().zip(&self.soles) {
+            let Some(jh) = sole.joint else { continue };
+            let Some(joint) = self.impulse_joints.get(jh) else { continue };
+            let lam = joint.impulses;
+            let q1 = convert::rot_to_r(&sole.pose0.rotation);
+            let q2 = convert::rot_to_r(&(self.body_pose(sole.body) * sole.placement).rotation);
+            let basis = DMat3::from_quat(q1);
+            // The stored impulses are those of the rows' direction as seen from body 1 (the
+            // ground); the wrench on the sole (body 2) is their opposite (checked by
+            // tests/plant_step.rs: the soles carry +m g and balance gravity's moment).
+            let f = -(basis * DVec3::new(lam[0], lam[1], lam[2])) / h;
+            let ang_basis = quat_error_basis(q1, q2);
+            let n = -(ang_basis * DVec3::new(lam[3], lam[4], lam[5])) / h;
+            *o = Vector6::new(f.x, f.y, f.z, n.x, n.y, n.z);
+        }
+        out
+    }
+
+    /// x of the wall face, m (`NaN` without a wall).
+    pub fn wall_face_x(&self) -> f64 {
+        self.wall.as_ref().map_or(f64::NAN, |w| w.face_x)
+    }
+
+    /// World pose of every model body (the waist first), for the renderer.
+    ///
+    /// # Panics
+    /// If `out` is shorter than the number of model bodies.
+    pub fn body_poses(&self, out: &mut [Isometry3<f64>]) {
+        assert!(out.len() >= self.handles.len(), "RapierPlant::body_poses: need {} poses", self.handles.len());
+        for (b, o) in out.iter_mut().enumerate().take(self.handles.len()) {
+            *o = self.body_pose(b);
+        }
+    }
+
+    /// Rapier's generalized mass matrix at the current configuration (armature included, no
+    /// damping term), mapped to the project's coordinates: `T⁻ᵀ M_rapier T⁻¹` (module docs).
+    /// Allocates; for tests and diagnostics.
+    pub fn generalized_mass_matrix(&mut self) -> DMatrix<f64> {
+        let mb = self.multibody_joints.get_multibody_mut(self.mb).expect("multibody");
+        // Re-runs Rapier's forward kinematics and assembles M with dt = 0 (no implicit
+        // damping/spring diagonal), leaving its LU in `inv_augmented_mass`.
+        let _ = mb.dof_inverse_inertia(&self.bodies);
+        // `inv_augmented_mass` is the LU factorisation P M = L U of M itself: rebuild M.
+        let (perm, l, u) = mb.inv_augmented_mass().clone().unpack();
+        let mut m_r = l * u;
+        perm.inv_permute_rows(&mut m_r);
+        let r = self.waist_pose().rotation * self.root_com;
+        let nv = m_r.nrows();
+        // T⁻¹ = [[I, -[r]×], [0, I]] on the base block, identity elsewhere.
+        let mut tinv = DMatrix::<f64>::identity(nv, nv);
+        tinv.view_mut((0, 3), (3, 3)).copy_from(&(-skew(&r)));
+        tinv.transpose() * m_r * tinv
+    }
+
+    /// The largest stable explicit joint damper `K_d` (acceleration gain, 1/s) at t = 0: the
+    /// minimum over the joints of [`joint_damper_limits`](Self::joint_damper_limits).
+    ///
+    /// Derivation. The RNS damper asks for `θ̈ = −K_d θ̇`; the controller turns it into a torque
+    /// `τ ≈ −M_l K_d θ̇`, computed from the state at the start of the step and held during it
+    /// (explicit). Taking one joint `j` alone, the torque `−M_jj K_d θ̇_j` changes its rate by
+    /// `dt · τ / I_eff,j`, with `1 / I_eff,j = (P)_jj` the plant's effective inverse inertia of
+    /// that DOF (the joint block of `M⁻¹`, projected on the foot constraints when the feet are
+    /// welded; armature included in `M`). So `θ̇⁺ = (1 − dt K_d M_jj / I_eff,j) θ̇`, stable for
+    /// `K_d < 2 I_eff,j / (dt M_jj)`: the torque-gain rule `K_τ < 2 I_eff / dt` with
+    /// `K_τ = M_jj K_d`. A controller that applies the full, consistent `M_l` (and projects
+    /// on the constraints) cancels the inertia exactly and the limit becomes `2 / dt`.
+    pub fn max_stable_joint_damper(&self) -> f64 {
+        self.damper_limits.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Per joint, the explicit-damper limit `2 I_eff,j / (dt M_jj)`, 1/s (see
+    /// [`max_stable_joint_damper`](Self::max_stable_joint_damper)).
+    pub fn joint_damper_limits(&self) -> &[f64] {
+        &self.damper_limits
+    }
+
+    /// The joint closest to (or farthest past) one of its limits and its margin, rad
+    /// (`min(θ − lower, upper − θ)`; negative = outside). Limits are monitored, not enforced.
+    pub fn worst_joint_limit_margin(&self) -> (JointIndex, f64) {
+        let mb = self.multibody();
+        let mut worst = (0, f64::INFINITY);
+        for (k, &(lo, hi)) in self.joint_limits.iter().enumerate() {
+            let th = mb.link(self.links[self.dof_child[k]]).expect("link").joint().coords()[3];
+            let m = (th - lo).min(hi - th);
+            if m < worst.1 {
+                worst = (k, m);
+            }
+        }
+        (self.joint_ids[worst.0], worst.1)
+    }
+
+    /// Name of the model the plant was built from.
+    pub fn model_name(&self) -> &str {
+        &self.model_name
+    }
+}
+
+impl Plant for RapierPlant {
+    fn time(&self) -> f64 {
+        RapierPlant::time(self)
+    }
+
+    fn state(&self, q: &mut Configuration, v: &mut DVector<f64>) {
+        RapierPlant::state(self, q, v)
+    }
+
+    fn hand_push_force(&self) -> Vector3<f64> {
+        RapierPlant::hand_push_force(self)
+    }
+
+    fn foot_wrenches(&self) -> [Vector6<f64>; 2] {
+        RapierPlant::foot_wrenches(self)
+    }
+
+    fn foot_drift(&self) -> f64 {
+        RapierPlant::foot_drift(self)
+    }
+
+    fn wall_face_x(&self) -> f64 {
+        RapierPlant::wall_face_x(self)
+    }
+
+    fn step(&mut self, tau: &DVector<f64>) -> Result<(), PlantError> {
+        RapierPlant::step(self, tau)
+    }
+}
+
+/// `[a]×`.
+fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// Rapier's angular basis of a locked joint: `sgn(q₁·q₂) · D(q₁, q₂)ᵀ` (see
+/// [`RapierPlant::foot_wrenches`]).
+fn quat_error_basis(q1: DQuat, q2: DQuat) -> DMat3 {
+    let v1 = DVec3::new(q1.x, q1.y, q1.z);
+    let v2 = DVec3::new(q2.x, q2.y, q2.z);
+    let cross =
+        |a: DVec3| DMat3::from_cols(DVec3::new(0.0, a.z, -a.y), DVec3::new(-a.z, 0.0, a.x), DVec3::new(a.y, -a.x, 0.0));
+    let outer = DMat3::from_cols(v1 * v2.x, v1 * v2.y, v1 * v2.z);
+    let d = (outer + DMat3::from_diagonal(DVec3::splat(q1.w * q2.w)) - cross(v1 * q2.w + v2 * q1.w)
+        + cross(v1) * cross(v2))
+        * 0.5;
+    let sgn = if q1.dot(q2) < 0.0 { -1.0 } else { 1.0 };
+    d.transpose() * sgn
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quat_error_basis_is_half_rotation_at_zero_error() {
+        let q = DQuat::from_axis_angle(DVec3::new(0.3, -0.5, 0.8).normalize(), 0.7);
+        let b = quat_error_basis(q, q);
+        let r = DMat3::from_quat(q) * 0.5;
+        assert!((b - r).abs().to_cols_array().iter().all(|x| *x < 1e-15));
+    }
+}
