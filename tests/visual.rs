@@ -103,7 +103,7 @@ impl Fixture {
         Fixture {
             wall: setup.wall,
             floor_z: setup.floor_z,
-            model: setup.model,
+            model: Model::clone(&setup.model),
             config,
             standing_q,
             hand0,

@@ -10,8 +10,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use nalgebra::{DVector, Point3, Vector3};
-use rns_control::controller::{ControllerError, MeasuredState, RnsController};
+use nalgebra::{DVector, Point3, Vector3, Vector6};
+use rns_control::controller::{ControllerError, MeasuredState, RnsController, StepReport};
 use rns_control::{Configuration, Data, Model, ModelError};
 
 use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
@@ -73,7 +73,7 @@ fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
 
 /// Everything built from a config before the first step: model, plant, controller.
 pub struct Setup {
-    pub model: Model,
+    pub model: Arc<Model>,
     pub data: Data,
     pub plant: Box<dyn Plant + Send>,
     pub controller: RnsController,
@@ -143,7 +143,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         center_yz: [hand0.y, hand0.z],
         size: w.size,
     };
-    Ok(Setup { model, data, plant, controller, q, v, floor_z, wall })
+    Ok(Setup { model: Arc::new(model), data, plant, controller, q, v, floor_z, wall })
 }
 
 /// The plant of a config: the engine and foot model behind the [`Plant`] interface.
@@ -171,6 +171,198 @@ pub fn render_settings(config: &SandboxConfig) -> (RenderSettings, Camera) {
     (settings, camera)
 }
 
+/// What a run knows at one control step, after the controller has run and before the torques are
+/// applied. Every output of a run (the recorder, the frames, ...) is a [`StepSink`] fed with it.
+pub struct StepView<'a> {
+    /// Control step index (0 at t = 0).
+    pub step: usize,
+    /// Simulated time, s.
+    pub t: f64,
+    /// The robot model.
+    pub model: &'a Model,
+    /// Kinematics and dynamics of the state the controller was given (`body_pose`,
+    /// `frame_pose`, `com`, ...).
+    pub data: &'a Data,
+    /// The plant's state (base pose and joint angles).
+    pub q: &'a Configuration,
+    /// The plant's velocity `[v_B; ω_B; θ̇]`.
+    pub v: &'a DVector<f64>,
+    /// Everything the controller computed, `τ^ref` included.
+    pub report: &'a StepReport,
+    /// Push of the right hand on the wall, N (world axes).
+    pub hand_push_force: Vector3<f64>,
+    /// Ground reaction wrench on each sole `[right, left]` (plant measurement, world axes).
+    pub foot_wrenches: [Vector6<f64>; 2],
+    /// Largest sole displacement from its t = 0 pose, m.
+    pub foot_drift: f64,
+    /// Number of joints beyond their position limit.
+    pub joint_limit_violations: u32,
+}
+
+/// A consumer of every control step of a run (logs, frames, recordings). A sink that fails stops
+/// the run with its error.
+pub trait StepSink {
+    /// Takes one step.
+    fn record(&mut self, view: &StepView) -> Result<(), RunError>;
+}
+
+/// Why the closed loop stopped early.
+enum Stop {
+    /// The simulation diverged (non-finite state, joint far past a limit, sole torn off).
+    Diverged { t: f64, quantity: String },
+    /// Anything else (a sink failed, the controller refused, cancelled).
+    Error(RunError),
+}
+
+impl From<RunError> for Stop {
+    fn from(e: RunError) -> Self {
+        Stop::Error(e)
+    }
+}
+
+/// The closed loop of `setup` for `steps` steps of `dt` (steps + 1 samples, t = 0 included):
+/// read the plant, run the controller, feed every sink, check the joint limits, apply `τ^ref`.
+fn simulate(
+    s: &mut Setup,
+    config: &SandboxConfig,
+    steps: usize,
+    cancel: Option<&AtomicBool>,
+    progress: &ProgressBar,
+    sinks: &mut [&mut dyn StepSink],
+) -> Result<(), Stop> {
+    let dt = config.simulation.dt;
+    let margin = config.simulation.joint_limit_margin;
+    let Setup { model, data, plant, controller, q, v, .. } = s;
+    let model: &Model = model;
+    for step in 0..=steps {
+        let t = step as f64 * dt;
+        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(Stop::Error(RunError::Cancelled));
+        }
+        plant.state(q, v);
+        let push = plant.hand_push_force();
+        let measured = MeasuredState { q, v, hand_push_force: [push, Vector3::zeros()] };
+        let report = match controller.step(model, data, t, &measured) {
+            Ok(r) => r,
+            Err(ControllerError::NonFiniteState { t, what }) => {
+                return Err(Stop::Diverged { t, quantity: format!("{what} is not finite") })
+            }
+            Err(e) => return Err(Stop::Error(e.into())),
+        };
+        let (beyond, worst) = joint_limit_excess(model.joint_limits(), q.joints.as_slice(), margin);
+        let view = StepView {
+            step,
+            t,
+            model,
+            data,
+            q,
+            v,
+            report,
+            hand_push_force: push,
+            foot_wrenches: plant.foot_wrenches(),
+            foot_drift: plant.foot_drift(),
+            joint_limit_violations: beyond,
+        };
+        for sink in sinks.iter_mut() {
+            sink.record(&view)?;
+        }
+        if let Some((j, excess)) = worst {
+            let name = &model.joint_names()[j];
+            let (lo, hi) = model.joint_limits()[j];
+            let quantity = format!(
+                "joint {name} is {excess:.4} rad beyond its limit [{lo:.4}, {hi:.4}] (allowed margin simulation.joint_limit_margin = {margin} rad)"
+            );
+            return Err(Stop::Diverged { t, quantity });
+        }
+        if step < steps {
+            plant.step(&report.tau_ref).map_err(|e| match e {
+                PlantError::Diverged { t, quantity } => Stop::Diverged { t, quantity },
+                other => Stop::Error(RunError::Plant(other)),
+            })?;
+        }
+        if step % 100 == 0 {
+            progress.set_position(step as u64);
+        }
+    }
+    Ok(())
+}
+
+/// The number of joints beyond their limits, and the joint farthest beyond `margin` (index,
+/// excess in rad), if any.
+fn joint_limit_excess(limits: &[(f64, f64)], theta: &[f64], margin: f64) -> (u32, Option<(usize, f64)>) {
+    let mut beyond = 0u32;
+    let mut worst: Option<(usize, f64)> = None;
+    for (j, (&(lo, hi), &th)) in limits.iter().zip(theta).enumerate() {
+        let excess = (lo - th).max(th - hi);
+        if excess > 0.0 {
+            beyond += 1;
+        }
+        if excess > margin && worst.is_none_or(|(_, e)| excess > e) {
+            worst = Some((j, excess));
+        }
+    }
+    (beyond, worst)
+}
+
+/// The CSV log, the summary statistics and the Fig. 2 series of a run.
+struct RecorderSink {
+    recorder: Recorder,
+    csv_path: PathBuf,
+}
+
+impl StepSink for RecorderSink {
+    fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        let r = s.report;
+        let sample = Sample {
+            t: s.t,
+            hand_position: r.hand_position[0].into(),
+            hand_position_des: r.hand_position_desired[0].into(),
+            hand_push_force: s.hand_push_force.into(),
+            hand_push_force_des: r.hand_push_force_desired[0].into(),
+            hand_force_ref: (-r.hand_force_feedback[0]).into(),
+            left_hand_position_error: r.hand_position_error[1].into(),
+            com: r.com.into(),
+            com_des: r.com_desired.into(),
+            angular_momentum_com: r.angular_momentum_com.into(),
+            momentum_rate_ref: r.momentum_rate_ref.into(),
+            joint_positions: s.q.joints.as_slice(),
+            joint_velocities: &s.v.as_slice()[6..],
+            joint_torques: r.tau_ref.as_slice(),
+            foot_wrench_right: s.foot_wrenches[0].into(),
+            foot_wrench_left: s.foot_wrenches[1].into(),
+            foot_drift: s.foot_drift,
+            joint_limit_margin_violations: s.joint_limit_violations,
+        };
+        self.recorder.push(&sample).map_err(|e| output_err(&self.csv_path, e))
+    }
+}
+
+/// Hands a [`FrameState`] to the render thread every `1/fps` simulated seconds.
+struct FrameSink<'p> {
+    pipeline: &'p FramePipeline,
+    /// Control steps per frame (≥ 1, fractional when the control rate is not a multiple of fps).
+    frame_every: f64,
+    next_frame: usize,
+}
+
+impl StepSink for FrameSink<'_> {
+    fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        if (s.step as f64) < self.next_frame as f64 * self.frame_every - 1e-9 {
+            return Ok(());
+        }
+        self.next_frame += 1;
+        let state = FrameState {
+            t: s.t,
+            // `data.body_pose` is the FK of the state just read from the plant.
+            body_poses: s.data.body_pose.clone(),
+            hand: s.report.hand_position[0],
+            push_force: s.hand_push_force.x,
+            com: s.report.com,
+        };
+        self.pipeline.send(state).map_err(RunError::Render)
+    }
+}
+
 /// Runs the scenario of `config`, writing into `opts.out_dir`: `timeseries.csv`, `summary.json`,
 /// `fig2.png`, `config_used.toml`, and with frames `frames/frame_NNNNN.png` and
 /// `contact_sheet.png`. `cancel` is checked every control step.
@@ -181,37 +373,36 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     let config_path = out.join("config_used.toml");
     std::fs::write(&config_path, config.to_toml_string()).map_err(|e| output_err(&config_path, e))?;
 
-    let Setup { model, mut data, mut plant, mut controller, mut q, mut v, floor_z, wall } = setup(config)?;
-    let dt = config.simulation.dt;
-    let steps = (config.simulation.duration / dt).round() as usize;
+    let mut setup = setup(config)?;
+    let steps = (config.simulation.duration / config.simulation.dt).round() as usize;
 
     let csv_path = out.join("timeseries.csv");
-    let mut recorder = Recorder::new(
-        Channels { joint_names: model.joint_names().to_vec() },
+    let recorder = Recorder::new(
+        Channels { joint_names: setup.model.joint_names().to_vec() },
         (opts.write_csv && config.output.csv).then_some(csv_path.as_path()),
         config.output.log_every as usize,
     )
     .map_err(|e| output_err(&csv_path, e))?;
-    recorder.reserve_duration(config.simulation.duration);
+    let mut recorder = RecorderSink { recorder, csv_path };
+    recorder.recorder.reserve_duration(config.simulation.duration);
 
-    let model = Arc::new(model);
     let fps = config.render.fps as f64;
-    let frame_every = (1.0 / (fps * dt)).max(1.0);
+    let frame_every = (1.0 / (fps * config.simulation.dt)).max(1.0);
     let pipeline = if opts.render_frames {
         let (render, camera) = render_settings(config);
         let settings = FramePipelineSettings {
             render,
             camera,
             frames_dir: out.join("frames"),
-            wall,
-            floor_z,
+            wall: setup.wall,
+            floor_z: setup.floor_z,
             keyframes: crate::frames::keyframe_indices(
                 &config.render.contact_sheet_times,
                 fps,
                 (steps as f64 / frame_every + 1e-9).floor() as usize + 1,
             ),
         };
-        Some(FramePipeline::start(Arc::clone(&model), settings).map_err(RunError::Render)?)
+        Some(FramePipeline::start(Arc::clone(&setup.model), settings).map_err(RunError::Render)?)
     } else {
         None
     };
@@ -222,115 +413,31 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    let limits = model.joint_limits().to_vec();
-    let margin = config.simulation.joint_limit_margin;
-    let mut next_frame = 0usize;
-    let mut result: Result<(), RunError> = Ok(());
-    for step in 0..=steps {
-        let t = step as f64 * dt;
-        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            result = Err(RunError::Cancelled);
-            break;
+    let result = {
+        let mut frames = pipeline.as_ref().map(|p| FrameSink { pipeline: p, frame_every, next_frame: 0 });
+        let mut sinks: Vec<&mut dyn StepSink> = vec![&mut recorder];
+        if let Some(f) = frames.as_mut() {
+            sinks.push(f);
         }
-        plant.state(&mut q, &mut v);
-        let push = plant.hand_push_force();
-        let report = match controller.step(
-            &model,
-            &mut data,
-            t,
-            &MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] },
-        ) {
-            Ok(r) => r,
-            Err(ControllerError::NonFiniteState { t, what }) => {
-                result = Err(diverged(t, format!("{what} is not finite"), &mut recorder, opts, &csv_path));
-                break;
-            }
-            Err(e) => {
-                result = Err(e.into());
-                break;
-            }
-        };
-        let mut beyond = 0u32;
-        let mut worst: Option<(usize, f64)> = None;
-        for (j, &(lo, hi)) in limits.iter().enumerate() {
-            let excess = (lo - q.joints[j]).max(q.joints[j] - hi);
-            if excess > 0.0 {
-                beyond += 1;
-            }
-            if excess > margin && worst.is_none_or(|(_, e)| excess > e) {
-                worst = Some((j, excess));
-            }
-        }
-        let feet = plant.foot_wrenches();
-        let hand_force_ref = -report.hand_force_feedback[0];
-        let sample = Sample {
-            t,
-            hand_position: report.hand_position[0].into(),
-            hand_position_des: report.hand_position_desired[0].into(),
-            hand_push_force: push.into(),
-            hand_push_force_des: report.hand_push_force_desired[0].into(),
-            hand_force_ref: hand_force_ref.into(),
-            left_hand_position_error: report.hand_position_error[1].into(),
-            com: report.com.into(),
-            com_des: report.com_desired.into(),
-            angular_momentum_com: report.angular_momentum_com.into(),
-            momentum_rate_ref: report.momentum_rate_ref.into(),
-            joint_positions: q.joints.as_slice(),
-            joint_velocities: &v.as_slice()[6..],
-            joint_torques: report.tau_ref.as_slice(),
-            foot_wrench_right: feet[0].into(),
-            foot_wrench_left: feet[1].into(),
-            foot_drift: plant.foot_drift(),
-            joint_limit_margin_violations: beyond,
-        };
-        if let Err(e) = recorder.push(&sample) {
-            result = Err(output_err(&csv_path, e));
-            break;
-        }
-        if let Some(p) = &pipeline {
-            if (step as f64) >= next_frame as f64 * frame_every - 1e-9 {
-                let state = FrameState {
-                    t,
-                    body_poses: data.body_pose.clone(),
-                    hand: report.hand_position[0],
-                    push_force: push.x,
-                    com: report.com,
-                    // `data.body_pose` is the FK of the state just read from Rapier.
-                };
-                next_frame += 1;
-                if let Err(e) = p.send(state) {
-                    result = Err(RunError::Render(e));
-                    break;
-                }
-            }
-        }
-        if let Some((j, excess)) = worst {
-            let name = &model.joint_names()[j];
-            let quantity = format!(
-                "joint {name} is {excess:.4} rad beyond its limit [{:.4}, {:.4}] (allowed margin simulation.joint_limit_margin = {margin} rad)",
-                limits[j].0, limits[j].1
-            );
-            result = Err(diverged(t, quantity, &mut recorder, opts, &csv_path));
-            break;
-        }
-        let tau = &report.tau_ref;
-        if step < steps {
-            if let Err(e) = plant.step(tau) {
-                result = Err(match e {
-                    PlantError::Diverged { t, quantity } => diverged(t, quantity, &mut recorder, opts, &csv_path),
-                    other => RunError::Plant(other),
-                });
-                break;
-            }
-        }
-        if step % 100 == 0 {
-            progress.set_position(step as u64);
-        }
-    }
+        simulate(&mut setup, config, steps, cancel, &progress, &mut sinks)
+    };
     progress.finish_and_clear();
     let frames = pipeline.map(|p| p.finish());
-    result?;
+    match result {
+        Ok(()) => {}
+        Err(Stop::Error(e)) => return Err(e),
+        Err(Stop::Diverged { t, quantity }) => {
+            let csv = &recorder.csv_path;
+            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+                format!("The time series up to that instant is kept in {}.", csv.display())
+            } else {
+                "No time series was written.".to_string()
+            };
+            return Err(RunError::Diverged { t, quantity, kept });
+        }
+    }
     let sim_wall = started.elapsed().as_secs_f64();
+    let RecorderSink { recorder, csv_path } = recorder;
     let record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
     if config.output.summary {
         let path = out.join("summary.json");
@@ -351,51 +458,41 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     Ok(record.summary)
 }
 
-/// Flushes what was logged, and says where it is kept.
-fn diverged(t: f64, quantity: String, recorder: &mut Recorder, opts: &RunOptions, csv: &Path) -> RunError {
-    let kept = if opts.write_csv && recorder.flush().is_ok() {
-        format!("The time series up to that instant is kept in {}.", csv.display())
-    } else {
-        "No time series was written.".to_string()
-    };
-    RunError::Diverged { t, quantity, kept }
+/// Collects the [`FrameState`] of the steps nearest to the requested times.
+struct PoseSink<'t> {
+    times: &'t [f64],
+    dt: f64,
+    out: Vec<FrameState>,
+}
+
+impl StepSink for PoseSink<'_> {
+    fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        for &want in self.times {
+            if (want / self.dt).round() as usize == s.step {
+                self.out.push(FrameState {
+                    t: s.t,
+                    body_poses: s.data.body_pose.clone(),
+                    hand: s.report.hand_position[0],
+                    push_force: s.hand_push_force.x,
+                    com: s.report.com,
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Body poses of the scenario at the given simulated times (the closed loop without rendering),
 /// for the visual regression tests and the contact sheet of the README.
 pub fn poses_at(config: &SandboxConfig, times: &[f64]) -> Result<Vec<FrameState>, RunError> {
-    let Setup { model, mut data, mut plant, mut controller, mut q, mut v, .. } = setup(config)?;
+    let mut setup = setup(config)?;
     let dt = config.simulation.dt;
     let last = times.iter().cloned().fold(0.0, f64::max);
     let steps = (last / dt).round() as usize;
-    let mut out = Vec::with_capacity(times.len());
-    for step in 0..=steps {
-        let t = step as f64 * dt;
-        plant.state(&mut q, &mut v);
-        let push = plant.hand_push_force();
-        let report = controller.step(
-            &model,
-            &mut data,
-            t,
-            &MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] },
-        )?;
-        for &want in times {
-            if (want / dt).round() as usize == step {
-                out.push(FrameState {
-                    t,
-                    body_poses: data.body_pose.clone(),
-                    hand: report.hand_position[0],
-                    push_force: push.x,
-                    com: report.com,
-                });
-            }
-        }
-        if step < steps {
-            plant.step(&report.tau_ref).map_err(|e| match e {
-                PlantError::Diverged { t, quantity } => RunError::Diverged { t, quantity, kept: String::new() },
-                other => RunError::Plant(other),
-            })?;
-        }
+    let mut poses = PoseSink { times, dt, out: Vec::with_capacity(times.len()) };
+    match simulate(&mut setup, config, steps, None, &ProgressBar::hidden(), &mut [&mut poses]) {
+        Ok(()) => Ok(poses.out),
+        Err(Stop::Error(e)) => Err(e),
+        Err(Stop::Diverged { t, quantity }) => Err(RunError::Diverged { t, quantity, kept: String::new() }),
     }
-    Ok(out)
 }
