@@ -23,6 +23,9 @@ Examples:
   sandbox --config my.toml --watch             re-run on every save of my.toml
   sandbox sweep --vary controller.k_d=2,5,10,20 --jobs 4
   sandbox sweep --vary wall.stiffness=500,1000 --vary controller.right_hand.k_hf=[0.5,0,0],[1,0,0]
+  sandbox plot out/timeseries.csv hand_err_x_mm hand_err_y_mm hand_err_z_mm
+  sandbox plot out/timeseries.csv --x hand_y_m hand_z_m --out out/hand_path.png
+  sandbox plot out/timeseries.csv --list
 
 Keys are documented in assets/sandbox.toml. A --set value is a TOML value (0.002, [1, 2, 3],
 \"text\") or a bare word taken as a string (wall.model=rapier-contact).";
@@ -89,6 +92,36 @@ pub enum Command {
     /// land in OUT/sweep.csv (the varied keys, then the summary metrics), and with exactly one
     /// --vary of numbers, OUT/sweep.png plots the metric against the key.
     Sweep(SweepArgs),
+
+    /// Plot logged channels of a CSV against time, or against another channel.
+    ///
+    /// `sandbox plot out/timeseries.csv hand_err_x_mm hand_err_y_mm` draws the columns against
+    /// t_s; `--x hand_y_m hand_z_m` draws hand_z_m against hand_y_m (an XY path; a dot marks the
+    /// first sample). Units come from the column names (`_mm`, `_n`, `_rad_s`, ...). The PNG goes
+    /// to --out FILE.png (or into --out DIR), by default beside the CSV as
+    /// plot_<columns>[_vs_<x>].png. `--list` shows the columns with their units and ranges
+    /// (without a CSV: the columns a run writes).
+    Plot(PlotArgs),
+}
+
+/// Arguments of `sandbox plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The CSV, e.g. out/timeseries.csv.
+    #[arg(value_name = "CSV", required_unless_present = "list")]
+    pub csv: Option<PathBuf>,
+
+    /// Columns to draw (the y axis).
+    #[arg(value_name = "COLUMN", required_unless_present = "list")]
+    pub columns: Vec<String>,
+
+    /// The column on the x axis [default: t_s].
+    #[arg(long, value_name = "COLUMN")]
+    pub x: Option<String>,
+
+    /// List the columns with their units instead of plotting.
+    #[arg(long, conflicts_with_all = ["columns", "x"])]
+    pub list: bool,
 }
 
 /// Arguments of `sandbox sweep`.
@@ -146,6 +179,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 quiet: cli.quiet,
             })
         }
+        Some(Command::Plot(args)) => plot(cli, args),
         None if cli.watch => {
             let opts = crate::watch::WatchOptions {
                 config_path: path,
@@ -160,6 +194,33 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
         }
         None => run_once(&path, &cli.set, &overrides, cli.quiet),
     }
+}
+
+fn plot(cli: &Cli, args: &PlotArgs) -> Result<(), SessionError> {
+    if cli.config.is_some() || !cli.set.is_empty() || cli.no_render || cli.watch {
+        return Err(SessionError::Plot(
+            "`sandbox plot` reads a CSV; it takes no --config, --set, --no-render or --watch".into(),
+        ));
+    }
+    let text = match (&args.csv, args.list) {
+        (None, _) => crate::output::plot::list_run_columns(),
+        (Some(csv), true) => crate::output::plot::list_columns(csv).map_err(|e| SessionError::Plot(e.to_string()))?,
+        (Some(csv), false) => {
+            let request = crate::output::plot::PlotRequest {
+                csv,
+                columns: &args.columns,
+                x: args.x.as_deref(),
+                out: cli.out.as_deref(),
+            };
+            let (path, _) = crate::output::plot::plot_csv(&request).map_err(|e| SessionError::Plot(e.to_string()))?;
+            if cli.quiet {
+                return Ok(());
+            }
+            format!("wrote {}\n", path.display())
+        }
+    };
+    print!("{text}");
+    Ok(())
 }
 
 fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) -> Result<(), SessionError> {
@@ -207,7 +268,7 @@ mod tests {
                 assert_eq!(a.vary[0].values, ["1", "2"]);
                 assert_eq!(a.jobs, Some(3));
             }
-            None => panic!("sweep expected"),
+            _ => panic!("sweep expected"),
         }
         assert_eq!(cli.config.as_deref(), Some(Path::new("x.toml")));
         let e = Cli::try_parse_from(["sandbox", "--set", "nokey"]).unwrap_err().to_string();

@@ -32,6 +32,9 @@ pub enum SessionError {
     /// A sweep could not be set up or finished.
     #[error("{0}")]
     Sweep(String),
+    /// `sandbox plot` could not read its CSV or draw (the message names the file or column).
+    #[error("{0}")]
+    Plot(String),
 }
 
 /// Command-line overrides applied on top of the loaded config.

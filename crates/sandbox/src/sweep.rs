@@ -248,7 +248,7 @@ fn write_plot(
     results: &[Result<RunSummary, String>],
     out: &Path,
 ) -> Result<(), SessionError> {
-    let mut points = Vec::new();
+    let (mut points, mut failed) = (Vec::new(), Vec::new());
     for (variant, result) in variants.iter().zip(results) {
         let Ok(x) = variant.values[0].parse::<f64>() else {
             if !opts.quiet {
@@ -263,10 +263,12 @@ fn write_plot(
                     return Err(SessionError::Sweep(format!("--metric {}: not a numeric summary metric", opts.metric)));
                 }
             }
+        } else {
+            failed.push(x);
         }
     }
     let path = out.join("sweep.png");
-    crate::output::write_metric_plot(&path, &vary.key, &opts.metric, &points)
+    crate::output::write_metric_plot(&path, &vary.key, &opts.metric, &points, &failed)
         .map_err(|source| SessionError::Write { path: path.clone(), source })?;
     if !opts.quiet {
         eprintln!("[sweep] wrote {}", path.display());

@@ -11,6 +11,7 @@
 mod error;
 mod load;
 mod suggest;
+mod units;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 pub use error::{ConfigError, Location};
 pub use load::{load_config, load_config_str, parse_set_arg, SetArg};
 pub use suggest::{did_you_mean, edit_distance};
+pub use units::key_unit;
 
 /// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).
 pub const N_JOINTS: usize = 20;

@@ -1,6 +1,8 @@
 //! Run outputs: the per-step time-series recorder (CSV), the run summary (`summary.json`,
 //! one-screen table for `--watch`) and the figures (`fig2.png`, the eight panels of the
-//! paper's Fig. 2, and a metric-vs-key plot for sweeps).
+//! paper's Fig. 2, and a metric-vs-key plot for sweeps), and `sandbox plot` of any logged
+//! channel ([`plot`]); every plot is drawn by one panel module with units read from the channel
+//! names ([`units`]).
 //!
 //! The closed-loop runner builds one [`Sample`] per 1 ms control step (borrowing its own
 //! buffers, so building it costs nothing) and hands it to [`Recorder::push`]. The recorder
@@ -18,10 +20,19 @@
 //! error is `push_des_x − push_x`.
 
 mod fig2;
+mod figure;
+mod glyphs;
+pub mod plot;
 mod record;
 mod summary;
+pub mod table;
+pub mod units;
 
-pub use fig2::{register_fonts, write_fig2, write_metric_plot, FIG2_HEIGHT, FIG2_WIDTH};
+pub use fig2::{
+    fig2_table, metric_plot_labels, register_fonts, write_fig2, write_metric_plot, FIG2_HEIGHT, FIG2_WIDTH,
+};
+pub use figure::PanelGeometry;
+pub use glyphs::GlyphBackend;
 pub use record::{PlotSeries, Recorder, RunRecord, PLOT_PERIOD_S};
 pub use summary::RunSummary;
 
