@@ -59,6 +59,12 @@ pub struct Cli {
     #[arg(long)]
     pub no_render: bool,
 
+    /// Also write a Rerun recording of the run to FILE.rrd (relative to the current folder;
+    /// overrides `output.rerun`). Needs a sandbox built with `--features rerun`; open the file
+    /// with `rerun FILE.rrd`.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rerun: Option<PathBuf>,
+
     /// No progress bar and no informational lines.
     #[arg(long, short = 'q', global = true)]
     pub quiet: bool,
@@ -162,7 +168,12 @@ pub fn main() -> ExitCode {
 pub fn execute(cli: &Cli) -> Result<(), SessionError> {
     let path = config_path(cli.config.as_deref());
     let overrides = Overrides { out: cli.out.clone(), no_render: cli.no_render };
+    let sets = with_rerun(&cli.set, cli.rerun.as_deref())?;
     match &cli.command {
+        Some(Command::Sweep(_)) if cli.rerun.is_some() => Err(SessionError::Sweep(
+            "`sandbox sweep` takes no --rerun (output.rerun in the config gives each variant its own recording)"
+                .into(),
+        )),
         Some(Command::Sweep(args)) => {
             if cli.no_render || cli.watch {
                 return Err(SessionError::Sweep(
@@ -183,7 +194,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
         None if cli.watch => {
             let opts = crate::watch::WatchOptions {
                 config_path: path,
-                sets: cli.set.clone(),
+                sets,
                 overrides,
                 frames: cli.frames,
                 max_runs: cli.watch_max_runs,
@@ -192,14 +203,28 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
             };
             crate::watch::watch(&opts, &mut std::io::stdout(), scenario::run)
         }
-        None => run_once(&path, &cli.set, &overrides, cli.quiet),
+        None => run_once(&path, &sets, &overrides, cli.quiet),
     }
 }
 
+/// `--rerun FILE` as the override `output.rerun = "<absolute FILE>"` after the `--set`s: checked
+/// like the config key, recorded in config_used.toml, and independent of `--out`.
+fn with_rerun(sets: &[SetArg], rerun: Option<&Path>) -> Result<Vec<SetArg>, SessionError> {
+    let mut sets = sets.to_vec();
+    if let Some(file) = rerun {
+        let abs = std::path::absolute(file).map_err(|source| SessionError::Write { path: file.to_path_buf(), source })?;
+        let value = toml::Value::String(abs.to_string_lossy().into_owned());
+        let mut set = parse_set_arg(&format!("output.rerun={value}"))?;
+        set.flag = "--rerun";
+        sets.push(set);
+    }
+    Ok(sets)
+}
+
 fn plot(cli: &Cli, args: &PlotArgs) -> Result<(), SessionError> {
-    if cli.config.is_some() || !cli.set.is_empty() || cli.no_render || cli.watch {
+    if cli.config.is_some() || !cli.set.is_empty() || cli.no_render || cli.watch || cli.rerun.is_some() {
         return Err(SessionError::Plot(
-            "`sandbox plot` reads a CSV; it takes no --config, --set, --no-render or --watch".into(),
+            "`sandbox plot` reads a CSV; it takes no --config, --set, --no-render, --watch or --rerun".into(),
         ));
     }
     let text = match (&args.csv, args.list) {

@@ -312,28 +312,50 @@ struct RecorderSink {
 
 impl StepSink for RecorderSink {
     fn record(&mut self, s: &StepView) -> Result<(), RunError> {
-        let r = s.report;
-        let sample = Sample {
-            t: s.t,
-            hand_position: r.hand_position[0].into(),
-            hand_position_des: r.hand_position_desired[0].into(),
-            hand_push_force: s.hand_push_force.into(),
-            hand_push_force_des: r.hand_push_force_desired[0].into(),
-            hand_force_ref: (-r.hand_force_feedback[0]).into(),
-            left_hand_position_error: r.hand_position_error[1].into(),
-            com: r.com.into(),
-            com_des: r.com_desired.into(),
-            angular_momentum_com: r.angular_momentum_com.into(),
-            momentum_rate_ref: r.momentum_rate_ref.into(),
-            joint_positions: s.q.joints.as_slice(),
-            joint_velocities: &s.v.as_slice()[6..],
-            joint_torques: r.tau_ref.as_slice(),
-            foot_wrench_right: s.foot_wrenches[0].into(),
-            foot_wrench_left: s.foot_wrenches[1].into(),
-            foot_drift: s.foot_drift,
-            joint_limit_margin_violations: s.joint_limit_violations,
-        };
-        self.recorder.push(&sample).map_err(|e| output_err(&self.csv_path, e))
+        self.recorder.push(&sample(s)).map_err(|e| output_err(&self.csv_path, e))
+    }
+}
+
+/// The logged values of a step: one CSV row (and one row of the Rerun recording).
+fn sample<'a>(s: &StepView<'a>) -> Sample<'a> {
+    let r = s.report;
+    Sample {
+        t: s.t,
+        hand_position: r.hand_position[0].into(),
+        hand_position_des: r.hand_position_desired[0].into(),
+        hand_push_force: s.hand_push_force.into(),
+        hand_push_force_des: r.hand_push_force_desired[0].into(),
+        hand_force_ref: (-r.hand_force_feedback[0]).into(),
+        left_hand_position_error: r.hand_position_error[1].into(),
+        com: r.com.into(),
+        com_des: r.com_desired.into(),
+        angular_momentum_com: r.angular_momentum_com.into(),
+        momentum_rate_ref: r.momentum_rate_ref.into(),
+        joint_positions: s.q.joints.as_slice(),
+        joint_velocities: &s.v.as_slice()[6..],
+        joint_torques: r.tau_ref.as_slice(),
+        foot_wrench_right: s.foot_wrenches[0].into(),
+        foot_wrench_left: s.foot_wrenches[1].into(),
+        foot_drift: s.foot_drift,
+        joint_limit_margin_violations: s.joint_limit_violations,
+    }
+}
+
+/// Writes the Rerun recording (`output.rerun`, `--rerun`) at the CSV's rate.
+#[cfg(feature = "rerun")]
+struct RerunSink {
+    recording: crate::output::rerun::RerunRecording,
+    path: PathBuf,
+}
+
+#[cfg(feature = "rerun")]
+impl StepSink for RerunSink {
+    fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        // The sole CoPs come with the feasibility report; until it is part of the step view, the
+        // recording has none (NaN: no point).
+        let cop_world = [[f64::NAN; 3]; 2];
+        let r = self.recording.record(s.step, &sample(s), &s.data.body_pose, cop_world);
+        r.map_err(|e| output_err(&self.path, e))
     }
 }
 
@@ -385,6 +407,11 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     .map_err(|e| output_err(&csv_path, e))?;
     let mut recorder = RecorderSink { recorder, csv_path };
     recorder.recorder.reserve_duration(config.simulation.duration);
+    #[cfg(feature = "rerun")]
+    let mut rerun = match config.output.rerun_path() {
+        Some(path) => Some(start_rerun(&setup, config, steps, path)?),
+        None => None,
+    };
 
     let fps = config.render.fps as f64;
     let frame_every = (1.0 / (fps * config.simulation.dt)).max(1.0);
@@ -419,22 +446,39 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         if let Some(f) = frames.as_mut() {
             sinks.push(f);
         }
+        #[cfg(feature = "rerun")]
+        if let Some(r) = rerun.as_mut() {
+            sinks.push(r);
+        }
         simulate(&mut setup, config, steps, cancel, &progress, &mut sinks)
     };
     progress.finish_and_clear();
     let frames = pipeline.map(|p| p.finish());
+    // The recording is closed whatever happened, so that it holds the run up to its end.
+    #[cfg(feature = "rerun")]
+    let rerun = rerun.map(|r| r.recording.finish().map_err(|e| output_err(&r.path, e)));
+    #[cfg(not(feature = "rerun"))]
+    let rerun: Option<Result<PathBuf, RunError>> = None;
     match result {
         Ok(()) => {}
         Err(Stop::Error(e)) => return Err(e),
         Err(Stop::Diverged { t, quantity }) => {
             let csv = &recorder.csv_path;
-            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+            let mut kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
                 format!("The time series up to that instant is kept in {}.", csv.display())
             } else {
                 "No time series was written.".to_string()
             };
+            match &rerun {
+                Some(Ok(rrd)) => kept.push_str(&format!(" The Rerun recording up to that instant is in {}.", rrd.display())),
+                Some(Err(e)) => kept.push_str(&format!(" The Rerun recording is incomplete: {e}.")),
+                None => {}
+            }
             return Err(RunError::Diverged { t, quantity, kept });
         }
+    }
+    if let Some(written) = rerun {
+        written?;
     }
     let sim_wall = started.elapsed().as_secs_f64();
     let RecorderSink { recorder, csv_path } = recorder;
@@ -456,6 +500,25 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         }
     }
     Ok(record.summary)
+}
+
+/// Opens the Rerun recording of a run at `path` (its folder created if missing).
+#[cfg(feature = "rerun")]
+fn start_rerun(setup: &Setup, config: &SandboxConfig, steps: usize, path: PathBuf) -> Result<RerunSink, RunError> {
+    use crate::output::rerun::{RerunRecording, RerunSettings};
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| output_err(dir, e))?;
+    }
+    let settings = RerunSettings {
+        path: path.clone(),
+        log_every: config.output.log_every as usize,
+        last_step: steps,
+        floor_z: setup.floor_z,
+        wall: setup.wall,
+    };
+    let channels = Channels { joint_names: setup.model.joint_names().to_vec() };
+    let recording = RerunRecording::create(&setup.model, &channels, settings).map_err(|e| output_err(&path, e))?;
+    Ok(RerunSink { recording, path })
 }
 
 /// Collects the [`FrameState`] of the steps nearest to the requested times.

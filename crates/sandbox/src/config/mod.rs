@@ -139,6 +139,17 @@ pub struct OutputConfig {
     pub frames: bool,
     /// Log one CSV row every this many control steps.
     pub log_every: u32,
+    /// Rerun recording of the run (`.rrd`), relative to `dir`; empty: none. Needs the `rerun`
+    /// cargo feature.
+    pub rerun: String,
+}
+
+impl OutputConfig {
+    /// The Rerun recording's path (`output.rerun` inside `output.dir`; an absolute path stays
+    /// as it is), or `None` when no recording is asked for.
+    pub fn rerun_path(&self) -> Option<PathBuf> {
+        (!self.rerun.is_empty()).then(|| self.dir.join(&self.rerun))
+    }
 }
 
 /// `[render]`: headless wgpu rendering.
@@ -234,7 +245,15 @@ impl Default for SimulationConfig {
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        Self { dir: PathBuf::from("out"), csv: true, summary: true, plot: true, frames: true, log_every: 10 }
+        Self {
+            dir: PathBuf::from("out"),
+            csv: true,
+            summary: true,
+            plot: true,
+            frames: true,
+            log_every: 10,
+            rerun: String::new(),
+        }
     }
 }
 

@@ -164,6 +164,25 @@ impl SandboxConfig {
         if o.log_every < 1 {
             return Err(ConfigError::invalid("output.log_every", o.log_every, "is out of range; allowed: ≥ 1 steps"));
         }
+        if !o.rerun.is_empty() {
+            let shown = format!("{:?}", o.rerun);
+            if !o.rerun.to_ascii_lowercase().ends_with(".rrd") || o.rerun.ends_with(['/', '\\']) {
+                return Err(ConfigError::invalid(
+                    "output.rerun",
+                    shown,
+                    "is not a .rrd file name; allowed: \"\" (no recording) or a path ending in .rrd",
+                ));
+            }
+            if !cfg!(feature = "rerun") {
+                return Err(ConfigError::invalid(
+                    "output.rerun",
+                    shown,
+                    "asks for a Rerun recording, but this sandbox was built without the `rerun` feature; \
+                     build it with `cargo install --path crates/sandbox --features rerun` (Rust ≥ 1.95) or set \
+                     output.rerun = \"\"",
+                ));
+            }
+        }
 
         let v = &self.render;
         in_range("render.width", v.width, 16, 4096, " px")?;
@@ -298,6 +317,22 @@ mod tests {
         for w in words {
             assert!(s.contains(w), "`{s}` should contain `{w}`");
         }
+    }
+
+    #[test]
+    fn rerun_recording_is_a_rrd_file_and_needs_the_feature() {
+        reject(|c| c.output.rerun = "run.txt".into(), "output.rerun", &["\"run.txt\"", "not a .rrd file name"]);
+        reject(|c| c.output.rerun = "rec/".into(), "output.rerun", &["not a .rrd file name"]);
+        let mut c = SandboxConfig::default();
+        c.output.rerun = "run.rrd".into();
+        assert_eq!(c.output.rerun_path(), Some(std::path::PathBuf::from("out/run.rrd")));
+        if cfg!(feature = "rerun") {
+            c.validate().unwrap();
+        } else {
+            let e = c.validate().unwrap_err().to_string();
+            assert!(e.contains("built without the `rerun` feature") && e.contains("--features rerun"), "{e}");
+        }
+        assert_eq!(SandboxConfig::default().output.rerun_path(), None);
     }
 
     #[test]

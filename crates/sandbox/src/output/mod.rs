@@ -24,6 +24,8 @@ mod figure;
 mod glyphs;
 pub mod plot;
 mod record;
+#[cfg(feature = "rerun")]
+pub mod rerun;
 mod summary;
 pub mod table;
 pub mod units;
