@@ -37,7 +37,7 @@ struct Entity {
 fn read_recording(path: &Path) -> BTreeMap<String, Entity> {
     let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let decoder = DecoderApp::decode_eager(BufReader::new(file)).expect("an .rrd stream");
-    let timeline = TimelineName::new(TIMELINE);
+    let timeline = TimelineName::from(TIMELINE);
     let mut entities: BTreeMap<String, Entity> = BTreeMap::new();
     for msg in decoder {
         let msg = msg.expect("decodes");

@@ -396,8 +396,8 @@ impl RerunRecording {
         if self.times.is_empty() {
             return Ok(());
         }
-        let path = self.settings.path.clone();
-        let err = |e: &dyn std::fmt::Display| rerun_err(&path, e);
+        let file = self.settings.path.clone();
+        let err = |e: &dyn std::fmt::Display| rerun_err(&file, e);
         let time = || [TimeColumn::new_duration_secs(TIMELINE, self.times.iter().copied())];
         let send = |entity: &EntityPath,
                     columns: re_sdk::SerializationResult<Vec<SerializedComponentColumn>>|
@@ -460,8 +460,8 @@ impl RerunRecording {
     /// that instant. Returns the file.
     pub fn finish(mut self) -> Result<PathBuf, String> {
         self.send()?;
-        let path = self.settings.path.clone();
-        let err = |e: &dyn std::fmt::Display| rerun_err(&path, e);
+        let file = self.settings.path.clone();
+        let err = |e: &dyn std::fmt::Display| rerun_err(&file, e);
         let styles: [(&str, [u8; 4], f32); 3] = [
             ("world/com", [242, 191, 26, 255], 0.012),
             ("world/com_floor", [242, 191, 26, 255], 0.008),
@@ -487,8 +487,8 @@ impl RerunRecording {
         // Dropping the last handle runs the file writer to completion (footer included).
         self.rec.finalize_deferred_sinks();
         drop(self.rec);
-        match std::fs::metadata(&path) {
-            Ok(m) if m.len() > 0 => Ok(path),
+        match std::fs::metadata(&file) {
+            Ok(m) if m.len() > 0 => Ok(file),
             Ok(_) => Err(err(&"the file is empty after the recording was closed")),
             Err(e) => Err(err(&e)),
         }
