@@ -241,4 +241,32 @@ pub enum ModelError {
         /// The value given.
         value: f64,
     },
+    /// A perturbed copy of the model ([`Model::with_inertia_scales`](crate::Model::with_inertia_scales),
+    /// [`Model::with_com_offsets`](crate::Model::with_com_offsets)) got the wrong number of values.
+    #[error("{file}: {what} needs one value per body ({expected}), {got} given")]
+    PerturbationLength {
+        /// Source file name.
+        file: String,
+        /// Which perturbation.
+        what: &'static str,
+        /// Number of bodies.
+        expected: usize,
+        /// Number given.
+        got: usize,
+    },
+    /// A perturbed copy of the model got a value that makes no physical model (a negative or
+    /// non-finite scale, a non-finite offset).
+    #[error("{file}: {what} of body `{body}` = {value} is not allowed; {allowed}")]
+    PerturbationValue {
+        /// Source file name.
+        file: String,
+        /// Which perturbation.
+        what: &'static str,
+        /// The body (the URDF link that starts it).
+        body: String,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
 }

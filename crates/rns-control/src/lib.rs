@@ -16,6 +16,7 @@ pub mod error;
 pub mod jacobian;
 pub mod kinematics;
 pub mod model;
+mod perturbed;
 pub mod rnea;
 pub mod spatial;
 mod urdf;

@@ -9,6 +9,7 @@
 //! [`watch`] and [`sweep`] drive it, and [`cli`] parses the command line on top of them.
 
 // The physics and the run.
+pub mod perturb;
 pub mod plant;
 pub mod scenario;
 

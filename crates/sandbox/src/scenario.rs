@@ -17,6 +17,7 @@ use rns_control::{Configuration, Data, Model, ModelError};
 use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
 use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
 use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
+use crate::perturb::{Perturbation, TaskTruth};
 use crate::plant::{Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
 use crate::render::{Camera, RenderSettings};
 
@@ -81,6 +82,9 @@ pub struct Setup {
     pub v: DVector<f64>,
     pub floor_z: f64,
     pub wall: WallGeometry,
+    /// The sensor/actuator layer between plant and controller (`[perturbation]`); `data` and
+    /// `controller` are on its controller model.
+    pub perturbation: Perturbation,
 }
 
 /// The initial configuration of a config: base at the world origin (the inertial frame coincides
@@ -130,10 +134,15 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         feet_fixed: true,
         foot_drift_limit: config.simulation.foot_drift_limit,
         joint_damper_kd: config.controller.k_d,
+        joint_friction: crate::perturb::joint_friction(&config.perturbation.friction, model.n_joints()),
     };
     let plant = build_plant(&model, &q, &settings)?;
-    let mut data = Data::new(&model);
-    let controller = RnsController::new(&model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let believed = crate::perturb::shared_controller_model(&model, &config.perturbation)?;
+    let controller_model = believed.as_deref().unwrap_or(&model);
+    let mut data = Data::new(controller_model);
+    let controller = RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let hands = [controller.frames()[2], controller.frames()[3]];
+    let perturbation = Perturbation::new(&config.perturbation, config.simulation.dt, &model, believed, &q, &v, hands);
     let sole = controller.frames()[0];
     let floor_z = data.frame_pose[sole.index()].translation.z;
     let hand0 = data.frame_pose[controller.frames()[2].index()].translation.vector;
@@ -143,7 +152,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         center_yz: [hand0.y, hand0.z],
         size: w.size,
     };
-    Ok(Setup { model: Arc::new(model), data, plant, controller, q, v, floor_z, wall })
+    Ok(Setup { model: Arc::new(model), data, plant, controller, q, v, floor_z, wall, perturbation })
 }
 
 /// The plant of a config: the engine and foot model behind the [`Plant`] interface.
@@ -178,10 +187,10 @@ pub struct StepView<'a> {
     pub step: usize,
     /// Simulated time, s.
     pub t: f64,
-    /// The robot model.
+    /// The robot model (the plant's, true one).
     pub model: &'a Model,
-    /// Kinematics and dynamics of the state the controller was given (`body_pose`,
-    /// `frame_pose`, `com`, ...).
+    /// Kinematics of the plant's state on the true model (`body_pose`, `frame_pose`, `com`, ...;
+    /// without perturbation this is the controller's own data of the same state).
     pub data: &'a Data,
     /// The plant's state (base pose and joint angles).
     pub q: &'a Configuration,
@@ -197,6 +206,19 @@ pub struct StepView<'a> {
     pub foot_drift: f64,
     /// Number of joints beyond their position limit.
     pub joint_limit_violations: u32,
+    /// The true task-space values (hands, CoM, `l_c` and their desired values), from the plant's
+    /// state on the true model; the report holds the controller's belief.
+    pub truth: &'a TaskTruth,
+    /// What the controller was given: base pose and θ, ν, the right hand's push (the plant's state
+    /// through the sensor model of `[perturbation]`).
+    pub measured_q: &'a Configuration,
+    /// See `measured_q`.
+    pub measured_v: &'a DVector<f64>,
+    /// See `measured_q`.
+    pub measured_push_force: Vector3<f64>,
+    /// The joint torques the plant applies this step (`τ^ref`, or that of `k'` steps ago with an
+    /// actuator delay), N·m.
+    pub applied_torque: &'a DVector<f64>,
 }
 
 /// A consumer of every control step of a run (logs, frames, recordings). A sink that fails stops
@@ -232,8 +254,11 @@ fn simulate(
 ) -> Result<(), Stop> {
     let dt = config.simulation.dt;
     let margin = config.simulation.joint_limit_margin;
-    let Setup { model, data, plant, controller, q, v, .. } = s;
+    let Setup { model, data, plant, controller, q, v, perturbation, .. } = s;
     let model: &Model = model;
+    let believed = perturbation.controller_model().cloned();
+    let controller_model: &Model = believed.as_deref().unwrap_or(model);
+    let crate::perturb::Parts { sensor, actuator, mut truth } = perturbation.parts();
     for step in 0..=steps {
         let t = step as f64 * dt;
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -241,8 +266,16 @@ fn simulate(
         }
         plant.state(q, v);
         let push = plant.hand_push_force();
-        let measured = MeasuredState { q, v, hand_push_force: [push, Vector3::zeros()] };
-        let report = match controller.step(model, data, t, &measured) {
+        // The sensor model (identity without perturbation: the controller gets the state itself).
+        let (mq, mv, mpush) = if sensor.is_exact() {
+            (&*q, &*v, push)
+        } else {
+            let m = sensor.measure(q, v, &push);
+            (&m.q, &m.v, m.hand_push_force)
+        };
+        let desired = truth.as_ref().map(|_| controller.timeline().desired(t));
+        let measured = MeasuredState { q: mq, v: mv, hand_push_force: [mpush, Vector3::zeros()] };
+        let report = match controller.step(controller_model, data, t, &measured) {
             Ok(r) => r,
             Err(ControllerError::NonFiniteState { t, what }) => {
                 return Err(Stop::Diverged { t, quantity: format!("{what} is not finite") })
@@ -250,11 +283,22 @@ fn simulate(
             Err(e) => return Err(Stop::Error(e.into())),
         };
         let (beyond, worst) = joint_limit_excess(model.joint_limits(), q.joints.as_slice(), margin);
+        // The truth for the logs: the plant's state on the true model (without perturbation,
+        // the controller's own values of the same state).
+        let task_truth = match (truth.as_deref_mut(), &desired) {
+            (Some(tm), Some(d)) => tm.update(model, q, v, d),
+            _ => TaskTruth::from_report(report),
+        };
+        let true_data: &Data = match truth.as_deref() {
+            Some(tm) => tm.data(),
+            None => data,
+        };
+        let applied = actuator.apply(&report.tau_ref);
         let view = StepView {
             step,
             t,
             model,
-            data,
+            data: true_data,
             q,
             v,
             report,
@@ -262,6 +306,11 @@ fn simulate(
             foot_wrenches: plant.foot_wrenches(),
             foot_drift: plant.foot_drift(),
             joint_limit_violations: beyond,
+            truth: &task_truth,
+            measured_q: mq,
+            measured_v: mv,
+            measured_push_force: mpush,
+            applied_torque: applied,
         };
         for sink in sinks.iter_mut() {
             sink.record(&view)?;
@@ -275,7 +324,7 @@ fn simulate(
             return Err(Stop::Diverged { t, quantity });
         }
         if step < steps {
-            plant.step(&report.tau_ref).map_err(|e| match e {
+            plant.step(applied).map_err(|e| match e {
                 PlantError::Diverged { t, quantity } => Stop::Diverged { t, quantity },
                 other => Stop::Error(RunError::Plant(other)),
             })?;
@@ -312,22 +361,25 @@ struct RecorderSink {
 
 impl StepSink for RecorderSink {
     fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        // Errors are the truth (plant state, true model); the force reference and the
+        // momentum-rate reference are the controller's internals.
         let r = s.report;
+        let truth = s.truth;
         let sample = Sample {
             t: s.t,
-            hand_position: r.hand_position[0].into(),
-            hand_position_des: r.hand_position_desired[0].into(),
+            hand_position: truth.hand_position[0].into(),
+            hand_position_des: truth.hand_position_desired[0].into(),
             hand_push_force: s.hand_push_force.into(),
             hand_push_force_des: r.hand_push_force_desired[0].into(),
             hand_force_ref: (-r.hand_force_feedback[0]).into(),
-            left_hand_position_error: r.hand_position_error[1].into(),
-            com: r.com.into(),
-            com_des: r.com_desired.into(),
-            angular_momentum_com: r.angular_momentum_com.into(),
+            left_hand_position_error: truth.hand_position_error(1).into(),
+            com: truth.com.into(),
+            com_des: truth.com_desired.into(),
+            angular_momentum_com: truth.angular_momentum_com.into(),
             momentum_rate_ref: r.momentum_rate_ref.into(),
             joint_positions: s.q.joints.as_slice(),
             joint_velocities: &s.v.as_slice()[6..],
-            joint_torques: r.tau_ref.as_slice(),
+            joint_torques: s.applied_torque.as_slice(),
             foot_wrench_right: s.foot_wrenches[0].into(),
             foot_wrench_left: s.foot_wrenches[1].into(),
             foot_drift: s.foot_drift,
@@ -355,9 +407,9 @@ impl StepSink for FrameSink<'_> {
             t: s.t,
             // `data.body_pose` is the FK of the state just read from the plant.
             body_poses: s.data.body_pose.clone(),
-            hand: s.report.hand_position[0],
+            hand: s.truth.hand_position[0],
             push_force: s.hand_push_force.x,
-            com: s.report.com,
+            com: s.truth.com,
         };
         self.pipeline.send(state).map_err(RunError::Render)
     }
@@ -472,9 +524,9 @@ impl StepSink for PoseSink<'_> {
                 self.out.push(FrameState {
                     t: s.t,
                     body_poses: s.data.body_pose.clone(),
-                    hand: s.report.hand_position[0],
+                    hand: s.truth.hand_position[0],
                     push_force: s.hand_push_force.x,
-                    com: s.report.com,
+                    com: s.truth.com,
                 });
             }
         }

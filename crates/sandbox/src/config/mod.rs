@@ -10,6 +10,7 @@
 
 mod error;
 mod load;
+mod perturbation;
 mod suggest;
 mod validate;
 
@@ -19,6 +20,9 @@ use serde::{Deserialize, Serialize};
 
 pub use error::{ConfigError, Location};
 pub use load::{load_config, load_config_str, parse_set_arg, SetArg};
+pub use perturbation::{
+    FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED,
+};
 pub use suggest::{did_you_mean, edit_distance};
 
 /// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).
@@ -42,6 +46,8 @@ pub struct SandboxConfig {
     pub output: OutputConfig,
     /// Headless rendering of frames and the contact sheet.
     pub render: RenderConfig,
+    /// Model error, sensing, latency and joint friction (all off by default).
+    pub perturbation: PerturbationConfig,
 }
 
 /// `[robot]`: the model file, the rotor-inertia scale and the initial posture.

@@ -215,6 +215,8 @@ impl SandboxConfig {
             ));
         }
 
+        self.perturbation.validate(s.dt)?;
+
         self.validate_task()
     }
 

@@ -5,9 +5,11 @@
 //! behind that interface; [`RapierPlant`] is HOAP-2 as one Rapier multibody (module [`rapier`]).
 //! The wall the right hand wipes ([`WallSettings`], [`spring_push`]) is shared by every plant.
 
+mod friction;
 pub mod rapier;
 mod wall;
 
+pub use friction::{friction_torque, JointFriction};
 pub use rapier::RapierPlant;
 pub use wall::{spring_push, WallModel, WallSettings, HAND_RADIUS};
 
@@ -75,6 +77,9 @@ pub struct PlantSettings {
     /// The controller's joint damper `K_d` (eq. 12, an acceleration gain, 1/s) checked against
     /// [`Plant::max_stable_joint_damper`] at construction; 0 skips the check.
     pub joint_damper_kd: f64,
+    /// Friction of each joint in DOF order ([`JointFriction`], the law in [`friction_torque`]);
+    /// empty = none.
+    pub joint_friction: Vec<JointFriction>,
 }
 
 impl Default for PlantSettings {
@@ -88,6 +93,7 @@ impl Default for PlantSettings {
             feet_fixed: true,
             foot_drift_limit: 0.005,
             joint_damper_kd: 0.0,
+            joint_friction: Vec::new(),
         }
     }
 }

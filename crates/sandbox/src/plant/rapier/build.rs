@@ -33,6 +33,15 @@ fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
     if !(s.joint_damper_kd.is_finite() && s.joint_damper_kd >= 0.0) {
         return bad("controller.k_d", s.joint_damper_kd, "a finite gain ≥ 0 1/s");
     }
+    if !(s.joint_friction.is_empty() || s.joint_friction.iter().all(|f| f.is_valid())) {
+        let bad = s.joint_friction.iter().find(|f| !f.is_valid()).expect("an invalid entry");
+        let value = if bad.coulomb.is_finite() && bad.coulomb >= 0.0 { bad.viscous } else { bad.coulomb };
+        return Err(PlantError::Setting {
+            key: "perturbation.friction",
+            value,
+            allowed: "finite Coulomb and viscous coefficients ≥ 0",
+        });
+    }
     let w = &s.wall;
     if w.enabled {
         if !w.offset.is_finite() {
@@ -80,6 +89,13 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
     check_settings(settings)?;
     let n = model.n_joints();
     let nb = model.bodies().len();
+    if !(settings.joint_friction.is_empty() || settings.joint_friction.len() == n) {
+        return Err(PlantError::Configuration(format!(
+            "{} joint frictions given, model {} has {n} joints",
+            settings.joint_friction.len(),
+            model.source()
+        )));
+    }
     if q0.joints.len() != n {
         return Err(PlantError::Configuration(format!(
             "{} joint angles given, model {} has {n}",
@@ -187,6 +203,12 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         for k in 0..n {
             mb.armature_mut()[cols[k]] = model.armature()[k];
             disp[cols[k]] = q0.joints[k];
+        }
+        // Joint friction (plant/friction.rs): Rapier's own implicit viscous damping and dry
+        // friction constraint per DOF.
+        for (k, f) in settings.joint_friction.iter().enumerate() {
+            mb.damping_mut()[cols[k]] = f.viscous;
+            mb.frictions_mut()[cols[k]] = f.coulomb;
         }
         mb.apply_displacements(&disp);
         mb.forward_kinematics(&bodies, false);
