@@ -23,6 +23,8 @@ Examples:
   sandbox --config my.toml --watch             re-run on every save of my.toml
   sandbox sweep --vary controller.k_d=2,5,10,20 --jobs 4
   sandbox sweep --vary wall.stiffness=500,1000 --vary controller.right_hand.k_hf=[0.5,0,0],[1,0,0]
+  sandbox sweep --vary perturbation.latency.sensor_steps=0,2,4 --seeds 10
+  sandbox sweep --vary controller.k_d=2,5,10 --shard 2/4 --out sweep_a   then: sandbox sweep merge sweep_a
 
 Keys are documented in assets/sandbox.toml. A --set value is a TOML value (0.002, [1, 2, 3],
 \"text\") or a bare word taken as a string (wall.model=rapier-contact).";
@@ -85,23 +87,74 @@ pub enum Command {
     /// Run a grid of variants of the config in parallel and tabulate their metrics.
     ///
     /// Every combination of the --vary values is one variant (the first --vary varies
-    /// slowest). Each variant runs without rendering, in OUT/sweep/variant_NNN/; the metrics
-    /// land in OUT/sweep.csv (the varied keys, then the summary metrics), and with exactly one
-    /// --vary of numbers, OUT/sweep.png plots the metric against the key.
+    /// slowest), run --seeds times. Each run goes without rendering into
+    /// DIR/runs/variant_NNN/seed_KKK/ (DIR: --out, default <output.dir>/sweep); one row per run
+    /// lands in DIR/sweep.csv as it finishes, the per-variant pass rates of the Fig. 2 criteria
+    /// in DIR/robustness.csv, and with exactly one --vary of numbers DIR/sweep.png and
+    /// DIR/robustness.png plot the metric and the pass rate against the key.
     Sweep(SweepArgs),
 }
 
 /// Arguments of `sandbox sweep`.
 #[derive(Debug, Args)]
+#[command(subcommand_negates_reqs = true, args_conflicts_with_subcommands = true)]
 pub struct SweepArgs {
+    /// `merge`: join the shards of a sweep.
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
+
     /// A key and its values, `KEY=V1,V2,...`; repeatable. Commas inside brackets, braces or
     /// quotes do not split (`controller.k_pv=[100,100,100],[50,50,50]`).
     #[arg(long, required = true, value_name = "KEY=V1,V2,...", value_parser = crate::sweep::parse_vary)]
     pub vary: Vec<crate::sweep::Vary>,
 
+    /// Runs per variant: seeds s, s + 1, …, s + N − 1 with s = perturbation.seed of the variant.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub seeds: u32,
+
+    /// Run only shard m of n (1-based): the runs whose index is m − 1 modulo n. A shard writes
+    /// DIR/shard-M-of-N.csv as runs finish and skips runs already there when re-run.
+    #[arg(long, value_name = "M/N", value_parser = crate::sweep::parse_shard, conflicts_with = "shard_from_env")]
+    pub shard: Option<crate::sweep::Shard>,
+
+    /// Take the shard from the scheduler: SLURM_ARRAY_TASK_ID (from SLURM_ARRAY_TASK_MIN, n =
+    /// SLURM_ARRAY_TASK_COUNT) or JOB_COMPLETION_INDEX (0-based, n = --shard-count).
+    #[arg(long)]
+    pub shard_from_env: bool,
+
+    /// With --shard-from-env: the number of shards n (required for Kubernetes Indexed Jobs).
+    #[arg(long, value_name = "N", requires = "shard_from_env", value_parser = clap::value_parser!(u32).range(1..))]
+    pub shard_count: Option<u32>,
+
+    /// Without --shard: keep the rows of an interrupted run of the same sweep in DIR and run
+    /// only the missing ones (default: start afresh).
+    #[arg(long)]
+    pub resume: bool,
+
     /// Variants run at the same time [default: the number of cores].
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub jobs: Option<u32>,
+
+    /// The summary metric plotted against a single varied key.
+    #[arg(long, value_name = "NAME", default_value = crate::sweep::DEFAULT_METRIC)]
+    pub metric: String,
+}
+
+/// Sub-commands of `sandbox sweep`.
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Join the shards of one sweep into sweep.csv, timing.csv, robustness.csv and the plots,
+    /// byte-identical to a one-machine run; fails unless every shard of one sweep definition is
+    /// present and complete. Writes into --out, default the first DIR.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `sandbox sweep merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The folders the shards wrote into (each holds shard-M-of-N.json and its rows).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
 
     /// The summary metric plotted against a single varied key.
     #[arg(long, value_name = "NAME", default_value = crate::sweep::DEFAULT_METRIC)]
@@ -136,6 +189,15 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                     "`sandbox sweep` takes neither --watch nor --no-render (variants never render)".into(),
                 ));
             }
+            if let Some(SweepCommand::Merge(m)) = &args.command {
+                return crate::sweep::merge(&m.dirs, cli.out.as_deref(), &m.metric, cli.quiet);
+            }
+            let shard = if args.shard_from_env {
+                let count = args.shard_count.map(|c| c as usize);
+                Some(crate::sweep::shard_from_env(count, |k| std::env::var(k).ok()).map_err(SessionError::Sweep)?)
+            } else {
+                args.shard
+            };
             crate::sweep::sweep(&crate::sweep::SweepOptions {
                 config_path: path,
                 sets: cli.set.clone(),
@@ -144,6 +206,9 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 jobs: args.jobs.map(|j| j as usize),
                 metric: args.metric.clone(),
                 quiet: cli.quiet,
+                seeds: args.seeds as usize,
+                shard,
+                resume: args.resume,
             })
         }
         None if cli.watch => {

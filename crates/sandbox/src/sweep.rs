@@ -1,14 +1,30 @@
-//! `sandbox sweep`: a grid of config variants run in parallel, one CSV row of metrics each.
+//! `sandbox sweep`: a grid of config variants × seeds run in parallel, one CSV row of metrics
+//! per run, a robustness table per variant; shardable over many machines and mergeable.
 //!
 //! Every variant is the base config plus one `--vary` value per key, loaded and checked exactly
 //! like a `--set` (so a bad value fails before anything runs and the error names the `--vary`
-//! argument). Variants never render. Results are written in variant order whatever order the
-//! threads finish in, so `sweep.csv` is deterministic.
+//! argument). With `--seeds N` every variant runs N times, with `perturbation.seed` = its seed,
+//! seed + 1, …, seed + N − 1 (common random numbers: seed k of every variant draws the same
+//! noise). Runs never render. Each finished run's row is appended to a journal at once
+//! ([`journal`]), so a killed sweep keeps its rows; at the end the rows are written in run order
+//! (variant slowest, seed fastest), so `sweep.csv` is deterministic whatever the threads, shards
+//! or machines did. `--shard m/n` runs every run whose index is m − 1 modulo n ([`plan::Shard`]);
+//! [`merge`] joins the shards' journals into the files a one-machine run writes.
 
-use std::fmt::Write as _;
+mod journal;
+mod plan;
+mod robustness;
+
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
+
+use serde::{Deserialize, Serialize};
+
+pub use journal::{Columns, Journal, WALL_CLOCK_FIELDS};
+pub use plan::{definition_hash, derived_seed, parse_shard, run_dir, shard_from_env, Run, Shard};
+pub use robustness::{robustness_csv, Table, CRITERIA};
 
 use crate::config::{did_you_mean, parse_set_arg, SandboxConfig, SetArg};
 use crate::output::RunSummary;
@@ -19,7 +35,8 @@ use crate::session::{load_checked, write_config_used, Overrides, SessionError};
 /// outcome of the paper's force-controlled axis.
 pub const DEFAULT_METRIC: &str = "rms_hand_force_error_n";
 
-/// Most variants one sweep may have (a typo in a value list should not start a week of runs).
+/// Most runs (variants × seeds) one sweep may have (a typo in a value list should not start a
+/// week of runs).
 pub const MAX_VARIANTS: usize = 10_000;
 
 /// One `--vary KEY=V1,V2,...`.
@@ -83,7 +100,7 @@ pub struct SweepOptions {
     pub config_path: PathBuf,
     /// `--set` overrides of the base config.
     pub sets: Vec<SetArg>,
-    /// `--out`: the sweep's folder (overrides `output.dir`).
+    /// `--out`: the sweep's folder [default: `<output.dir>/sweep`].
     pub out: Option<PathBuf>,
     /// The varied keys.
     pub vary: Vec<Vary>,
@@ -91,8 +108,16 @@ pub struct SweepOptions {
     pub jobs: Option<usize>,
     /// The metric plotted against a single varied key.
     pub metric: String,
-    /// No per-variant progress lines.
+    /// No per-run progress lines.
     pub quiet: bool,
+    /// Runs per variant (`--seeds`), ≥ 1.
+    pub seeds: usize,
+    /// Only this shard's runs (`--shard m/n`); a shard resumes: rows already in its journal are
+    /// kept and not run again.
+    pub shard: Option<Shard>,
+    /// Without `--shard`: keep the rows of an interrupted run of the same sweep in the folder
+    /// instead of starting afresh.
+    pub resume: bool,
 }
 
 /// One variant of the grid.
@@ -105,18 +130,18 @@ pub struct Variant {
 }
 
 /// The grid of variants, each loaded and checked; the first `--vary` varies slowest.
-pub fn build_variants(opts: &SweepOptions, base_out: &Path) -> Result<Vec<Variant>, SessionError> {
+pub fn build_variants(opts: &SweepOptions, sweep_dir: &Path) -> Result<Vec<Variant>, SessionError> {
     for (i, v) in opts.vary.iter().enumerate() {
         if opts.vary[..i].iter().any(|w| w.key == v.key) {
             return Err(SessionError::Sweep(format!("--vary {}: the key is varied twice", v.key)));
         }
     }
-    let count = opts.vary.iter().try_fold(1usize, |n, v| n.checked_mul(v.values.len()));
+    let count = opts.vary.iter().try_fold(opts.seeds.max(1), |n, v| n.checked_mul(v.values.len()));
     let count = match count {
-        Some(n) if n <= MAX_VARIANTS => n,
+        Some(n) if n <= MAX_VARIANTS => n / opts.seeds.max(1),
         _ => {
             return Err(SessionError::Sweep(format!(
-                "the grid has more than {MAX_VARIANTS} variants; vary fewer keys or values"
+                "the sweep has more than {MAX_VARIANTS} runs (variants × --seeds); vary fewer keys or values"
             )));
         }
     };
@@ -136,15 +161,150 @@ pub fn build_variants(opts: &SweepOptions, base_out: &Path) -> Result<Vec<Varian
             sets.push(set);
             values.push(v.values[p].clone());
         }
-        let overrides = Overrides { out: Some(variant_dir(base_out, index)), no_render: true };
+        let overrides = Overrides { out: Some(run_dir(sweep_dir, index, 0)), no_render: true };
         let config = load_checked(&opts.config_path, &sets, &overrides)?;
         variants.push(Variant { values, config });
     }
     Ok(variants)
 }
 
-fn variant_dir(base_out: &Path, index: usize) -> PathBuf {
-    base_out.join("sweep").join(format!("variant_{index:03}"))
+/// Every run of the grid: variant `i`, seed number `k` at index `i · seeds + k`, with its
+/// derived seed and its folder.
+pub fn expand_runs(variants: &[Variant], seeds: usize, sweep_dir: &Path) -> Vec<Run> {
+    let mut runs = Vec::with_capacity(variants.len() * seeds);
+    for (i, v) in variants.iter().enumerate() {
+        for k in 0..seeds {
+            let mut config = v.config.clone();
+            config.perturbation.seed = derived_seed(v.config.perturbation.seed, k);
+            config.output.dir = run_dir(sweep_dir, i, k);
+            runs.push(Run { index: i * seeds + k, variant: i, seed_index: k, config });
+        }
+    }
+    runs
+}
+
+/// A real summary (one sample of zeros), whose JSON shape gives the columns and which fields
+/// are numbers.
+pub fn probe_summary() -> RunSummary {
+    let channels = crate::output::Channels::hoap2();
+    let n = channels.len();
+    let zeros = vec![0.0; n];
+    let mut rec = crate::output::Recorder::new(channels, None, 1).expect("the HOAP-2 channels are valid");
+    let sample = crate::output::Sample {
+        t: 0.0,
+        hand_position: [0.0; 3],
+        hand_position_des: [0.0; 3],
+        hand_push_force: [0.0; 3],
+        hand_push_force_des: [0.0; 3],
+        hand_force_ref: [0.0; 3],
+        left_hand_position_error: [0.0; 3],
+        com: [0.0; 3],
+        com_des: [0.0; 3],
+        angular_momentum_com: [0.0; 3],
+        momentum_rate_ref: [0.0; 6],
+        joint_positions: &zeros,
+        joint_velocities: &zeros,
+        joint_torques: &zeros,
+        foot_wrench_right: [0.0; 6],
+        foot_wrench_left: [0.0; 6],
+        foot_drift: 0.0,
+        joint_limit_margin_violations: 0,
+    };
+    rec.push(&sample).expect("a valid sample");
+    rec.summary(1.0).expect("one sample pushed")
+}
+
+/// The summary fields a sweep can plot: the numeric (or optional numeric) columns of
+/// `sweep.csv`, in declaration order.
+pub fn numeric_metrics() -> Vec<&'static str> {
+    let json = serde_json::to_value(probe_summary()).unwrap_or_default();
+    summary_fields()
+        .iter()
+        .copied()
+        .filter(|f| !WALL_CLOCK_FIELDS.contains(f))
+        .filter(|f| matches!(json.get(*f), Some(serde_json::Value::Number(_) | serde_json::Value::Null)))
+        .collect()
+}
+
+/// Refuses a `--metric` that is not a numeric column of `sweep.csv`, listing those that are.
+pub fn check_metric(metric: &str) -> Result<(), SessionError> {
+    let numeric = numeric_metrics();
+    if numeric.contains(&metric) {
+        return Ok(());
+    }
+    let why = if WALL_CLOCK_FIELDS.contains(&metric) {
+        "a wall-clock time (in timing.csv, not sweep.csv)".to_string()
+    } else if summary_fields().contains(&metric) {
+        "not a number (a vector or a text field)".to_string()
+    } else {
+        "not a summary metric".to_string()
+    };
+    let hint = did_you_mean(metric, numeric.iter().copied()).map_or(String::new(), |s| format!("did you mean `{s}`? "));
+    Err(SessionError::Sweep(format!("--metric {metric}: {why}; {hint}numeric metrics: {}", numeric.join(", "))))
+}
+
+/// What a shard's `shard-M-of-N.json` records: the sweep it belongs to and where its rows are.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// `sandbox-sweep-shard v1`.
+    pub format: String,
+    /// [`definition_hash`] of the sweep.
+    pub sweep_hash: String,
+    /// m (1-based).
+    pub shard: usize,
+    /// n.
+    pub shards: usize,
+    /// Runs in the whole sweep.
+    pub runs: usize,
+    /// Runs of this shard.
+    pub runs_in_shard: usize,
+    /// The `sweep.csv` header line.
+    pub header: String,
+}
+
+const MANIFEST_FORMAT: &str = "sandbox-sweep-shard v1";
+
+/// The journals of a shard in `dir`: rows and timing. A whole sweep (1/1) journals straight
+/// into `sweep.csv` and `timing.csv`.
+fn journal_paths(dir: &Path, shard: Shard) -> (PathBuf, PathBuf) {
+    if shard.n == 1 {
+        (dir.join("sweep.csv"), dir.join("timing.csv"))
+    } else {
+        (dir.join(format!("{}.csv", shard.stem())), dir.join(format!("{}.timing.csv", shard.stem())))
+    }
+}
+
+/// Removes what an earlier sweep left in `dir` (never a single run's files): the run folders,
+/// the result files, every shard journal and manifest, and variant folders of the old layout.
+fn clean(dir: &Path) -> Result<(), SessionError> {
+    let rm = |p: PathBuf| -> Result<(), SessionError> {
+        let r = if p.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
+        match r {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(SessionError::Write { path: p, source: e }),
+            _ => Ok(()),
+        }
+    };
+    for name in ["runs", "sweep.csv", "timing.csv", "robustness.csv", "sweep.png", "robustness.png"] {
+        rm(dir.join(name))?;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with("shard-") && (name.ends_with(".json") || name.ends_with(".csv")) {
+            rm(e.path())?;
+        }
+    }
+    // The layout before runs/: OUT/sweep/variant_NNN.
+    let old = dir.join("sweep");
+    if let Ok(entries) = std::fs::read_dir(&old) {
+        for e in entries.flatten() {
+            if e.file_name().to_string_lossy().starts_with("variant_") {
+                rm(e.path())?;
+            }
+        }
+        let _ = std::fs::remove_dir(&old);
+    }
+    Ok(())
 }
 
 /// Run the sweep with the real runner.
@@ -157,203 +317,261 @@ pub fn sweep_with<F>(opts: &SweepOptions, runner: F) -> Result<(), SessionError>
 where
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
-    let fields = summary_fields();
-    if !fields.contains(&opts.metric.as_str()) {
-        let hint = did_you_mean(&opts.metric, fields.iter().copied())
-            .map_or(String::new(), |s| format!("did you mean `{s}`? "));
-        return Err(SessionError::Sweep(format!(
-            "--metric {}: not a summary metric; {hint}metrics: {}",
-            opts.metric,
-            fields.join(", ")
-        )));
+    check_metric(&opts.metric)?;
+    if opts.seeds == 0 {
+        return Err(SessionError::Sweep("--seeds 0: a sweep runs every variant at least once".into()));
     }
-    let base = load_checked(&opts.config_path, &opts.sets, &Overrides { out: opts.out.clone(), no_render: true })?;
-    let base_out = base.output.dir.clone();
-    let variants = build_variants(opts, &base_out)?;
-    write_config_used(&base, &base_out)?;
+    let base = load_checked(&opts.config_path, &opts.sets, &Overrides { out: None, no_render: true })?;
+    let dir = opts.out.clone().unwrap_or_else(|| base.output.dir.join("sweep"));
+    let variants = build_variants(opts, &dir)?;
+    let runs = expand_runs(&variants, opts.seeds, &dir);
+    let keys: Vec<String> = opts.vary.iter().map(|v| v.key.clone()).collect();
+    let columns = Columns::new(&keys, &probe_summary());
+    let header = columns.header_line();
+    let hash = definition_hash(&header, &runs).map_err(SessionError::Sweep)?;
+    let shard = opts.shard.unwrap_or(Shard::ALL);
+    if opts.shard.is_none() && !opts.resume {
+        clean(&dir)?;
+    }
+    std::fs::create_dir_all(&dir).map_err(|source| SessionError::Write { path: dir.clone(), source })?;
 
-    let n = variants.len();
+    let manifest = Manifest {
+        format: MANIFEST_FORMAT.into(),
+        sweep_hash: hash.clone(),
+        shard: shard.m,
+        shards: shard.n,
+        runs: runs.len(),
+        runs_in_shard: shard.len(runs.len()),
+        header: header.clone(),
+    };
+    let manifest_path = dir.join(format!("{}.json", shard.stem()));
+    if let Ok(text) = std::fs::read_to_string(&manifest_path) {
+        let old: Option<Manifest> = serde_json::from_str(&text).ok();
+        if old.as_ref().map(|m| &m.sweep_hash) != Some(&hash) {
+            return Err(SessionError::Sweep(format!(
+                "{} belongs to another sweep (hash {}; this sweep is {hash}): give another --out, or remove that folder",
+                manifest_path.display(),
+                old.map_or("unreadable".to_string(), |m| m.sweep_hash)
+            )));
+        }
+    }
+    let text = serde_json::to_string_pretty(&manifest).unwrap_or_default() + "\n";
+    journal::write_atomic(&manifest_path, &text)
+        .map_err(|source| SessionError::Write { path: manifest_path.clone(), source })?;
+    let (rows_path, timing_path) = journal_paths(&dir, shard);
+    let open = |p: &Path, h: &str| Journal::open(p, h).map_err(|source| SessionError::Write { path: p.to_path_buf(), source });
+    let (rows_journal, present) = open(&rows_path, &header)?;
+    let (timing_journal, _) = open(&timing_path, journal::TIMING_HEADER)?;
+
+    let todo: Vec<&Run> = runs.iter().filter(|r| shard.owns(r.index) && !present.contains_key(&r.index)).collect();
+    let n = todo.len();
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    let jobs = opts.jobs.unwrap_or(cores).clamp(1, n);
+    let jobs = opts.jobs.unwrap_or(cores).clamp(1, n.max(1));
     if !opts.quiet {
-        eprintln!("[sweep] {n} variants, {jobs} at a time, outputs in {}", base_out.display());
+        let shard_note = if shard.n > 1 { format!("shard {shard}: ") } else { String::new() };
+        let skipped = manifest.runs_in_shard - n;
+        let skip_note = if skipped > 0 { format!(" ({skipped} already done)") } else { String::new() };
+        eprintln!(
+            "[sweep] {shard_note}{n} runs{skip_note} of {} ({} variants × {} seeds), {jobs} at a time, outputs in {}",
+            runs.len(),
+            variants.len(),
+            opts.seeds,
+            dir.display()
+        );
     }
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<RunSummary, String>>>> = Mutex::new((0..n).map(|_| None).collect());
+    let journals = Mutex::new((rows_journal, timing_journal));
+    let first_error: Mutex<Option<String>> = Mutex::new(None);
+    let failed = AtomicUsize::new(0);
+    let write_error: Mutex<Option<SessionError>> = Mutex::new(None);
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(variant) = variants.get(i) else { break };
-                let result = run_variant(variant, &runner);
-                if !opts.quiet {
-                    let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                    let label = label(opts, variant);
-                    match &result {
-                        Ok(_) => eprintln!("[sweep] {done}/{n} {label}: done"),
-                        Err(e) => eprintln!("[sweep] {done}/{n} {label}: failed: {e}"),
+                let Some(run) = todo.get(i) else { break };
+                let result = run_one(run, &runner);
+                let row = columns.row(run.index, run.variant, run.config.perturbation.seed, &variants[run.variant].values, &result);
+                let timing = journal::timing_row(run.index, &result);
+                {
+                    let mut j = journals.lock().unwrap_or_else(|p| p.into_inner());
+                    if let Err(source) = j.0.append(&row).and_then(|_| j.1.append(&timing)) {
+                        let path = rows_path.clone();
+                        write_error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(SessionError::Write { path, source });
+                        next.store(usize::MAX / 2, Ordering::Relaxed);
                     }
                 }
-                results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(result);
+                if let Err(e) = &result {
+                    failed.fetch_add(1, Ordering::Relaxed);
+                    first_error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert_with(|| e.clone());
+                }
+                if !opts.quiet {
+                    let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                    let label = label(opts, &variants[run.variant]);
+                    let what = format!("run {} (variant {}, seed {})", run.index, run.variant, run.config.perturbation.seed);
+                    match &result {
+                        Ok(_) => eprintln!("[sweep] {done}/{n} {what} {label}: done"),
+                        Err(e) => eprintln!("[sweep] {done}/{n} {what} {label}: failed: {e}"),
+                    }
+                }
             });
         }
     });
-    let results: Vec<Result<RunSummary, String>> = results
-        .into_inner()
-        .unwrap_or_else(|p| p.into_inner())
-        .into_iter()
-        .map(|r| r.unwrap_or_else(|| Err("not run".into())))
-        .collect();
+    if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    let failed = failed.into_inner();
 
-    let csv_path = base_out.join("sweep.csv");
-    let csv = sweep_csv(opts, &variants, &results, fields);
-    std::fs::write(&csv_path, csv).map_err(|source| SessionError::Write { path: csv_path.clone(), source })?;
-    if !opts.quiet {
-        eprintln!("[sweep] wrote {}", csv_path.display());
+    if shard.n == 1 {
+        let read = |p: &Path, h: &str| {
+            journal::read_rows(p, h).map_err(|source| SessionError::Write { path: p.to_path_buf(), source })
+        };
+        let rows = read(&rows_path, &header)?;
+        let timing = read(&timing_path, journal::TIMING_HEADER)?;
+        let table = robustness::write_results(&dir, &header, &rows, &timing, &opts.metric, opts.quiet)?;
+        print!("{table}");
+        if !opts.quiet {
+            eprintln!("[sweep] wrote {} and robustness.csv, timing.csv beside it", rows_path.display());
+        }
+    } else if !opts.quiet {
+        eprintln!(
+            "[sweep] shard {shard} done: rows in {}; when every shard is done: sandbox sweep merge {}",
+            rows_path.display(),
+            dir.display()
+        );
     }
-
-    let ok = results.iter().filter(|r| r.is_ok()).count();
-    if ok == 0 {
-        let first = results.iter().find_map(|r| r.as_ref().err()).cloned().unwrap_or_default();
-        return Err(SessionError::Sweep(format!("all {n} variants failed; the first: {first}")));
+    if n > 0 && failed == n {
+        let first = first_error.into_inner().unwrap_or_else(|p| p.into_inner()).unwrap_or_default();
+        return Err(SessionError::Sweep(format!("all {n} runs failed; the first: {first}")));
     }
-    if let [vary] = opts.vary.as_slice() {
-        write_plot(opts, vary, &variants, &results, &base_out)?;
-    }
-    if ok < n {
-        eprintln!("[sweep] warning: {} of {n} variants failed (see the status column of sweep.csv)", n - ok);
+    if failed > 0 {
+        eprintln!("[sweep] warning: {failed} of {n} runs failed (see the status column of the rows)");
     }
     Ok(())
 }
 
-fn run_variant<F>(variant: &Variant, runner: &F) -> Result<RunSummary, String>
+fn run_one<F>(run: &Run, runner: &F) -> Result<RunSummary, String>
 where
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
-    let out_dir = variant.config.output.dir.clone();
-    write_config_used(&variant.config, &out_dir).map_err(|e| e.to_string())?;
+    let out_dir = run.config.output.dir.clone();
+    write_config_used(&run.config, &out_dir).map_err(|e| e.to_string())?;
     let run_opts = RunOptions { out_dir, render_frames: false, progress: false, write_csv: false, write_plot: false };
-    runner(&variant.config, &run_opts, None).map_err(|e| e.to_string())
+    runner(&run.config, &run_opts, None).map_err(|e| e.to_string())
 }
 
 fn label(opts: &SweepOptions, variant: &Variant) -> String {
     opts.vary.iter().zip(&variant.values).map(|(v, x)| format!("{}={x}", v.key)).collect::<Vec<_>>().join(" ")
 }
 
-fn write_plot(
-    opts: &SweepOptions,
-    vary: &Vary,
-    variants: &[Variant],
-    results: &[Result<RunSummary, String>],
-    out: &Path,
-) -> Result<(), SessionError> {
-    let mut points = Vec::new();
-    for (variant, result) in variants.iter().zip(results) {
-        let Ok(x) = variant.values[0].parse::<f64>() else {
-            if !opts.quiet {
-                eprintln!("[sweep] no plot: `{}` values are not numbers", vary.key);
+/// `sandbox sweep merge DIR…`: joins the shard journals found in `dirs` into `sweep.csv`,
+/// `timing.csv`, `robustness.csv` and the plots in `out` (default: the first folder). Fails,
+/// writing nothing, unless every shard 1..=n of one sweep definition is there, complete.
+pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) -> Result<(), SessionError> {
+    check_metric(metric)?;
+    let Some(first) = dirs.first() else {
+        return Err(SessionError::Sweep("sandbox sweep merge: give the shards' folders".into()));
+    };
+    let mut shards: Vec<(PathBuf, Manifest)> = Vec::new();
+    for dir in dirs {
+        let entries = std::fs::read_dir(dir).map_err(|e| SessionError::Sweep(format!("cannot read {}: {e}", dir.display())))?;
+        let mut found = 0;
+        let mut names: Vec<PathBuf> = entries.flatten().map(|e| e.path()).collect();
+        names.sort();
+        for path in names {
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            if !(name.starts_with("shard-") && name.ends_with(".json")) {
+                continue;
             }
-            return Ok(());
-        };
-        if let Ok(summary) = result {
-            match metric_value(summary, &opts.metric) {
-                Some(y) => points.push((x, y)),
-                None => {
-                    return Err(SessionError::Sweep(format!("--metric {}: not a numeric summary metric", opts.metric)));
-                }
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| SessionError::Sweep(format!("cannot read {}: {e}", path.display())))?;
+            let m: Manifest = serde_json::from_str(&text)
+                .map_err(|e| SessionError::Sweep(format!("{} is not a shard manifest: {e}", path.display())))?;
+            if m.format != MANIFEST_FORMAT {
+                return Err(SessionError::Sweep(format!("{}: format `{}`, expected `{MANIFEST_FORMAT}`", path.display(), m.format)));
             }
+            shards.push((dir.clone(), m));
+            found += 1;
+        }
+        if found == 0 {
+            return Err(SessionError::Sweep(format!(
+                "{} holds no shard manifest (shard-M-of-N.json): not a sweep folder",
+                dir.display()
+            )));
         }
     }
-    let path = out.join("sweep.png");
-    crate::output::write_metric_plot(&path, &vary.key, &opts.metric, &points)
-        .map_err(|source| SessionError::Write { path: path.clone(), source })?;
-    if !opts.quiet {
-        eprintln!("[sweep] wrote {}", path.display());
+    let (_, m0) = &shards[0];
+    for (dir, m) in &shards {
+        if m.sweep_hash != m0.sweep_hash || m.shards != m0.shards {
+            return Err(SessionError::Sweep(format!(
+                "the shards are not of one sweep: {} has shard {}/{} of sweep {}, {} has shard {}/{} of sweep {}",
+                shards[0].0.display(),
+                m0.shard,
+                m0.shards,
+                m0.sweep_hash,
+                dir.display(),
+                m.shard,
+                m.shards,
+                m.sweep_hash
+            )));
+        }
+    }
+    let n = m0.shards;
+    let mut by_shard: BTreeMap<usize, &(PathBuf, Manifest)> = BTreeMap::new();
+    for entry in &shards {
+        if let Some(prev) = by_shard.insert(entry.1.shard, entry) {
+            return Err(SessionError::Sweep(format!(
+                "shard {}/{n} is in {} and in {}; give each shard once",
+                entry.1.shard,
+                prev.0.display(),
+                entry.0.display()
+            )));
+        }
+    }
+    let missing: Vec<String> = (1..=n).filter(|m| !by_shard.contains_key(m)).map(|m| format!("{m}/{n}")).collect();
+    if !missing.is_empty() {
+        return Err(SessionError::Sweep(format!(
+            "sweep {} is missing shard{} {} of {n}; run them (sandbox sweep … --shard m/{n}) or give their folders",
+            m0.sweep_hash,
+            if missing.len() > 1 { "s" } else { "" },
+            missing.join(", ")
+        )));
+    }
+    let mut rows = BTreeMap::new();
+    let mut timing = BTreeMap::new();
+    for (&m, (dir, man)) in &by_shard {
+        let shard = Shard { m, n };
+        let (rp, tp) = journal_paths(dir, shard);
+        let read = |p: &Path, h: &str| journal::read_rows(p, h).map_err(|e| SessionError::Sweep(e.to_string()));
+        let r = read(&rp, &man.header)?;
+        let expected: Vec<usize> = (0..man.runs).filter(|&i| shard.owns(i)).collect();
+        let absent: Vec<String> = expected.iter().filter(|i| !r.contains_key(i)).map(|i| i.to_string()).collect();
+        if let Some(stray) = r.keys().find(|&&i| !shard.owns(i) || i >= man.runs) {
+            return Err(SessionError::Sweep(format!("{}: run {stray} does not belong to shard {shard}", rp.display())));
+        }
+        if !absent.is_empty() {
+            let list: Vec<&str> = absent.iter().take(10).map(String::as_str).collect();
+            return Err(SessionError::Sweep(format!(
+                "shard {shard} in {} is incomplete: {} of {} runs (missing run{} {}{}); resume it by running the same command again",
+                dir.display(),
+                r.len(),
+                expected.len(),
+                if absent.len() > 1 { "s" } else { "" },
+                list.join(", "),
+                if absent.len() > 10 { ", …" } else { "" }
+            )));
+        }
+        rows.extend(r);
+        timing.extend(read(&tp, journal::TIMING_HEADER)?);
+    }
+    let out = out.unwrap_or(first);
+    std::fs::create_dir_all(out).map_err(|source| SessionError::Write { path: out.to_path_buf(), source })?;
+    let table = robustness::write_results(out, &m0.header, &rows, &timing, metric, quiet)?;
+    print!("{table}");
+    if !quiet {
+        eprintln!("[sweep] merged {n} shards of sweep {} ({} runs) into {}", m0.sweep_hash, rows.len(), out.join("sweep.csv").display());
     }
     Ok(())
-}
-
-fn metric_value(summary: &RunSummary, metric: &str) -> Option<f64> {
-    let json = serde_json::to_value(summary).ok()?;
-    match json.get(metric)? {
-        serde_json::Value::Number(x) => x.as_f64(),
-        serde_json::Value::Null => Some(f64::NAN),
-        _ => None,
-    }
-}
-
-/// The CSV: `variant`, the varied keys, `status`, then every summary field in declaration
-/// order (3-vectors as `name[0]`..`name[2]`), then `error`.
-fn sweep_csv(
-    opts: &SweepOptions,
-    variants: &[Variant],
-    results: &[Result<RunSummary, String>],
-    fields: &[&str],
-) -> String {
-    let mut columns: Vec<String> = Vec::new();
-    // Array fields get one column per element; their length comes from a successful run.
-    let sample = results.iter().find_map(|r| r.as_ref().ok()).and_then(|s| serde_json::to_value(s).ok());
-    for &f in fields {
-        match sample.as_ref().and_then(|s| s.get(f)) {
-            Some(serde_json::Value::Array(a)) => columns.extend((0..a.len()).map(|i| format!("{f}[{i}]"))),
-            _ => columns.push(f.to_string()),
-        }
-    }
-    let mut out = String::new();
-    let mut header = vec!["variant".to_string()];
-    header.extend(opts.vary.iter().map(|v| v.key.clone()));
-    header.push("status".into());
-    header.extend(columns.iter().cloned());
-    header.push("error".into());
-    push_row(&mut out, &header);
-    for (i, (variant, result)) in variants.iter().zip(results).enumerate() {
-        let mut row = vec![i.to_string()];
-        row.extend(variant.values.iter().cloned());
-        match result {
-            Ok(summary) => {
-                row.push("ok".into());
-                let json = serde_json::to_value(summary).unwrap_or_default();
-                for &f in fields {
-                    match json.get(f) {
-                        Some(serde_json::Value::Array(a)) => row.extend(a.iter().map(cell)),
-                        Some(v) => row.push(cell(v)),
-                        None => row.push(String::new()),
-                    }
-                }
-                row.push(String::new());
-            }
-            Err(e) => {
-                row.push("failed".into());
-                row.extend(columns.iter().map(|_| String::new()));
-                row.push(e.clone());
-            }
-        }
-        push_row(&mut out, &row);
-    }
-    out
-}
-
-fn cell(v: &serde_json::Value) -> String {
-    match v {
-        serde_json::Value::Null => String::new(),
-        serde_json::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
-fn push_row(out: &mut String, fields: &[String]) {
-    for (i, f) in fields.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        if f.contains([',', '"', '\n', '\r']) {
-            let _ = write!(out, "\"{}\"", f.replace('"', "\"\""));
-        } else {
-            out.push_str(f);
-        }
-    }
-    out.push('\n');
 }
 
 /// The field names of [`RunSummary`] in declaration order, read from its `Deserialize` impl
@@ -469,7 +687,14 @@ mod tests {
             jobs: Some(jobs),
             metric: DEFAULT_METRIC.into(),
             quiet: true,
+            seeds: 1,
+            shard: None,
+            resume: false,
         }
+    }
+
+    fn ok_runner(c: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>) -> Result<RunSummary, RunError> {
+        Ok(fake_summary(c))
     }
 
     #[test]
@@ -489,22 +714,30 @@ mod tests {
         let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
         let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
         assert_eq!(rows.len(), 7, "{csv}");
-        assert_eq!(&rows[0][..5], ["variant", "controller.k_d", "wall.stiffness", "status", "steps"]);
+        assert_eq!(&rows[0][..7], ["run", "variant", "seed", "controller.k_d", "wall.stiffness", "status", "steps"]);
         let col = rows[0].iter().position(|h| *h == DEFAULT_METRIC).unwrap();
         let expected = [(1.0, 500.0), (1.0, 1000.0), (2.0, 500.0), (2.0, 1000.0), (4.0, 500.0), (4.0, 1000.0)];
-        for (row, (k_d, k)) in rows[1..].iter().zip(expected) {
-            assert_eq!(row[1].parse::<f64>().unwrap(), k_d, "first --vary varies slowest");
-            assert_eq!(row[2].parse::<f64>().unwrap(), k);
-            assert_eq!(row[3], "ok");
+        for (i, (row, (k_d, k))) in rows[1..].iter().zip(expected).enumerate() {
+            assert_eq!(row[0], i.to_string());
+            assert_eq!(row[3].parse::<f64>().unwrap(), k_d, "first --vary varies slowest");
+            assert_eq!(row[4].parse::<f64>().unwrap(), k);
+            assert_eq!(row[5], "ok");
             // The fake metric is exact in binary for these inputs (sums of small dyadics and 0.5).
             assert_eq!(row[col].parse::<f64>().unwrap(), k_d + k / 1000.0);
         }
         assert!(rows[0].contains(&"final_com_error_xyz_mm[2]"), "3-vectors get one column per axis");
-        assert!(out.join("sweep/variant_005/config_used.toml").is_file());
+        for wall in WALL_CLOCK_FIELDS {
+            assert!(!rows[0].contains(&wall), "{wall} is in timing.csv, not sweep.csv");
+        }
+        assert!(out.join("runs/variant_005/seed_000/config_used.toml").is_file());
+        assert!(!out.join("config_used.toml").exists(), "a sweep writes no single-run file");
         assert!(!out.join("sweep.png").exists(), "no plot for two varied keys");
+        let timing = std::fs::read_to_string(out.join("timing.csv")).unwrap();
+        assert_eq!(timing.lines().count(), 7);
+        assert!(out.join("robustness.csv").is_file());
 
         let serial = sweep_opts("ser", &vary, 1);
-        sweep_with(&serial, |c: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| Ok(fake_summary(c))).unwrap();
+        sweep_with(&serial, ok_runner).unwrap();
         let csv1 = std::fs::read_to_string(serial.out.unwrap().join("sweep.csv")).unwrap();
         assert_eq!(csv, csv1, "deterministic: 3 jobs and 1 job give the same bytes");
     }
@@ -523,11 +756,12 @@ mod tests {
         let out = opts.out.clone().unwrap();
         let png = std::fs::read(out.join("sweep.png")).unwrap();
         assert_eq!(&png[..4], b"\x89PNG");
+        assert_eq!(&std::fs::read(out.join("robustness.png")).unwrap()[..4], b"\x89PNG");
         let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
         let failed: Vec<&str> = csv.lines().filter(|l| l.contains(",failed,")).collect();
         assert_eq!(failed.len(), 1, "{csv}");
         let why = RunError::WrongRobot("stand-in failure".into()).to_string();
-        assert!(failed[0].starts_with("1,2,failed,") && failed[0].ends_with(&why), "{csv}");
+        assert!(failed[0].starts_with("1,1,0,2,failed,") && failed[0].ends_with(&why), "{csv}");
 
         let all_fail = sweep_opts("fail", &["controller.k_d=1,2"], 2);
         let e = sweep_with(&all_fail, |_: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
@@ -535,13 +769,96 @@ mod tests {
         })
         .unwrap_err()
         .to_string();
-        assert!(e.contains("all 2 variants failed"), "{e}");
+        assert!(e.contains("all 2 runs failed"), "{e}");
     }
 
     #[test]
-    fn csv_quotes_what_needs_quoting() {
-        let mut s = String::new();
-        push_row(&mut s, &["a".into(), "[1,2]".into(), "say \"hi\"".into()]);
-        assert_eq!(s, "a,\"[1,2]\",\"say \"\"hi\"\"\"\n");
+    fn a_bad_metric_is_refused_before_any_run_listing_only_numeric_metrics() {
+        let runs = AtomicUsize::new(0);
+        let count = |c: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
+            runs.fetch_add(1, Ordering::Relaxed);
+            Ok(fake_summary(c))
+        };
+        for (metric, why) in [
+            ("final_com_error_xyz_mm", "a vector or a text field"),
+            ("max_joint_speed_last_second_joint", "a vector or a text field"),
+            ("wall_time_s", "wall-clock"),
+            ("rms_hand_force_eror_n", "did you mean `rms_hand_force_error_n`"),
+        ] {
+            let mut opts = sweep_opts("metric", &["controller.k_d=1,2"], 1);
+            opts.metric = metric.into();
+            let e = sweep_with(&opts, count).unwrap_err().to_string();
+            assert!(e.contains(why), "{e}");
+            let list = e.split("numeric metrics: ").nth(1).unwrap();
+            assert!(list.contains("final_com_error_mm") && !list.contains("_xyz") && !list.contains("second_joint,"), "{list}");
+        }
+        assert_eq!(runs.load(Ordering::Relaxed), 0, "refused before the first run");
     }
+
+    #[test]
+    fn seeds_multiply_the_runs_and_a_rerun_leaves_nothing_of_an_old_grid() {
+        let mut opts = sweep_opts("seeds", &["controller.k_d=1,2,3,4"], 2);
+        sweep_with(&opts, ok_runner).unwrap();
+        let out = opts.out.clone().unwrap();
+        assert!(out.join("runs/variant_003").is_dir());
+        std::fs::create_dir_all(out.join("sweep/variant_007")).unwrap();
+        opts.vary = vec![parse_vary("controller.k_d=1,2").unwrap()];
+        opts.seeds = 3;
+        let seeds = Mutex::new(Vec::new());
+        sweep_with(&opts, |c: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
+            seeds.lock().unwrap().push(c.perturbation.seed);
+            Ok(fake_summary(c))
+        })
+        .unwrap();
+        let mut s = seeds.into_inner().unwrap();
+        s.sort();
+        assert_eq!(s, [0, 0, 1, 1, 2, 2], "seed k of each variant is base + k");
+        assert!(!out.join("runs/variant_002").exists() && !out.join("sweep/variant_007").exists());
+        assert!(out.join("runs/variant_001/seed_002/config_used.toml").is_file());
+        let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 7);
+        let rob = std::fs::read_to_string(out.join("robustness.csv")).unwrap();
+        assert_eq!(rob.lines().count(), 3, "one row per variant:\n{rob}");
+    }
+
+    #[test]
+    fn shards_merge_into_the_one_machine_files_and_merge_refuses_bad_sets() {
+        let vary = ["controller.k_d=1,2,3", "wall.stiffness=500,1000"];
+        let mut single = sweep_opts("whole", &vary, 2);
+        single.seeds = 2;
+        sweep_with(&single, ok_runner).unwrap();
+        let whole = single.out.clone().unwrap();
+        let mut sharded = sweep_opts("sharded", &vary, 1);
+        sharded.seeds = 2;
+        let dir = sharded.out.clone().unwrap();
+        for m in [1, 3] {
+            sweep_with(&SweepOptions { shard: Some(Shard { m, n: 3 }), ..sharded.clone() }, ok_runner).unwrap();
+        }
+        let e = merge(&[dir.clone()], None, DEFAULT_METRIC, true).unwrap_err().to_string();
+        assert!(e.contains("missing shard 2/3"), "{e}");
+        sweep_with(&SweepOptions { shard: Some(Shard { m: 2, n: 3 }), ..sharded.clone() }, ok_runner).unwrap();
+        merge(&[dir.clone()], None, DEFAULT_METRIC, true).unwrap();
+        for f in ["sweep.csv", "robustness.csv"] {
+            assert_eq!(std::fs::read(dir.join(f)).unwrap(), std::fs::read(whole.join(f)).unwrap(), "{f}");
+        }
+        // Another definition in the same set of folders is refused.
+        let mut other = sweep_opts("other", &["controller.k_d=1,2"], 1);
+        other.shard = Some(Shard { m: 1, n: 3 });
+        sweep_with(&other, ok_runner).unwrap();
+        let e = merge(&[dir.clone(), other.out.clone().unwrap()], None, DEFAULT_METRIC, true).unwrap_err().to_string();
+        assert!(e.contains("not of one sweep"), "{e}");
+        // A shard folder of another sweep refuses to take this sweep's rows.
+        let e = sweep_with(&SweepOptions { out: other.out.clone(), ..sharded.clone() }.with_shard(1, 3), ok_runner)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("belongs to another sweep"), "{e}");
+    }
+
+    impl SweepOptions {
+        fn with_shard(mut self, m: usize, n: usize) -> Self {
+            self.shard = Some(Shard { m, n });
+            self
+        }
+    }
+
 }
