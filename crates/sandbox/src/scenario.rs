@@ -534,6 +534,18 @@ impl StepSink for PoseSink<'_> {
     }
 }
 
+/// Runs the closed loop of `config` for its whole `simulation.duration`, feeding every step to
+/// `sinks` (no output files): for tests and tools that watch a run step by step.
+pub fn run_with_sinks(config: &SandboxConfig, sinks: &mut [&mut dyn StepSink]) -> Result<(), RunError> {
+    let mut setup = setup(config)?;
+    let steps = (config.simulation.duration / config.simulation.dt).round() as usize;
+    match simulate(&mut setup, config, steps, None, &ProgressBar::hidden(), sinks) {
+        Ok(()) => Ok(()),
+        Err(Stop::Error(e)) => Err(e),
+        Err(Stop::Diverged { t, quantity }) => Err(RunError::Diverged { t, quantity, kept: String::new() }),
+    }
+}
+
 /// Body poses of the scenario at the given simulated times (the closed loop without rendering),
 /// for the visual regression tests and the contact sheet of the README.
 pub fn poses_at(config: &SandboxConfig, times: &[f64]) -> Result<Vec<FrameState>, RunError> {
