@@ -37,6 +37,7 @@ spec:
           workingDir: /work
           command: [sandbox, sweep,
                     --vary, "perturbation.latency.sensor_steps=0,5,10,20", --seeds, "25",
+                    --set, "perturbation.sensing.joint_angle_noise=5e-4",
                     --jobs, "2", --quiet, --out, /out/sweep_delay,
                     --shard-from-env, --shard-count, "4"]   # n = completions
           resources:

@@ -14,7 +14,7 @@
 set -euo pipefail
 SANDBOX=${SANDBOX:-sandbox}          # `cargo install --path crates/sandbox` puts it on PATH
 OUT=${OUT:-$PWD/out/sweep_delay}
-SWEEP=(--vary perturbation.latency.sensor_steps=0,5,10,20 --seeds 25)
+SWEEP=(--vary perturbation.latency.sensor_steps=0,5,10,20 --seeds 25 --set perturbation.sensing.joint_angle_noise=5e-4)
 # EXTRA: more flags for every shard, e.g. EXTRA="--set simulation.duration=0.3" for a quick try.
 read -r -a EXTRA_ARGS <<< "${EXTRA:-}"
 

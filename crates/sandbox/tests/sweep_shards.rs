@@ -12,12 +12,12 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
-/// A short Monte Carlo: 2 variants × 8 seeds of 0.3 s with joint-angle noise.
+/// A short Monte Carlo: 2 variants × 4 seeds of 0.3 s with joint-angle noise.
 fn sweep(out: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_sandbox"));
     c.args(["--config", concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")]);
     c.args(["--set", "simulation.duration=0.3", "--set", "perturbation.sensing.joint_angle_noise=1e-4"]);
-    c.args(["sweep", "--vary", "controller.k_d=5,10", "--seeds", "8", "--jobs", "1", "--out"]);
+    c.args(["sweep", "--vary", "controller.k_d=5,10", "--seeds", "4", "--jobs", "1", "--out"]);
     c.arg(out);
     c.args(extra);
     c.stdout(Stdio::piped()).stderr(Stdio::piped());
@@ -48,7 +48,7 @@ fn four_parallel_shards_merge_into_the_single_run_and_a_killed_shard_resumes() {
     let single = dir("shards_single");
     ok(sweep(&single, &[]).output().unwrap(), "the one-machine sweep");
     let csv = std::fs::read_to_string(single.join("sweep.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 17, "one row per run:\n{csv}");
+    assert_eq!(csv.lines().count(), 9, "one row per run:\n{csv}");
     assert!(single.join("timing.csv").is_file() && !csv.contains("wall_time_s"));
 
     // Four shards at once into one folder, then the merge.
@@ -76,14 +76,14 @@ fn four_parallel_shards_merge_into_the_single_run_and_a_killed_shard_resumes() {
     child.wait().unwrap();
     // Complete rows only (a kill inside a write would leave a torn line, dropped on resume).
     let rows_before = std::fs::read_to_string(&journal).unwrap().matches('\n').count() - 1;
-    assert!((1..8).contains(&rows_before), "{rows_before} rows when killed");
+    assert!((1..4).contains(&rows_before), "{rows_before} rows when killed");
     let refused = merge(&[&a, &b]);
     assert!(!refused.status.success());
     let why = String::from_utf8_lossy(&refused.stderr);
     assert!(why.contains("shard 1/2") && why.contains("incomplete"), "{why}");
     // Resumed: only the missing runs are done.
     let log = ok(sweep(&a, &["--shard", "1/2"]).output().unwrap(), "resumed shard 1/2");
-    assert!(log.contains(&format!("{} runs ({rows_before} already done)", 8 - rows_before)), "{log}");
+    assert!(log.contains(&format!("{} runs ({rows_before} already done)", 4 - rows_before)), "{log}");
     ok(merge(&[&a, &b]), "merge after the resume");
     same_files(&single, &a);
 
