@@ -12,6 +12,15 @@ pub enum ControllerError {
     /// The pseudo-inverse threshold is out of range.
     #[error("controller.pinv_rtol = {value} is invalid: allowed 1e-7 ≤ pinv_rtol < 1")]
     BadTolerance { value: f64 },
+    /// A `[controller.qp]` setting is out of range.
+    #[error("{key} = {value} is invalid: allowed {allowed}")]
+    BadQpSetting { key: String, value: f64, allowed: &'static str },
+    /// A sole polygon (from the URDF or the config) cannot be used by the contact QP.
+    #[error("{key} {message}")]
+    SolePolygon { key: String, message: String },
+    /// The QP solver refused the problem when it was built (a bug, not a user error).
+    #[error("the contact QP could not be set up: {0}")]
+    QpSetup(String),
     /// The task names a frame the model lacks.
     #[error("{key} = \"{frame}\": the model has no frame of that name (frames: {known})")]
     UnknownFrame { key: String, frame: String, known: String },

@@ -42,6 +42,10 @@ pub struct Gains {
     /// `pinv_rtol · σ_max` are treated as zero. At least [`MIN_PINV_RTOL`]: the pseudo-inverses
     /// go through the Gram matrix, which resolves singular values down to `√ε · σ_max ≈ 1.5e-8`.
     pub pinv_rtol: f64,
+    /// The end-link wrench distribution: the paper's pseudo-inverse (13)(14) or the contact QP.
+    pub distribution: super::Distribution,
+    /// Settings of the contact QP (`[controller.qp]`), used with `distribution = "qp"`.
+    pub qp: super::QpSettings,
 }
 
 impl Default for HandGains {
@@ -67,12 +71,15 @@ impl Default for Gains {
             },
             left_hand: HandGains::default(),
             pinv_rtol: 1e-6,
+            distribution: super::Distribution::PseudoInverse,
+            qp: super::QpSettings::default(),
         }
     }
 }
 
 impl Gains {
-    /// Checks every gain: finite and ≥ 0; selections 0 or 1; `0 < pinv_rtol < 1`. The error names
+    /// Checks every gain: finite and ≥ 0; selections 0 or 1; `0 < pinv_rtol < 1`; the QP settings
+    /// ([`QpSettings::validate`](super::QpSettings::validate)). The error names
     /// the config key (`controller.k_pv[1]`, `controller.right_hand.force_axes[0]`, ...).
     pub fn validate(&self) -> Result<(), super::ControllerError> {
         use super::ControllerError;
@@ -106,6 +113,6 @@ impl Gains {
         if !(self.pinv_rtol >= MIN_PINV_RTOL && self.pinv_rtol < 1.0) {
             return Err(ControllerError::BadTolerance { value: self.pinv_rtol });
         }
-        Ok(())
+        self.qp.validate()
     }
 }

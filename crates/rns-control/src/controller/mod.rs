@@ -4,13 +4,17 @@
 //! See [`RnsController::step`] for the order of the computation and `docs/conventions.md` for
 //! frames and signs.
 
+mod contact_qp;
+mod distribution;
 mod error;
 mod gains;
 pub mod linalg;
 mod report;
 mod rns;
 
+pub use contact_qp::{ContactQp, ContactQpInput, ContactQpOutput, Relaxation};
+pub use distribution::{Distribution, QpSettings};
 pub use error::ControllerError;
 pub use gains::{Gains, HandGains, MIN_PINV_RTOL};
-pub use report::StepReport;
+pub use report::{QpStepReport, StepReport};
 pub use rns::{internal_force_map, MeasuredState, RnsController};

@@ -1,5 +1,21 @@
 use nalgebra::{DVector, Vector3, Vector6};
 
+use super::Relaxation;
+
+/// What the contact QP did at one step (all default with the pseudo-inverse distribution).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QpStepReport {
+    /// The constraint the step had to relax (`None` when every constraint held).
+    pub relaxed: Relaxation,
+    /// False when the paper's wrenches were already feasible (then no solve).
+    pub solved: bool,
+    /// Interior-point iterations, over every relaxation stage tried.
+    pub iterations: u32,
+    /// Achieved minus reference impressed wrench: zero unless the momentum rate was relaxed;
+    /// then the acceleration references (5) are those of `𝓛̇^ref + wrench_residual`.
+    pub wrench_residual: Vector6<f64>,
+}
+
 /// What one controller step computed: everything the plant logs and plots.
 /// Index 0 is the right limb, 1 the left one. World axes, SI units.
 #[derive(Clone, Debug)]
@@ -16,8 +32,14 @@ pub struct StepReport {
     pub hand_acceleration_ref: [Vector3<f64>; 2],
     /// `𝓕_imp = 𝓛̇^ref + G_B`, the resultant end-link wrench on B.
     pub impressed_wrench: Vector6<f64>,
-    /// Foot reference wrenches `𝓕_F^ref` (on the robot, `[f; n]`, at the sole frames).
+    /// Foot reference wrenches `𝓕_F^ref` (on the robot, `[f; n]`, at the sole frames) used by
+    /// (15): the paper's (13)(14), or the contact QP's.
     pub foot_wrench_ref: [Vector6<f64>; 2],
+    /// The paper's foot wrenches of (13)(14), before any QP (equal to `foot_wrench_ref` with the
+    /// pseudo-inverse distribution).
+    pub foot_wrench_paper: [Vector6<f64>; 2],
+    /// What the contact QP did.
+    pub qp: QpStepReport,
     /// Hand reference forces after distribution (on the robot).
     pub hand_force_ref: [Vector3<f64>; 2],
     /// `f_H^ref = f_H^des + K_Hf (f_H^des − f_H)` of eq. (14), on the robot, before selection.
@@ -61,6 +83,8 @@ impl StepReport {
             hand_acceleration_ref: [z3; 2],
             impressed_wrench: Vector6::zeros(),
             foot_wrench_ref: [Vector6::zeros(); 2],
+            foot_wrench_paper: [Vector6::zeros(); 2],
+            qp: QpStepReport::default(),
             hand_force_ref: [z3; 2],
             hand_force_feedback: [z3; 2],
             internal_forces: Vector6::zeros(),
