@@ -277,6 +277,7 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             foot_wrench_left: feet[1].into(),
             foot_drift: plant.foot_drift(),
             joint_limit_margin_violations: beyond,
+            qp: report.qp,
         };
         if let Err(e) = recorder.push(&sample) {
             result = Err(output_err(&csv_path, e));

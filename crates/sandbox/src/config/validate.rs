@@ -45,6 +45,52 @@ fn hand(prefix: &str, h: &HandGains) -> Check {
     Ok(())
 }
 
+/// `[controller.qp]`: the ranges of the controller's own check, and the polygon overrides.
+fn qp_settings(qp: &rns_control::controller::QpSettings) -> Check {
+    use rns_control::controller::ControllerError;
+    qp.validate().map_err(|e| match e {
+        ControllerError::BadQpSetting { key, value, allowed } => {
+            ConfigError::invalid(key, value, format!("is out of range; allowed: {allowed}"))
+        }
+        other => ConfigError::invalid("controller.qp", "(table)", other.to_string()),
+    })?;
+    for (key, given) in [("controller.qp.right_sole", &qp.right_sole), ("controller.qp.left_sole", &qp.left_sole)] {
+        if !given.is_empty() {
+            rns_control::SolePolygon::from_vertices(given)
+                .map_err(|e| ConfigError::invalid(key, format!("{given:?}"), format!("{e}")))?;
+        }
+    }
+    Ok(())
+}
+
+/// With `distribution = "qp"`: each sole polygon (the override, else the URDF collision box of
+/// the task's sole frame) exists and the CoP margin leaves something of it.
+fn qp_polygons(config: &SandboxConfig, model: &rns_control::Model) -> Check {
+    let qp = &config.controller.qp;
+    let sides = [("right", &qp.right_sole, &config.task.feet[0]), ("left", &qp.left_sole, &config.task.feet[1])];
+    for (side, given, frame) in sides {
+        let key = format!("controller.qp.{side}_sole");
+        let polygon = if given.is_empty() {
+            let id = model.frame_id(frame).ok_or_else(|| ConfigError::invalid(&key, "[]", "has no sole frame"))?;
+            model.sole_polygon(id).map_err(|e| {
+                ConfigError::invalid(&key, "[]", format!("is empty, so the polygon comes from the URDF, but {e}"))
+            })?
+        } else {
+            rns_control::SolePolygon::from_vertices(given)
+                .map_err(|e| ConfigError::invalid(&key, format!("{given:?}"), format!("{e}")))?
+        };
+        let r = polygon.inradius();
+        if qp.cop_margin >= r {
+            return Err(ConfigError::invalid(
+                "controller.qp.cop_margin",
+                qp.cop_margin,
+                format!("leaves nothing of the {side} sole polygon; allowed: 0 ≤ cop_margin < {r} m (its inradius)"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Every float of the config must be finite; found generically by walking the serialised form,
 /// so new keys (here or in the gains and task types) are covered without a list to maintain.
 fn all_finite(config: &SandboxConfig) -> Check {
@@ -121,6 +167,7 @@ impl SandboxConfig {
                 "is not a usable relative threshold; allowed: 1e-7 ≤ pinv_rtol < 1",
             ));
         }
+        qp_settings(&g.qp)?;
 
         let w = &self.wall;
         in_range("wall.offset", w.offset, -0.5, 0.5, " m")?;
@@ -266,6 +313,9 @@ impl SandboxConfig {
                 ));
             }
         }
+        if self.controller.distribution == rns_control::controller::Distribution::Qp {
+            qp_polygons(self, model)?;
+        }
         Ok(())
     }
 
@@ -298,6 +348,23 @@ mod tests {
         for w in words {
             assert!(s.contains(w), "`{s}` should contain `{w}`");
         }
+    }
+
+    #[test]
+    fn qp_margin_is_checked_against_the_urdf_sole() {
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/hoap2.urdf");
+        let model = rns_control::Model::from_urdf_file(urdf).unwrap();
+        let mut c = SandboxConfig::default();
+        c.controller.qp.cop_margin = 0.04;
+        // Unused with the pseudo-inverse distribution ...
+        c.check_model(&model).unwrap();
+        // ... refused with the QP: HOAP-2's sole is 63 mm wide.
+        c.controller.distribution = rns_control::controller::Distribution::Qp;
+        let e = c.check_model(&model).unwrap_err();
+        assert_eq!(e.key(), Some("controller.qp.cop_margin"), "{e}");
+        assert!(e.to_string().contains("0 ≤ cop_margin < 0.0315"), "{e}");
+        c.controller.qp.cop_margin = 0.01;
+        c.check_model(&model).unwrap();
     }
 
     #[test]
@@ -344,6 +411,18 @@ mod tests {
         reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
         reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
         reject(|c| c.robot.initial_posture.left_arm[0] = 4.0, "robot.initial_posture.left_arm[0]", &["rad"]);
+        reject(
+            |c| c.controller.qp.friction_coefficient = 0.0,
+            "controller.qp.friction_coefficient",
+            &["= 0 is out of range; allowed: 0 < μ ≤ 10"],
+        );
+        reject(|c| c.controller.qp.min_normal_force = -0.1, "controller.qp.min_normal_force", &["0 ≤ f_min ≤ 1000 N"]);
+        reject(|c| c.controller.qp.moment_weight = 0.0, "controller.qp.moment_weight", &["0 < weight"]);
+        reject(
+            |c| c.controller.qp.left_sole = vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]],
+            "controller.qp.left_sole",
+            &["not strictly convex"],
+        );
         reject(
             |c| c.task.right_hand.position.z[0].start = 0.5,
             "task.right_hand.position.z[0]",

@@ -121,6 +121,8 @@ pub struct Sample<'a> {
     pub foot_drift: f64,
     /// Number of joints beyond their position limit at this step.
     pub joint_limit_margin_violations: u32,
+    /// What the contact QP did at this step (default with the pseudo-inverse distribution).
+    pub qp: rns_control::controller::QpStepReport,
 }
 
 #[cfg(test)]

@@ -155,6 +155,7 @@ impl LastSample {
                 foot_wrench_left: [0.0; 6],
                 foot_drift: 0.0,
                 joint_limit_margin_violations: 0,
+                qp: Default::default(),
             },
             q: vec![0.0; n],
             dq: vec![0.0; n],
@@ -183,6 +184,7 @@ impl LastSample {
             foot_wrench_left: s.foot_wrench_left,
             foot_drift: s.foot_drift,
             joint_limit_margin_violations: s.joint_limit_margin_violations,
+            qp: s.qp,
         };
         self.q.copy_from_slice(s.joint_positions);
         self.dq.copy_from_slice(s.joint_velocities);
@@ -263,6 +265,10 @@ fn header(joint_names: &[String]) -> Vec<String> {
     }
     h.push("foot_drift_mm".into());
     h.push("joint_limit_violations".into());
+    // The contact QP: which constraint it relaxed (none, cop_margin, momentum_rate,
+    // solver_failed) and its interior-point iterations (0: the paper's wrenches were feasible).
+    h.push("qp_relaxed".into());
+    h.push("qp_iterations".into());
     h
 }
 
@@ -295,6 +301,7 @@ fn format_row(line: &mut String, num: &mut ryu::Buffer, s: &Sample, e: &Errors) 
     put(s.foot_drift * 1e3);
     // Writing an integer into a String with spare capacity does not allocate.
     let _ = write!(line, ",{}", s.joint_limit_margin_violations);
+    let _ = write!(line, ",{},{}", s.qp.relaxed.as_str(), s.qp.iterations);
     line.push('\n');
 }
 

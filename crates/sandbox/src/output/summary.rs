@@ -119,6 +119,27 @@ pub struct RunSummary {
     pub non_finite_steps: u64,
     /// Time of the first sample that held a non-finite number, s.
     pub first_non_finite_t_s: Option<f64>,
+
+    /// Steps at which the contact QP ran its solver (the paper's foot wrenches violated a
+    /// contact constraint); 0 with the pseudo-inverse distribution.
+    #[serde(default)]
+    pub qp_solved_steps: u64,
+    /// Steps at which the contact QP had to relax a constraint (any level).
+    #[serde(default)]
+    pub qp_relaxed_steps: u64,
+    /// Steps at which it dropped the CoP margin (and no more).
+    #[serde(default)]
+    pub qp_relaxed_cop_margin_steps: u64,
+    /// Steps at which it softened the momentum rate (the contacts still held).
+    #[serde(default)]
+    pub qp_relaxed_momentum_rate_steps: u64,
+    /// Steps at which its solver failed (the paper's wrenches were used).
+    #[serde(default)]
+    pub qp_solver_failed_steps: u64,
+    /// Largest momentum-rate shortfall of a softened step, max |component| of the achieved minus
+    /// the reference impressed wrench, N or N·m; 0 when the momentum rate was never softened.
+    #[serde(default, with = "f64_or_null")]
+    pub qp_max_momentum_residual: f64,
 }
 
 /// Running statistics, updated with every sample without allocating (the last-second window
@@ -148,6 +169,10 @@ pub(crate) struct Stats {
     violations: u64,
     non_finite_steps: u64,
     first_non_finite_t: Option<f64>,
+    qp_solved: u64,
+    /// Steps per [`Relaxation`](rns_control::controller::Relaxation) level, in its order.
+    qp_relaxed: [u64; 4],
+    qp_max_residual: f64,
     /// (t, max |θ̇| at t, joint index), values strictly decreasing from front to back, so the
     /// front is the maximum over the window.
     window: VecDeque<(f64, f64, usize)>,
@@ -266,6 +291,9 @@ impl Stats {
             violations: 0,
             non_finite_steps: 0,
             first_non_finite_t: None,
+            qp_solved: 0,
+            qp_relaxed: [0; 4],
+            qp_max_residual: 0.0,
             // 1 s of 1 ms steps plus slack.
             window: VecDeque::with_capacity(1024),
         }
@@ -318,6 +346,9 @@ impl Stats {
             self.min_normal_force = fmin(self.min_normal_force, fmin(s.foot_wrench_right[2], s.foot_wrench_left[2]));
         }
         self.violations += u64::from(s.joint_limit_margin_violations);
+        self.qp_solved += u64::from(s.qp.solved);
+        self.qp_relaxed[s.qp.relaxed as usize] += 1;
+        self.qp_max_residual = fmax(self.qp_max_residual, s.qp.wrench_residual.amax());
 
         let mut speed = f64::NAN;
         let mut joint = 0;
@@ -395,6 +426,12 @@ impl Stats {
             joint_limit_violations: self.violations,
             non_finite_steps: self.non_finite_steps,
             first_non_finite_t_s: self.first_non_finite_t,
+            qp_solved_steps: self.qp_solved,
+            qp_relaxed_steps: self.qp_relaxed[1..].iter().sum(),
+            qp_relaxed_cop_margin_steps: self.qp_relaxed[1],
+            qp_relaxed_momentum_rate_steps: self.qp_relaxed[2],
+            qp_solver_failed_steps: self.qp_relaxed[3],
+            qp_max_momentum_residual: self.qp_max_residual,
         })
     }
 }
@@ -452,6 +489,8 @@ impl RunSummary {
             ("min foot normal force [N]", self.min_foot_normal_force_n, Neutral),
             ("joint-limit violations", self.joint_limit_violations as f64, LowerIsBetter),
             ("non-finite steps", self.non_finite_steps as f64, LowerIsBetter),
+            ("qp solved steps", self.qp_solved_steps as f64, Neutral),
+            ("qp relaxed steps", self.qp_relaxed_steps as f64, LowerIsBetter),
         ]
     }
 
@@ -509,7 +548,8 @@ impl RunSummary {
 }
 
 /// Table rows that are counts, printed as integers.
-const COUNTS: [&str; 3] = ["steps", "joint-limit violations", "non-finite steps"];
+const COUNTS: [&str; 5] =
+    ["steps", "joint-limit violations", "non-finite steps", "qp solved steps", "qp relaxed steps"];
 
 fn fmt_num(v: f64, count: bool) -> String {
     if !v.is_finite() {
