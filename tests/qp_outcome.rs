@@ -36,14 +36,14 @@ fn assert_papers_outcome(s: &RunSummary) {
     assert_eq!(s.qp_relaxed_steps, s.qp_relaxed_cop_margin_steps + s.qp_relaxed_momentum_rate_steps);
 }
 
-/// The column `qp_relaxed` of every logged row.
-fn relaxed_column(dir: &Path) -> Vec<String> {
+/// The column `qp_relaxed` of every logged row (0 none, 1 cop_margin, 2 momentum_rate, 3 solver_failed).
+fn relaxed_column(dir: &Path) -> Vec<u8> {
     let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = header.iter().position(|h| *h == "qp_relaxed").expect("a qp_relaxed column");
     assert_eq!(header[col + 1], "qp_iterations");
-    lines.map(|l| l.split(',').nth(col).unwrap().to_string()).collect()
+    lines.map(|l| l.split(',').nth(col).unwrap().parse().unwrap()).collect()
 }
 
 /// With the shipped QP settings the paper's foot wrenches satisfy every contact constraint at
@@ -53,7 +53,7 @@ fn qp_on_the_shipped_scenario_reproduces_the_papers_outcome() {
     let (s, dir) = run_to(&shipped_qp(), "qp_outcome_shipped");
     assert_papers_outcome(&s);
     assert_eq!((s.qp_solved_steps, s.qp_relaxed_steps), (0, 0), "{s:?}");
-    assert!(relaxed_column(&dir).iter().all(|r| r == "none"));
+    assert!(relaxed_column(&dir).iter().all(|&r| r == 0));
 }
 
 /// A 28 mm CoP margin leaves 3.5 mm of the 63 mm wide soles: the paper's CoPs leave that strip,
@@ -67,7 +67,10 @@ fn qp_moving_the_wrenches_every_step_still_meets_the_outcome() {
     assert_papers_outcome(&s);
     assert!(s.qp_solved_steps > 6000, "the QP solved at only {} steps", s.qp_solved_steps);
     let relaxed = relaxed_column(&dir);
-    let logged = relaxed.iter().filter(|r| *r != "none").count();
+    let logged = relaxed.iter().filter(|&&r| r != 0).count();
     assert_eq!(logged > 0, s.qp_relaxed_steps > 0, "CSV and summary disagree: {logged} rows, {s:?}");
-    assert!(relaxed.iter().all(|r| ["none", "cop_margin", "momentum_rate"].contains(&r.as_str())), "{relaxed:?}");
+    // Never the solver failing (3); with welded feet and these settings the contacts and the
+    // momentum rate always hold together once the margin is dropped.
+    assert!(relaxed.iter().all(|&r| r <= 1), "{relaxed:?}");
+    assert_eq!(s.qp_relaxed_momentum_rate_steps, 0);
 }

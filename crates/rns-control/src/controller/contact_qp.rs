@@ -60,6 +60,7 @@ const MAX_ITERATIONS: u32 = 100;
 
 /// Which constraint the step had to relax (each level includes the ones before it).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[repr(u8)]
 pub enum Relaxation {
     /// Every constraint holds.
     #[default]
@@ -76,6 +77,12 @@ impl Relaxation {
     /// All levels, in the relaxation order.
     pub const ALL: [Relaxation; 4] =
         [Relaxation::None, Relaxation::CopMargin, Relaxation::MomentumRate, Relaxation::SolverFailed];
+
+    /// The level as a number, 0 = `None` … 3 = `SolverFailed` in the relaxation order (the
+    /// sandbox's `qp_relaxed` CSV column).
+    pub fn code(self) -> u8 {
+        self as u8
+    }
 
     /// A short name for logs: `none`, `cop_margin`, `momentum_rate`, `solver_failed`.
     pub fn as_str(self) -> &'static str {
@@ -113,7 +120,7 @@ pub struct ContactQpOutput {
     pub solved: bool,
     /// Interior-point iterations, summed over the stages tried.
     pub iterations: u32,
-    /// `Σ_k B_k y_k − 𝓕_feet`: zero (to rounding) unless the momentum rate was relaxed.
+    /// `Σ_k B_k y_k − 𝓕_feet`: zero unless the momentum rate was relaxed.
     pub wrench_residual: Vector6<f64>,
 }
 
@@ -403,7 +410,7 @@ impl ContactQp {
                 relaxed: Relaxation::None,
                 solved: false,
                 iterations: 0,
-                wrench_residual: self.residual(input, &input.target),
+                wrench_residual: Vector6::zeros(),
             };
         }
         self.solve(input)
@@ -454,7 +461,7 @@ impl ContactQp {
             relaxed: Relaxation::SolverFailed,
             solved: true,
             iterations,
-            wrench_residual: self.residual(input, &input.target),
+            wrench_residual: Vector6::zeros(),
         }
     }
 

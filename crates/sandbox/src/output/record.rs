@@ -265,8 +265,9 @@ fn header(joint_names: &[String]) -> Vec<String> {
     }
     h.push("foot_drift_mm".into());
     h.push("joint_limit_violations".into());
-    // The contact QP: which constraint it relaxed (none, cop_margin, momentum_rate,
-    // solver_failed) and its interior-point iterations (0: the paper's wrenches were feasible).
+    // The contact QP: which constraint it relaxed, as a number in the relaxation order (0 none,
+    // 1 cop_margin, 2 momentum_rate, 3 solver_failed; numeric like every column), and its
+    // interior-point iterations (0: the paper's wrenches were feasible, no solve).
     h.push("qp_relaxed".into());
     h.push("qp_iterations".into());
     h
@@ -301,7 +302,7 @@ fn format_row(line: &mut String, num: &mut ryu::Buffer, s: &Sample, e: &Errors) 
     put(s.foot_drift * 1e3);
     // Writing an integer into a String with spare capacity does not allocate.
     let _ = write!(line, ",{}", s.joint_limit_margin_violations);
-    let _ = write!(line, ",{},{}", s.qp.relaxed.as_str(), s.qp.iterations);
+    let _ = write!(line, ",{},{}", s.qp.relaxed.code(), s.qp.iterations);
     line.push('\n');
 }
 

@@ -1,0 +1,203 @@
+//! Contact margins of the two foot-wrench distributions on the exact model (no physics engine):
+//! the paper's scenario and a harder variant (40 mm CoM shift, 6 N push), each with
+//! `distribution = "pseudo-inverse"` and `"qp"`. The soles are held by ideal constraints (a KKT
+//! solve each step, as in `tests/closed_loop_exact.rs`), the wall is the 1000 N/m spring.
+//!
+//! For the controller's reference foot wrenches (what it asks the floor for) and for the
+//! constraint wrenches of the welded soles (what the welds give), over the whole run: the
+//! smallest CoP distance inside the sole polygon, the largest friction use ‖f_t‖/f_n, the
+//! smallest normal force, the largest torsion ratio |n_z|/f_n; then the peak task errors and the
+//! QP's solved and relaxed steps.
+//!
+//! `cargo run --release -p rns-control --example distribution_margins`
+
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector2, Vector3, Vector6};
+use rns_control::controller::{Distribution, Gains, MeasuredState, Relaxation, RnsController};
+use rns_control::task::{SegmentSpec, TaskSpec};
+use rns_control::{frame_jacobian, frame_jacobian_dot_times_v, Configuration, Data, Model, SolePolygon};
+
+/// Running minima/maxima of the contact quantities of one kind of wrench.
+#[derive(Clone, Copy)]
+struct Margins {
+    min_cop_mm: f64,
+    max_friction: f64,
+    min_fz: f64,
+    max_torsion_m: f64,
+}
+
+impl Margins {
+    fn new() -> Self {
+        Self { min_cop_mm: f64::INFINITY, max_friction: 0.0, min_fz: f64::INFINITY, max_torsion_m: 0.0 }
+    }
+
+    fn push(&mut self, rotation: &Matrix3<f64>, w: &Vector6<f64>, polygon: &SolePolygon) {
+        let f = rotation.transpose() * w.fixed_rows::<3>(0);
+        let n = rotation.transpose() * w.fixed_rows::<3>(3);
+        self.min_fz = self.min_fz.min(f.z);
+        if f.z > 0.0 {
+            let cop = Vector2::new(-n.y / f.z, n.x / f.z);
+            self.min_cop_mm = self.min_cop_mm.min(1e3 * polygon.signed_distance(&cop));
+            self.max_friction = self.max_friction.max(f.x.hypot(f.y) / f.z);
+            self.max_torsion_m = self.max_torsion_m.max(n.z.abs() / f.z);
+        } else {
+            self.min_cop_mm = f64::NEG_INFINITY;
+            self.max_friction = f64::INFINITY;
+        }
+    }
+}
+
+struct Outcome {
+    reference: Margins,
+    welded: Margins,
+    peak_hand_mm: f64,
+    peak_force_n: f64,
+    peak_com_mm: f64,
+    final_hand_mm: f64,
+    final_com_mm: f64,
+    solved: u32,
+    relaxed: [u32; 4],
+}
+
+fn posture(model: &Model) -> Configuration {
+    let mut q = Configuration::neutral(model);
+    let legs = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
+    q.joints.rows_mut(0, 6).copy_from_slice(&legs);
+    q.joints.rows_mut(6, 6).copy_from_slice(&legs);
+    q.joints.rows_mut(12, 4).copy_from_slice(&[0.6, 0.15, 0.0, -1.2]);
+    q.joints.rows_mut(16, 4).copy_from_slice(&[1.745329, 0.0, 0.0, -0.523599]);
+    q
+}
+
+fn run(model: &Model, task: &TaskSpec, distribution: Distribution) -> Outcome {
+    let mut data = Data::new(model);
+    let (nv, n) = (model.nv(), model.n_joints());
+    let mut q = posture(model);
+    let mut v = DVector::zeros(nv);
+    let gains = Gains { distribution, ..Gains::default() };
+    let mut ctl = RnsController::new(model, &mut data, gains, task, &q, &v).unwrap();
+    let frames = ctl.frames();
+    let polygons = [model.sole_polygon(frames[0]).unwrap(), model.sole_polygon(frames[1]).unwrap()];
+    let wall_x = data.frame_pose[frames[2].index()].translation.x;
+    let feet0 = [data.frame_pose[frames[0].index()], data.frame_pose[frames[1].index()]];
+    let dt = 1e-3;
+    let mut jf = DMatrix::zeros(12, nv);
+    let mut jac = Matrix6xX::zeros(nv);
+    let mut push = Vector3::zeros();
+    let mut out = Outcome {
+        reference: Margins::new(),
+        welded: Margins::new(),
+        peak_hand_mm: 0.0,
+        peak_force_n: 0.0,
+        peak_com_mm: 0.0,
+        final_hand_mm: 0.0,
+        final_com_mm: 0.0,
+        solved: 0,
+        relaxed: [0; 4],
+    };
+    for step in 0..=12000 {
+        let t = step as f64 * dt;
+        let s = MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] };
+        let r = ctl.step(model, &mut data, t, &s).unwrap().clone();
+        out.peak_hand_mm = out.peak_hand_mm.max(1e3 * r.hand_position_error[0].norm());
+        out.peak_force_n = out.peak_force_n.max(r.hand_force_error[0].x.abs());
+        out.peak_com_mm = out.peak_com_mm.max(1e3 * r.com_error.norm());
+        out.final_hand_mm = 1e3 * r.hand_position_error[0].norm();
+        out.final_com_mm = 1e3 * r.com_error.norm();
+        out.solved += u32::from(r.qp.solved);
+        out.relaxed[Relaxation::ALL.iter().position(|&l| l == r.qp.relaxed).unwrap()] += 1;
+        let rot = |k: usize| *data.frame_pose[frames[k].index()].rotation.to_rotation_matrix().matrix();
+        for k in 0..2 {
+            out.reference.push(&rot(k), &r.foot_wrench_ref[k], &polygons[k]);
+        }
+        // Plant: M ν̇ + C + G = [0; τ] + J_Fᵀ λ + J_Hᵀ f_wall, J_F ν̇ = −J̇_F ν − Baumgarte.
+        let mut rhs = -(&data.bias_velocity + &data.bias_gravity);
+        for j in 0..n {
+            rhs[6 + j] += r.tau_ref[j];
+        }
+        frame_jacobian(model, &data, frames[2], &mut jac);
+        rhs += jac.transpose() * Vector6::new(-push.x, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut b = DVector::zeros(12);
+        for k in 0..2 {
+            frame_jacobian(model, &data, frames[k], &mut jac);
+            jf.rows_mut(6 * k, 6).copy_from(&jac);
+            let jdv = frame_jacobian_dot_times_v(model, &data, frames[k]);
+            let vel = &jac * &v;
+            let pose = data.frame_pose[frames[k].index()];
+            let dp = pose.translation.vector - feet0[k].translation.vector;
+            let dr = (pose.rotation * feet0[k].rotation.inverse()).scaled_axis();
+            let err = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
+            b.rows_mut(6 * k, 6).copy_from(&(-jdv - 40.0 * vel - 400.0 * err));
+        }
+        let mut kkt = DMatrix::zeros(nv + 12, nv + 12);
+        kkt.view_mut((0, 0), (nv, nv)).copy_from(&data.mass_matrix);
+        kkt.view_mut((0, nv), (nv, 12)).copy_from(&(-jf.transpose()));
+        kkt.view_mut((nv, 0), (12, nv)).copy_from(&jf);
+        let mut full = DVector::zeros(nv + 12);
+        full.rows_mut(0, nv).copy_from(&rhs);
+        full.rows_mut(nv, 12).copy_from(&b);
+        let sol = kkt.lu().solve(&full).unwrap();
+        for k in 0..2 {
+            let lambda = Vector6::from_iterator(sol.rows(nv + 6 * k, 6).iter().copied());
+            out.welded.push(&rot(k), &lambda, &polygons[k]);
+        }
+        let acc = sol.rows(0, nv).into_owned();
+        v += acc * dt;
+        q.integrate(&v, dt);
+        rns_control::forward_kinematics(model, &mut data, &q, &v);
+        let x = data.frame_pose[frames[2].index()].translation.x;
+        frame_jacobian(model, &data, frames[2], &mut jac);
+        let xdot = (&jac * &v)[0];
+        let pen = x - wall_x;
+        push = Vector3::new(if pen > 0.0 { (1000.0 * pen + 5.0 * xdot).max(0.0) } else { 0.0 }, 0.0, 0.0);
+    }
+    out
+}
+
+fn main() {
+    let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap();
+    let shipped = TaskSpec::default();
+    let mut hard = TaskSpec::default();
+    let out_back =
+        |a: f64| vec![SegmentSpec { start: 0.0, end: 5.0, to: a }, SegmentSpec { start: 5.0, end: 10.0, to: 0.0 }];
+    hard.com.y = out_back(0.040);
+    hard.right_hand.push_force.x = out_back(6.0);
+    println!(
+        "| scenario | distribution | wrenches | min CoP margin [mm] | max friction use | min f_z [N] | max |n_z|/f_z [mm] |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    let mut tails = Vec::new();
+    for (name, task) in [("shipped", &shipped), ("CoM 40 mm, push 6 N", &hard)] {
+        for d in [Distribution::PseudoInverse, Distribution::Qp] {
+            let o = run(&model, task, d);
+            for (kind, m) in [("reference", o.reference), ("welded", o.welded)] {
+                println!(
+                    "| {name} | {} | {kind} | {:.2} | {:.3} | {:.2} | {:.2} |",
+                    d.as_str(),
+                    m.min_cop_mm,
+                    m.max_friction,
+                    m.min_fz,
+                    1e3 * m.max_torsion_m
+                );
+            }
+            tails.push(format!(
+                "| {name} | {} | {:.3} | {:.4} | {:.3} | {:.2e} | {:.2e} | {} | {} / {} / {} |",
+                d.as_str(),
+                o.peak_hand_mm,
+                o.peak_force_n,
+                o.peak_com_mm,
+                o.final_hand_mm,
+                o.final_com_mm,
+                o.solved,
+                o.relaxed[1],
+                o.relaxed[2],
+                o.relaxed[3]
+            ));
+        }
+    }
+    println!();
+    println!("| scenario | distribution | peak hand err [mm] | peak force err [N] | peak CoM err [mm] | final hand err [mm] | final CoM err [mm] | QP solved steps | relaxed: margin / momentum / failed |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for t in tails {
+        println!("{t}");
+    }
+}
