@@ -1,18 +1,21 @@
 //! `controller_step`: one full control step of HOAP-2 (model update + RNS controller) at random
-//! states near the wiping posture, with the paper's pseudo-inverse distribution; and the same
-//! with the contact QP (`distribution = "qp"`):
-//! - `controller_step_qp/mixed`: the same 64 states (the QP solves at some of them);
-//! - `controller_step_qp/solving`: only states where the paper's wrenches violate a contact
-//!   constraint, so the QP solves every step (the cost that matters for the 1 ms period);
-//! - `controller_step_qp/feasible`: only states where they do not (no solve);
-//! - `contact_qp_solve`: the QP alone, forced to solve, on the inputs of the solving states.
+//! states near the wiping posture, with the paper's pseudo-inverse distribution; and with the
+//! contact QP (`distribution = "qp"`):
+//! - `controller_step_qp/feasible`: the paper's wrenches satisfy the contact constraints (every
+//!   step of the shipped scenario): no solve;
+//! - `controller_step_qp/solving`: the steps of the exact closed loop on the harder variant
+//!   (CoM 40 mm, push 6 N) where the QP solves (real instances, with their relaxations);
+//! - `contact_qp_solve`: the QP alone, forced to solve, on those instances.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DVector, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rns_control::controller::{ContactQpInput, Distribution, Gains, MeasuredState, RnsController};
-use rns_control::task::TaskSpec;
+use rns_control::task::{SegmentSpec, TaskSpec};
+
+#[path = "../examples/support/exact_plant.rs"]
+mod exact_plant;
 use rns_control::{Configuration, Data, Model};
 
 fn bench(c: &mut Criterion) {
@@ -48,17 +51,30 @@ fn bench(c: &mut Criterion) {
         })
     });
 
+    // The contact QP. Real instances: the states of the exact closed loop (welded soles) on the
+    // harder variant of the task (CoM 40 mm, push 6 N), where the paper's CoP leaves the soles.
+    let mut hard = TaskSpec::default();
+    let out_back =
+        |a: f64| vec![SegmentSpec { start: 0.0, end: 5.0, to: a }, SegmentSpec { start: 5.0, end: 10.0, to: 0.0 }];
+    hard.com.y = out_back(0.040);
+    hard.right_hand.push_force.x = out_back(6.0);
     let gains = Gains { distribution: Distribution::Qp, ..Gains::default() };
-    let mut qp_ctl = RnsController::new(&model, &mut data, gains, &TaskSpec::default(), &q0, &v0).unwrap();
-    let mut solving = Vec::new();
-    let mut feasible = Vec::new();
-    let mut inputs = Vec::new();
+    let mut qp_ctl = RnsController::new(&model, &mut data, gains, &hard, &q0, &v0).unwrap();
     let frames = qp_ctl.frames();
-    for (q, v) in &states {
-        let s = MeasuredState { q, v, hand_push_force: push };
-        let r = qp_ctl.step(&model, &mut data, 2.5, &s).unwrap().clone();
+    let mut plant = exact_plant::ExactPlant::new(&model, &data, frames);
+    let mut solving = Vec::new();
+    let mut inputs = Vec::new();
+    let mut levels = std::collections::BTreeMap::new();
+    let mut iterations = 0;
+    for step in 0..=12000 {
+        let t = step as f64 * 1e-3;
+        let s = MeasuredState { q: &plant.q, v: &plant.v, hand_push_force: [plant.push, Vector3::zeros()] };
+        let r = qp_ctl.step(&model, &mut data, t, &s).unwrap().clone();
         if r.qp.solved {
-            solving.push((q.clone(), v.clone()));
+            *levels.entry(r.qp.relaxed.as_str()).or_insert(0) += 1;
+            iterations += r.qp.iterations;
+            solving.push((t, plant.q.clone(), plant.v.clone(), plant.push));
+            let q = &plant.q;
             let rb = q.base.translation.vector;
             let pos = |k: usize| data.frame_pose[frames[k].index()].translation.vector - rb;
             let rot = |k: usize| *data.frame_pose[frames[k].index()].rotation.to_rotation_matrix().matrix();
@@ -73,44 +89,59 @@ fn bench(c: &mut Criterion) {
                 feet_wrench: feet,
                 target: r.foot_wrench_paper,
             });
-        } else {
-            feasible.push((q.clone(), v.clone()));
         }
+        plant.step(&model, &mut data, &r.tau_ref);
     }
-    eprintln!("controller_step_qp: {} of {} states need a solve", solving.len(), states.len());
+    eprintln!(
+        "controller_step_qp: the QP solved at {} of 12001 steps of the harder variant, relaxation levels {levels:?}, \
+         {:.1} interior-point iterations per solving step",
+        solving.len(),
+        iterations as f64 / solving.len().max(1) as f64
+    );
     let mut group = c.benchmark_group("controller_step_qp");
-    for (name, set) in [("mixed", &states), ("solving", &solving), ("feasible", &feasible)] {
-        if set.is_empty() {
-            continue;
-        }
-        let mut i = 0;
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                let (q, v) = &set[i % set.len()];
-                i += 1;
-                let s = MeasuredState { q, v, hand_push_force: push };
-                let r = qp_ctl.step(&model, &mut data, 2.5, &s).unwrap();
-                std::hint::black_box(r.tau_ref[0]);
-            })
-        });
-    }
+    // The paper's wrenches feasible (the shipped scenario's case at every step): no solve.
+    let mut feasible_ctl = RnsController::new(
+        &model,
+        &mut data,
+        Gains { distribution: Distribution::Qp, ..Gains::default() },
+        &TaskSpec::default(),
+        &q0,
+        &v0,
+    )
+    .unwrap();
+    let rest = MeasuredState { q: &q0, v: &v0, hand_push_force: [Vector3::zeros(); 2] };
+    assert!(!feasible_ctl.step(&model, &mut data, 0.0, &rest).unwrap().qp.solved);
+    group.bench_function("feasible", |b| {
+        b.iter(|| {
+            let r = feasible_ctl.step(&model, &mut data, 0.0, &rest).unwrap();
+            std::hint::black_box(r.tau_ref[0]);
+        })
+    });
+    let mut i = 0;
+    group.bench_function("solving", |b| {
+        b.iter(|| {
+            let (t, q, v, push) = &solving[i % solving.len()];
+            i += 1;
+            let s = MeasuredState { q, v, hand_push_force: [*push, Vector3::zeros()] };
+            let r = qp_ctl.step(&model, &mut data, *t, &s).unwrap();
+            std::hint::black_box(r.tau_ref[0]);
+        })
+    });
     group.finish();
-    if !inputs.is_empty() {
-        let mut qp = rns_control::controller::ContactQp::new(
-            &rns_control::controller::QpSettings::default(),
-            qp_ctl.contact_qp().unwrap().polygons().clone(),
-            &inputs[0],
-        )
-        .unwrap();
-        let mut i = 0;
-        c.bench_function("contact_qp_solve", |b| {
-            b.iter(|| {
-                let out = qp.solve(&inputs[i % inputs.len()]);
-                i += 1;
-                std::hint::black_box(out.foot_wrench[0][2]);
-            })
-        });
-    }
+    let mut qp = rns_control::controller::ContactQp::new(
+        &rns_control::controller::QpSettings::default(),
+        qp_ctl.contact_qp().unwrap().polygons().clone(),
+        &inputs[0],
+    )
+    .unwrap();
+    let mut i = 0;
+    c.bench_function("contact_qp_solve", |b| {
+        b.iter(|| {
+            let out = qp.solve(&inputs[i % inputs.len()]);
+            i += 1;
+            std::hint::black_box(out.foot_wrench[0][2]);
+        })
+    });
 }
 
 criterion_group!(benches, bench);

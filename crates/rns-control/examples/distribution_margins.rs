@@ -11,10 +11,13 @@
 //!
 //! `cargo run --release -p rns-control --example distribution_margins`
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector2, Vector3, Vector6};
-use rns_control::controller::{Distribution, Gains, MeasuredState, Relaxation, RnsController};
+mod support;
+
+use nalgebra::{DVector, Matrix3, Vector2, Vector3, Vector6};
+use rns_control::controller::{Distribution, Gains, MeasuredState, RnsController};
 use rns_control::task::{SegmentSpec, TaskSpec};
-use rns_control::{frame_jacobian, frame_jacobian_dot_times_v, Configuration, Data, Model, SolePolygon};
+use rns_control::{Data, Model, SolePolygon};
+use support::exact_plant::{posture, ExactPlant};
 
 /// Running minima/maxima of the contact quantities of one kind of wrench.
 #[derive(Clone, Copy)]
@@ -58,31 +61,15 @@ struct Outcome {
     relaxed: [u32; 4],
 }
 
-fn posture(model: &Model) -> Configuration {
-    let mut q = Configuration::neutral(model);
-    let legs = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-    q.joints.rows_mut(0, 6).copy_from_slice(&legs);
-    q.joints.rows_mut(6, 6).copy_from_slice(&legs);
-    q.joints.rows_mut(12, 4).copy_from_slice(&[0.6, 0.15, 0.0, -1.2]);
-    q.joints.rows_mut(16, 4).copy_from_slice(&[1.745329, 0.0, 0.0, -0.523599]);
-    q
-}
-
 fn run(model: &Model, task: &TaskSpec, distribution: Distribution) -> Outcome {
     let mut data = Data::new(model);
-    let (nv, n) = (model.nv(), model.n_joints());
-    let mut q = posture(model);
-    let mut v = DVector::zeros(nv);
+    let q0 = posture(model);
+    let v0 = DVector::zeros(model.nv());
     let gains = Gains { distribution, ..Gains::default() };
-    let mut ctl = RnsController::new(model, &mut data, gains, task, &q, &v).unwrap();
+    let mut ctl = RnsController::new(model, &mut data, gains, task, &q0, &v0).unwrap();
     let frames = ctl.frames();
     let polygons = [model.sole_polygon(frames[0]).unwrap(), model.sole_polygon(frames[1]).unwrap()];
-    let wall_x = data.frame_pose[frames[2].index()].translation.x;
-    let feet0 = [data.frame_pose[frames[0].index()], data.frame_pose[frames[1].index()]];
-    let dt = 1e-3;
-    let mut jf = DMatrix::zeros(12, nv);
-    let mut jac = Matrix6xX::zeros(nv);
-    let mut push = Vector3::zeros();
+    let mut plant = ExactPlant::new(model, &data, frames);
     let mut out = Outcome {
         reference: Margins::new(),
         welded: Margins::new(),
@@ -95,8 +82,8 @@ fn run(model: &Model, task: &TaskSpec, distribution: Distribution) -> Outcome {
         relaxed: [0; 4],
     };
     for step in 0..=12000 {
-        let t = step as f64 * dt;
-        let s = MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] };
+        let t = step as f64 * 1e-3;
+        let s = MeasuredState { q: &plant.q, v: &plant.v, hand_push_force: [plant.push, Vector3::zeros()] };
         let r = ctl.step(model, &mut data, t, &s).unwrap().clone();
         out.peak_hand_mm = out.peak_hand_mm.max(1e3 * r.hand_position_error[0].norm());
         out.peak_force_n = out.peak_force_n.max(r.hand_force_error[0].x.abs());
@@ -104,51 +91,16 @@ fn run(model: &Model, task: &TaskSpec, distribution: Distribution) -> Outcome {
         out.final_hand_mm = 1e3 * r.hand_position_error[0].norm();
         out.final_com_mm = 1e3 * r.com_error.norm();
         out.solved += u32::from(r.qp.solved);
-        out.relaxed[Relaxation::ALL.iter().position(|&l| l == r.qp.relaxed).unwrap()] += 1;
+        out.relaxed[r.qp.relaxed.code() as usize] += 1;
         let rot = |k: usize| *data.frame_pose[frames[k].index()].rotation.to_rotation_matrix().matrix();
+        let rotations = [rot(0), rot(1)];
         for k in 0..2 {
-            out.reference.push(&rot(k), &r.foot_wrench_ref[k], &polygons[k]);
+            out.reference.push(&rotations[k], &r.foot_wrench_ref[k], &polygons[k]);
         }
-        // Plant: M ν̇ + C + G = [0; τ] + J_Fᵀ λ + J_Hᵀ f_wall, J_F ν̇ = −J̇_F ν − Baumgarte.
-        let mut rhs = -(&data.bias_velocity + &data.bias_gravity);
-        for j in 0..n {
-            rhs[6 + j] += r.tau_ref[j];
-        }
-        frame_jacobian(model, &data, frames[2], &mut jac);
-        rhs += jac.transpose() * Vector6::new(-push.x, 0.0, 0.0, 0.0, 0.0, 0.0);
-        let mut b = DVector::zeros(12);
+        let lambda = plant.step(model, &mut data, &r.tau_ref);
         for k in 0..2 {
-            frame_jacobian(model, &data, frames[k], &mut jac);
-            jf.rows_mut(6 * k, 6).copy_from(&jac);
-            let jdv = frame_jacobian_dot_times_v(model, &data, frames[k]);
-            let vel = &jac * &v;
-            let pose = data.frame_pose[frames[k].index()];
-            let dp = pose.translation.vector - feet0[k].translation.vector;
-            let dr = (pose.rotation * feet0[k].rotation.inverse()).scaled_axis();
-            let err = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
-            b.rows_mut(6 * k, 6).copy_from(&(-jdv - 40.0 * vel - 400.0 * err));
+            out.welded.push(&rotations[k], &lambda[k], &polygons[k]);
         }
-        let mut kkt = DMatrix::zeros(nv + 12, nv + 12);
-        kkt.view_mut((0, 0), (nv, nv)).copy_from(&data.mass_matrix);
-        kkt.view_mut((0, nv), (nv, 12)).copy_from(&(-jf.transpose()));
-        kkt.view_mut((nv, 0), (12, nv)).copy_from(&jf);
-        let mut full = DVector::zeros(nv + 12);
-        full.rows_mut(0, nv).copy_from(&rhs);
-        full.rows_mut(nv, 12).copy_from(&b);
-        let sol = kkt.lu().solve(&full).unwrap();
-        for k in 0..2 {
-            let lambda = Vector6::from_iterator(sol.rows(nv + 6 * k, 6).iter().copied());
-            out.welded.push(&rot(k), &lambda, &polygons[k]);
-        }
-        let acc = sol.rows(0, nv).into_owned();
-        v += acc * dt;
-        q.integrate(&v, dt);
-        rns_control::forward_kinematics(model, &mut data, &q, &v);
-        let x = data.frame_pose[frames[2].index()].translation.x;
-        frame_jacobian(model, &data, frames[2], &mut jac);
-        let xdot = (&jac * &v)[0];
-        let pen = x - wall_x;
-        push = Vector3::new(if pen > 0.0 { (1000.0 * pen + 5.0 * xdot).max(0.0) } else { 0.0 }, 0.0, 0.0);
     }
     out
 }

@@ -378,6 +378,10 @@ impl ContactQp {
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .max_iter(MAX_ITERATIONS)
+            // At most 3 refinement steps per KKT solve instead of 10: about a third less time on
+            // these small problems, and the tests still see the constraints to 1e-6 (with none,
+            // friction was off by 1e-6 relative).
+            .iterative_refinement_max_iter(3)
             .build()
             .map_err(|e| ControllerError::QpSetup(e.to_string()))?;
         let solver = DefaultSolver::new(&p, &data.q, &a, &data.b, &cones, settings)
