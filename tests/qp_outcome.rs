@@ -65,7 +65,9 @@ fn qp_moving_the_wrenches_every_step_still_meets_the_outcome() {
     c.controller.qp.cop_margin = 0.028;
     let (s, dir) = run_to(&c, "qp_outcome_margin");
     assert_papers_outcome(&s);
-    assert!(s.qp_solved_steps > 6000, "the QP solved at only {} steps", s.qp_solved_steps);
+    // Measured 6830 solving steps and 3733 with the margin dropped (the README quotes them).
+    assert!((6700..=6960).contains(&s.qp_solved_steps), "the QP solved at {} steps", s.qp_solved_steps);
+    assert!((3650..=3820).contains(&s.qp_relaxed_cop_margin_steps), "{s:?}");
     let relaxed = relaxed_column(&dir);
     let logged = relaxed.iter().filter(|&&r| r != 0).count();
     assert_eq!(logged > 0, s.qp_relaxed_steps > 0, "CSV and summary disagree: {logged} rows, {s:?}");

@@ -1,2 +1,3 @@
-//! Code shared by the examples and the benchmarks.
+//! Code shared by the examples, the benchmarks and the tests.
 pub mod exact_plant;
+pub mod margins;
