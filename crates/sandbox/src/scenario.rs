@@ -384,6 +384,7 @@ impl StepSink for RecorderSink {
             foot_wrench_left: s.foot_wrenches[1].into(),
             foot_drift: s.foot_drift,
             joint_limit_margin_violations: s.joint_limit_violations,
+            qp: r.qp,
         };
         self.recorder.push(&sample).map_err(|e| output_err(&self.csv_path, e))
     }
