@@ -209,6 +209,7 @@ pub fn probe_summary() -> RunSummary {
         foot_wrench_left: [0.0; 6],
         foot_drift: 0.0,
         joint_limit_margin_violations: 0,
+        qp: Default::default(),
     };
     rec.push(&sample).expect("a valid sample");
     rec.summary(1.0).expect("one sample pushed")
