@@ -360,7 +360,8 @@ where
     journal::write_atomic(&manifest_path, &text)
         .map_err(|source| SessionError::Write { path: manifest_path.clone(), source })?;
     let (rows_path, timing_path) = journal_paths(&dir, shard);
-    let open = |p: &Path, h: &str| Journal::open(p, h).map_err(|source| SessionError::Write { path: p.to_path_buf(), source });
+    let open =
+        |p: &Path, h: &str| Journal::open(p, h).map_err(|source| SessionError::Write { path: p.to_path_buf(), source });
     let (rows_journal, present) = open(&rows_path, &header)?;
     let (timing_journal, _) = open(&timing_path, journal::TIMING_HEADER)?;
 
@@ -392,13 +393,22 @@ where
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(run) = todo.get(i) else { break };
                 let result = run_one(run, &runner);
-                let row = columns.row(run.index, run.variant, run.config.perturbation.seed, &variants[run.variant].values, &result);
+                let row = columns.row(
+                    run.index,
+                    run.variant,
+                    run.config.perturbation.seed,
+                    &variants[run.variant].values,
+                    &result,
+                );
                 let timing = journal::timing_row(run.index, &result);
                 {
                     let mut j = journals.lock().unwrap_or_else(|p| p.into_inner());
                     if let Err(source) = j.0.append(&row).and_then(|_| j.1.append(&timing)) {
                         let path = rows_path.clone();
-                        write_error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(SessionError::Write { path, source });
+                        write_error
+                            .lock()
+                            .unwrap_or_else(|p| p.into_inner())
+                            .get_or_insert(SessionError::Write { path, source });
                         next.store(usize::MAX / 2, Ordering::Relaxed);
                     }
                 }
@@ -409,7 +419,8 @@ where
                 if !opts.quiet {
                     let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
                     let label = label(opts, &variants[run.variant]);
-                    let what = format!("run {} (variant {}, seed {})", run.index, run.variant, run.config.perturbation.seed);
+                    let what =
+                        format!("run {} (variant {}, seed {})", run.index, run.variant, run.config.perturbation.seed);
                     match &result {
                         Ok(_) => eprintln!("[sweep] {done}/{n} {what} {label}: done"),
                         Err(e) => eprintln!("[sweep] {done}/{n} {what} {label}: failed: {e}"),
@@ -475,7 +486,8 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
     };
     let mut shards: Vec<(PathBuf, Manifest)> = Vec::new();
     for dir in dirs {
-        let entries = std::fs::read_dir(dir).map_err(|e| SessionError::Sweep(format!("cannot read {}: {e}", dir.display())))?;
+        let entries =
+            std::fs::read_dir(dir).map_err(|e| SessionError::Sweep(format!("cannot read {}: {e}", dir.display())))?;
         let mut found = 0;
         let mut names: Vec<PathBuf> = entries.flatten().map(|e| e.path()).collect();
         names.sort();
@@ -489,7 +501,11 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
             let m: Manifest = serde_json::from_str(&text)
                 .map_err(|e| SessionError::Sweep(format!("{} is not a shard manifest: {e}", path.display())))?;
             if m.format != MANIFEST_FORMAT {
-                return Err(SessionError::Sweep(format!("{}: format `{}`, expected `{MANIFEST_FORMAT}`", path.display(), m.format)));
+                return Err(SessionError::Sweep(format!(
+                    "{}: format `{}`, expected `{MANIFEST_FORMAT}`",
+                    path.display(),
+                    m.format
+                )));
             }
             shards.push((dir.clone(), m));
             found += 1;
@@ -570,7 +586,12 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
     let table = robustness::write_results(out, &m0.header, &rows, &timing, metric, quiet)?;
     print!("{table}");
     if !quiet {
-        eprintln!("[sweep] merged {n} shards of sweep {} ({} runs) into {}", m0.sweep_hash, rows.len(), out.join("sweep.csv").display());
+        eprintln!(
+            "[sweep] merged {n} shards of sweep {} ({} runs) into {}",
+            m0.sweep_hash,
+            rows.len(),
+            out.join("sweep.csv").display()
+        );
     }
     Ok(())
 }
@@ -791,7 +812,10 @@ mod tests {
             let e = sweep_with(&opts, count).unwrap_err().to_string();
             assert!(e.contains(why), "{e}");
             let list = e.split("numeric metrics: ").nth(1).unwrap();
-            assert!(list.contains("final_com_error_mm") && !list.contains("_xyz") && !list.contains("second_joint,"), "{list}");
+            assert!(
+                list.contains("final_com_error_mm") && !list.contains("_xyz") && !list.contains("second_joint,"),
+                "{list}"
+            );
         }
         assert_eq!(runs.load(Ordering::Relaxed), 0, "refused before the first run");
     }
@@ -835,10 +859,10 @@ mod tests {
         for m in [1, 3] {
             sweep_with(&SweepOptions { shard: Some(Shard { m, n: 3 }), ..sharded.clone() }, ok_runner).unwrap();
         }
-        let e = merge(&[dir.clone()], None, DEFAULT_METRIC, true).unwrap_err().to_string();
+        let e = merge(std::slice::from_ref(&dir), None, DEFAULT_METRIC, true).unwrap_err().to_string();
         assert!(e.contains("missing shard 2/3"), "{e}");
         sweep_with(&SweepOptions { shard: Some(Shard { m: 2, n: 3 }), ..sharded.clone() }, ok_runner).unwrap();
-        merge(&[dir.clone()], None, DEFAULT_METRIC, true).unwrap();
+        merge(std::slice::from_ref(&dir), None, DEFAULT_METRIC, true).unwrap();
         for f in ["sweep.csv", "robustness.csv"] {
             assert_eq!(std::fs::read(dir.join(f)).unwrap(), std::fs::read(whole.join(f)).unwrap(), "{f}");
         }
@@ -861,5 +885,4 @@ mod tests {
             self
         }
     }
-
 }

@@ -61,8 +61,16 @@ fn shipped_gains_break_where_the_readme_says() {
     assert!(!passes(m_out) && near(m_out.final_com_error_mm, 2.0, 0.05), "{}", m_out.final_com_error_mm);
     // Joint-angle noise: the joint damper turns it into joint speed.
     let (n_in, n_out) = (get(2), get(3));
-    assert!(passes(n_in) && near(n_in.max_joint_speed_last_second_rad_s, 5.6e-3, 0.05), "{}", n_in.max_joint_speed_last_second_rad_s);
-    assert!(!passes(n_out) && near(n_out.max_joint_speed_last_second_rad_s, 0.014, 0.05), "{}", n_out.max_joint_speed_last_second_rad_s);
+    assert!(
+        passes(n_in) && near(n_in.max_joint_speed_last_second_rad_s, 5.6e-3, 0.05),
+        "{}",
+        n_in.max_joint_speed_last_second_rad_s
+    );
+    assert!(
+        !passes(n_out) && near(n_out.max_joint_speed_last_second_rad_s, 0.014, 0.05),
+        "{}",
+        n_out.max_joint_speed_last_second_rad_s
+    );
     // Sensor delay: fine up to 16 ms, 20 ms diverges (a joint limit) at 6.25 s.
     assert!(passes(get(4)));
     match &results[5] {

@@ -24,7 +24,8 @@ fn out_dir(name: &str) -> PathBuf {
 
 fn csv_of(config: &SandboxConfig, name: &str) -> Vec<u8> {
     let dir = out_dir(name);
-    let opts = RunOptions { out_dir: dir.clone(), render_frames: false, progress: false, write_csv: true, write_plot: false };
+    let opts =
+        RunOptions { out_dir: dir.clone(), render_frames: false, progress: false, write_csv: true, write_plot: false };
     run(config, &opts, None).unwrap();
     std::fs::read(dir.join("timeseries.csv")).unwrap()
 }
@@ -43,7 +44,8 @@ fn every_perturbation_off_is_bit_identical_to_no_section() {
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/hoap2.urdf");
     let without = text[..cut].replace("urdf = \"hoap2.urdf\"", &format!("urdf = {:?}", urdf.display().to_string()));
     std::fs::write(&absent, without).unwrap();
-    let sets = ["simulation.duration=3", "output.log_every=1", "output.frames=false"].map(|s| sandbox::config::parse_set_arg(s).unwrap());
+    let sets = ["simulation.duration=3", "output.log_every=1", "output.frames=false"]
+        .map(|s| sandbox::config::parse_set_arg(s).unwrap());
     let a = load_config(&absent, &sets).unwrap();
     let mut sets_b = sets.to_vec();
     sets_b.push(sandbox::config::parse_set_arg("perturbation.seed=987654321").unwrap());
@@ -123,8 +125,11 @@ fn noise_is_deterministic_per_seed_and_touches_only_its_channel() {
     }
     // Adding force noise leaves the angle noise of the same seed as it was (independent streams):
     // the first step's measurement is the same state plus the same draw.
-    let both =
-        watch(&["perturbation.sensing.joint_angle_noise=1e-3", "perturbation.sensing.force_noise=0.1", "perturbation.seed=1"]);
+    let both = watch(&[
+        "perturbation.sensing.joint_angle_noise=1e-3",
+        "perturbation.sensing.force_noise=0.1",
+        "perturbation.seed=1",
+    ]);
     assert_eq!(both[0].mq, angle[0].mq);
     assert_eq!(both[0].mpush, force[0].mpush);
 }
@@ -132,7 +137,10 @@ fn noise_is_deterministic_per_seed_and_touches_only_its_channel() {
 #[test]
 fn sensor_and_actuator_delays_shift_by_exactly_k_steps() {
     let (k, k2) = (3usize, 2usize);
-    let seen = watch(&[&format!("perturbation.latency.sensor_steps={k}"), &format!("perturbation.latency.actuator_steps={k2}")]);
+    let seen = watch(&[
+        &format!("perturbation.latency.sensor_steps={k}"),
+        &format!("perturbation.latency.actuator_steps={k2}"),
+    ]);
     for (n, s) in seen.iter().enumerate() {
         let past = &seen[n.saturating_sub(k)];
         assert_eq!((&s.mq, &s.mv, s.mpush), (&past.q, &past.v, past.push), "step {n}: the state of step n − {k}");
@@ -145,7 +153,11 @@ fn sensor_and_actuator_delays_shift_by_exactly_k_steps() {
 
 #[test]
 fn model_error_logs_the_truth_not_the_belief() {
-    let seen = watch(&["perturbation.model.com_offset=0.005", "perturbation.model.mass_spread_percent=20", "perturbation.seed=4"]);
+    let seen = watch(&[
+        "perturbation.model.com_offset=0.005",
+        "perturbation.model.mass_spread_percent=20",
+        "perturbation.seed=4",
+    ]);
     let model = Model::from_urdf_file(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/hoap2.urdf")).unwrap();
     let mut data = Data::new(&model);
     for s in [&seen[0], &seen[150], &seen[300]] {

@@ -20,9 +20,7 @@ use serde::{Deserialize, Serialize};
 
 pub use error::{ConfigError, Location};
 pub use load::{load_config, load_config_str, parse_set_arg, SetArg};
-pub use perturbation::{
-    FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED,
-};
+pub use perturbation::{FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED};
 pub use suggest::{did_you_mean, edit_distance};
 
 /// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).

@@ -134,13 +134,20 @@ impl FrictionConfig {
 impl PerturbationConfig {
     /// True when nothing is perturbed (the seed alone changes nothing).
     pub fn is_off(&self) -> bool {
-        self.model.is_off() && self.sensing.is_off() && self.latency == LatencyConfig::default() && self.friction.is_off()
+        self.model.is_off()
+            && self.sensing.is_off()
+            && self.latency == LatencyConfig::default()
+            && self.friction.is_off()
     }
 
     /// Range checks; `dt` is `simulation.dt` (the filter's cut-off is bounded by Nyquist).
     pub(crate) fn validate(&self, dt: f64) -> Result<(), ConfigError> {
         if self.seed > MAX_SEED {
-            return Err(ConfigError::invalid("perturbation.seed", self.seed, "is out of range; allowed: 0 ..= 2^63 - 1"));
+            return Err(ConfigError::invalid(
+                "perturbation.seed",
+                self.seed,
+                "is out of range; allowed: 0 ..= 2^63 - 1",
+            ));
         }
         let m = &self.model;
         range("perturbation.model.mass_scale", m.mass_scale, 0.1, 10.0, "")?;
@@ -192,7 +199,13 @@ impl PerturbationConfig {
     }
 }
 
-fn range<T: PartialOrd + std::fmt::Display + Copy>(key: &str, v: T, lo: T, hi: T, unit: &str) -> Result<(), ConfigError> {
+fn range<T: PartialOrd + std::fmt::Display + Copy>(
+    key: &str,
+    v: T,
+    lo: T,
+    hi: T,
+    unit: &str,
+) -> Result<(), ConfigError> {
     if v < lo || v > hi {
         return Err(ConfigError::invalid(key, v, format!("is out of range; allowed: {lo} ..= {hi}{unit}")));
     }
@@ -226,10 +239,18 @@ mod tests {
     fn bad_values_name_the_key_and_the_range() {
         for (text, key, words) in [
             ("[perturbation.model]\nmass_scale = 0.0", "perturbation.model.mass_scale", "0.1 ..= 10"),
-            ("[perturbation.sensing]\njoint_angle_noise = -1e-3", "perturbation.sensing.joint_angle_noise", "0 ..= 1 rad"),
+            (
+                "[perturbation.sensing]\njoint_angle_noise = -1e-3",
+                "perturbation.sensing.joint_angle_noise",
+                "0 ..= 1 rad",
+            ),
             ("[perturbation.sensing]\nforce_cutoff_hz = 600.0", "perturbation.sensing.force_cutoff_hz", "= 500 Hz"),
             ("[perturbation.latency]\nsensor_steps = 1001", "perturbation.latency.sensor_steps", "0 ..= 1000"),
-            ("[perturbation.friction]\ncoulomb_per_joint = [0.1, 0.2]", "perturbation.friction.coulomb_per_joint", "20 values"),
+            (
+                "[perturbation.friction]\ncoulomb_per_joint = [0.1, 0.2]",
+                "perturbation.friction.coulomb_per_joint",
+                "20 values",
+            ),
         ] {
             let e = load_config_str(text, "t.toml", &[]).unwrap_err();
             assert_eq!(e.key(), Some(key), "{e}");
@@ -249,7 +270,10 @@ mod tests {
         f.viscous_per_joint = (0..N_JOINTS).map(|j| j as f64).collect();
         let p = f.per_joint(N_JOINTS);
         assert_eq!(p[5], (0.1, 5.0));
-        let c = SandboxConfig { perturbation: PerturbationConfig { friction: f, ..Default::default() }, ..Default::default() };
+        let c = SandboxConfig {
+            perturbation: PerturbationConfig { friction: f, ..Default::default() },
+            ..Default::default()
+        };
         c.validate().unwrap();
     }
 }

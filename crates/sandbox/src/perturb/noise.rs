@@ -81,10 +81,22 @@ mod tests {
 
     #[test]
     fn streams_are_deterministic_and_independent() {
-        let a: Vec<f64> = { let mut n = Noise::new(5, Stream::Force); (0..8).map(|_| n.gaussian()).collect() };
-        let b: Vec<f64> = { let mut n = Noise::new(5, Stream::Force); (0..8).map(|_| n.gaussian()).collect() };
-        let c: Vec<f64> = { let mut n = Noise::new(5, Stream::JointAngle); (0..8).map(|_| n.gaussian()).collect() };
-        let d: Vec<f64> = { let mut n = Noise::new(6, Stream::Force); (0..8).map(|_| n.gaussian()).collect() };
+        let a: Vec<f64> = {
+            let mut n = Noise::new(5, Stream::Force);
+            (0..8).map(|_| n.gaussian()).collect()
+        };
+        let b: Vec<f64> = {
+            let mut n = Noise::new(5, Stream::Force);
+            (0..8).map(|_| n.gaussian()).collect()
+        };
+        let c: Vec<f64> = {
+            let mut n = Noise::new(5, Stream::JointAngle);
+            (0..8).map(|_| n.gaussian()).collect()
+        };
+        let d: Vec<f64> = {
+            let mut n = Noise::new(6, Stream::Force);
+            (0..8).map(|_| n.gaussian()).collect()
+        };
         assert_eq!(a, b);
         assert_ne!(a, c);
         assert_ne!(a, d);

@@ -74,7 +74,14 @@ pub struct Sensor {
 
 impl Sensor {
     /// The sensor of `cfg` with a delay of `delay_steps`, for states shaped like `q0`, `v0`.
-    pub fn new(cfg: &SensingConfig, delay_steps: usize, seed: u64, dt: f64, q0: &Configuration, v0: &DVector<f64>) -> Self {
+    pub fn new(
+        cfg: &SensingConfig,
+        delay_steps: usize,
+        seed: u64,
+        dt: f64,
+        q0: &Configuration,
+        v0: &DVector<f64>,
+    ) -> Self {
         let blank = Measurement { q: q0.clone(), v: v0.clone(), hand_push_force: Vector3::zeros() };
         Self {
             angle: Channel::new(cfg.joint_angle_noise, seed, Stream::JointAngle),

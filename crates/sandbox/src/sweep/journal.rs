@@ -63,7 +63,14 @@ impl Columns {
     }
 
     /// The row of one run, with its newline.
-    pub fn row(&self, index: usize, variant: usize, seed: u64, values: &[String], result: &Result<RunSummary, String>) -> String {
+    pub fn row(
+        &self,
+        index: usize,
+        variant: usize,
+        seed: u64,
+        values: &[String],
+        result: &Result<RunSummary, String>,
+    ) -> String {
         let mut row = vec![index.to_string(), variant.to_string(), seed.to_string()];
         row.extend(values.iter().cloned());
         match result {
@@ -104,7 +111,8 @@ pub fn timing_row(index: usize, result: &Result<RunSummary, String>) -> String {
     match result {
         Ok(s) => {
             let w = if s.wall_time_s.is_finite() { num.format(s.wall_time_s).to_string() } else { String::new() };
-            let r = if s.real_time_factor.is_finite() { num.format(s.real_time_factor).to_string() } else { String::new() };
+            let r =
+                if s.real_time_factor.is_finite() { num.format(s.real_time_factor).to_string() } else { String::new() };
             format!("{index},{w},{r}\n")
         }
         Err(_) => format!("{index},,\n"),
@@ -173,7 +181,8 @@ impl Journal {
     /// the complete rows are returned by run index.
     pub fn open(path: &Path, header: &str) -> io::Result<(Journal, BTreeMap<usize, String>)> {
         let err = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", path.display()));
-        let mut file = OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(err)?;
+        let mut file =
+            OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(err)?;
         let mut text = String::new();
         file.read_to_string(&mut text).map_err(err)?;
         let mut rows = BTreeMap::new();
@@ -203,7 +212,8 @@ impl Journal {
 
 /// The complete rows of the journal at `path` by run index (a torn last line is ignored).
 pub fn read_rows(path: &Path, header: &str) -> io::Result<BTreeMap<usize, String>> {
-    let text = std::fs::read_to_string(path).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
     let complete = text.rfind('\n').map_or(0, |i| i + 1);
     parse_rows(&text[..complete], header, path)
 }

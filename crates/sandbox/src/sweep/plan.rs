@@ -90,13 +90,17 @@ pub fn shard_from_env(count: Option<usize>, env: impl Fn(&str) -> Option<String>
     let num = |name: &str| -> Result<Option<usize>, String> {
         match env(name) {
             None => Ok(None),
-            Some(v) => v.trim().parse().map(Some).map_err(|_| format!("--shard-from-env: {name}={v:?} is not a whole number")),
+            Some(v) => {
+                v.trim().parse().map(Some).map_err(|_| format!("--shard-from-env: {name}={v:?} is not a whole number"))
+            }
         }
     };
     let (m, n) = if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
         if let Some(step) = num("SLURM_ARRAY_TASK_STEP")? {
             if step != 1 {
-                return Err(format!("--shard-from-env: SLURM_ARRAY_TASK_STEP={step}; use a contiguous array (--array=1-N)"));
+                return Err(format!(
+                    "--shard-from-env: SLURM_ARRAY_TASK_STEP={step}; use a contiguous array (--array=1-N)"
+                ));
             }
         }
         let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
@@ -105,20 +109,26 @@ pub fn shard_from_env(count: Option<usize>, env: impl Fn(&str) -> Option<String>
                 return Err(format!("--shard-count {c} but the Slurm array has SLURM_ARRAY_TASK_COUNT={s} tasks"))
             }
             (Some(c), _) | (None, Some(c)) => c,
-            (None, None) => return Err("--shard-from-env: SLURM_ARRAY_TASK_COUNT is not set; give --shard-count N".into()),
+            (None, None) => {
+                return Err("--shard-from-env: SLURM_ARRAY_TASK_COUNT is not set; give --shard-count N".into())
+            }
         };
         if id < min {
             return Err(format!("--shard-from-env: SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"));
         }
         (id - min + 1, n)
     } else if let Some(index) = num("JOB_COMPLETION_INDEX")? {
-        let n = count.ok_or("--shard-from-env with JOB_COMPLETION_INDEX (Kubernetes): give --shard-count N, the Job's completions")?;
+        let n = count.ok_or(
+            "--shard-from-env with JOB_COMPLETION_INDEX (Kubernetes): give --shard-count N, the Job's completions",
+        )?;
         (index + 1, n)
     } else {
         return Err("--shard-from-env: neither SLURM_ARRAY_TASK_ID (Slurm job array) nor JOB_COMPLETION_INDEX (Kubernetes Indexed Job) is set".into());
     };
     if n == 0 || m > n {
-        return Err(format!("--shard-from-env: shard {m} of {n} does not exist (the index is 1-based after conversion, 1 ..= n)"));
+        return Err(format!(
+            "--shard-from-env: shard {m} of {n} does not exist (the index is 1-based after conversion, 1 ..= n)"
+        ));
     }
     Ok(Shard { m, n })
 }
@@ -197,9 +207,11 @@ mod tests {
         let env = |pairs: &'static [(&'static str, &'static str)]| {
             move |k: &str| pairs.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string())
         };
-        let slurm1 = env(&[("SLURM_ARRAY_TASK_ID", "3"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_COUNT", "4")]);
+        let slurm1 =
+            env(&[("SLURM_ARRAY_TASK_ID", "3"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_COUNT", "4")]);
         assert_eq!(shard_from_env(None, slurm1).unwrap(), Shard { m: 3, n: 4 });
-        let slurm0 = env(&[("SLURM_ARRAY_TASK_ID", "0"), ("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_COUNT", "4")]);
+        let slurm0 =
+            env(&[("SLURM_ARRAY_TASK_ID", "0"), ("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_COUNT", "4")]);
         assert_eq!(shard_from_env(None, slurm0).unwrap(), Shard { m: 1, n: 4 });
         let mismatch = env(&[("SLURM_ARRAY_TASK_ID", "0"), ("SLURM_ARRAY_TASK_COUNT", "4")]);
         assert!(shard_from_env(Some(3), mismatch).unwrap_err().contains("--shard-count 3"));

@@ -153,7 +153,15 @@ pub fn robustness_csv(table: &Table) -> String {
     let mut out = String::new();
     push_row(&mut out, &header);
     let mut num = ryu::Buffer::new();
-    let mut f = |x: f64| if x.is_finite() { num.format(x).to_string() } else if x.is_nan() { String::new() } else { "inf".into() };
+    let mut f = |x: f64| {
+        if x.is_finite() {
+            num.format(x).to_string()
+        } else if x.is_nan() {
+            String::new()
+        } else {
+            "inf".into()
+        }
+    };
     for s in &stats {
         let mut row = vec![s.variant.clone()];
         row.extend(s.values.iter().cloned());
@@ -176,7 +184,8 @@ pub fn robustness_table(table: &Table) -> String {
     let (stats, feasible) = stats(table);
     let mut out = String::new();
     let keys = table.keys().join(" ");
-    let _ = write!(out, "{:<8} {:<24} {:>5} {:>6}", "variant", if keys.is_empty() { "-" } else { &keys }, "runs", "failed");
+    let _ =
+        write!(out, "{:<8} {:<24} {:>5} {:>6}", "variant", if keys.is_empty() { "-" } else { &keys }, "runs", "failed");
     for (_, _, n) in CRITERIA {
         let _ = write!(out, " {:>6}", n);
     }
@@ -261,7 +270,9 @@ fn plots(dir: &Path, table: &Table, key: &str, metric: &str, quiet: bool) -> Res
         let mut v: Vec<f64> = table
             .rows
             .iter()
-            .filter(|r| r.get(variant_col) == Some(&s.variant) && status.and_then(|c| r.get(c)).is_some_and(|x| x == "ok"))
+            .filter(|r| {
+                r.get(variant_col) == Some(&s.variant) && status.and_then(|c| r.get(c)).is_some_and(|x| x == "ok")
+            })
             .map(|r| table.num(r, mc))
             .filter(|y| !y.is_nan())
             .collect();
@@ -330,13 +341,20 @@ mod tests {
     #[test]
     fn feasibility_counts_where_the_summary_reports_it() {
         let header = "run,variant,seed,status,final_hand_position_error_mm,final_hand_force_error_n,final_com_error_mm,max_joint_speed_last_second_rad_s,feasible,error\n";
-        let rows: BTreeMap<usize, String> =
-            [(0, "0,0,0,ok,0.1,0.01,0.1,0.001,true,\n".to_string()), (1, "1,0,1,ok,0.1,0.01,0.1,0.001,false,\n".to_string())]
-                .into_iter()
-                .collect();
+        let rows: BTreeMap<usize, String> = [
+            (0, "0,0,0,ok,0.1,0.01,0.1,0.001,true,\n".to_string()),
+            (1, "1,0,1,ok,0.1,0.01,0.1,0.001,false,\n".to_string()),
+        ]
+        .into_iter()
+        .collect();
         let csv = robustness_csv(&Table::parse(header, &rows));
         let lines: Vec<&str> = csv.lines().collect();
-        assert!(lines[0].starts_with("variant,runs,failed,pass_hand,pass_force,pass_com,pass_speed,pass_feasible,pass_all,"), "{}", lines[0]);
+        assert!(
+            lines[0]
+                .starts_with("variant,runs,failed,pass_hand,pass_force,pass_com,pass_speed,pass_feasible,pass_all,"),
+            "{}",
+            lines[0]
+        );
         assert!(lines[1].starts_with("0,2,0,1.0,1.0,1.0,1.0,0.5,0.5,"), "{}", lines[1]);
     }
 }
