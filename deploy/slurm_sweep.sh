@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Slurm job array: 4 shards of one sweep, then a dependent merge job.
 #
-#   sbatch deploy/slurm_sweep.sh              # submits the array and the merge
+#   bash deploy/slurm_sweep.sh     # on the login node: submits the array and a dependent merge job
+#   sbatch deploy/slurm_sweep.sh   # the array alone; merge later with: sandbox sweep merge "$OUT"
 #
 # Shard m of the array runs `sandbox sweep ... --shard-from-env`: m = SLURM_ARRAY_TASK_ID -
 # SLURM_ARRAY_TASK_MIN + 1 and n = SLURM_ARRAY_TASK_COUNT, so --array=1-4 and --array=0-3 both work.

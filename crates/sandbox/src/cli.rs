@@ -279,6 +279,33 @@ mod tests {
         assert!(e.contains("bad --set argument `nokey`"), "{e}");
         assert!(Cli::try_parse_from(["sandbox", "--frames"]).is_err(), "--frames needs --watch");
         assert!(Cli::try_parse_from(["sandbox", "sweep"]).is_err(), "sweep needs --vary");
+        let cli =
+            Cli::try_parse_from(["sandbox", "sweep", "--vary", "controller.k_d=1", "--seeds", "3", "--shard", "2/4"])
+                .unwrap();
+        match cli.command {
+            Some(Command::Sweep(a)) => {
+                assert_eq!((a.seeds, a.shard), (3, Some(crate::sweep::Shard { m: 2, n: 4 })));
+                assert!(a.command.is_none());
+            }
+            None => panic!("sweep expected"),
+        }
+        let cli = Cli::try_parse_from(["sandbox", "sweep", "merge", "a", "b", "--out", "m"]).unwrap();
+        match cli.command {
+            Some(Command::Sweep(SweepArgs { command: Some(SweepCommand::Merge(m)), .. })) => {
+                assert_eq!(m.dirs, [PathBuf::from("a"), PathBuf::from("b")]);
+                assert_eq!(cli.out.as_deref(), Some(Path::new("m")));
+            }
+            _ => panic!("sweep merge expected"),
+        }
+        for bad in [
+            &["sandbox", "sweep", "--vary", "x.y=1", "--shard", "5/4"][..],
+            &["sandbox", "sweep", "--vary", "x.y=1", "--shard", "1/2", "--shard-from-env"],
+            &["sandbox", "sweep", "--vary", "x.y=1", "--shard-count", "4"],
+            &["sandbox", "sweep", "--vary", "x.y=1", "--seeds", "0"],
+            &["sandbox", "sweep", "merge"],
+        ] {
+            assert!(Cli::try_parse_from(bad).is_err(), "{bad:?}");
+        }
     }
 
     #[test]

@@ -217,3 +217,40 @@ fn rapier_joint_friction_follows_the_shared_law() {
     let still = step(vec![JointFriction { coulomb: 0.1, viscous: 0.01 }; n], 0.0);
     assert!(still.amax() < 1e-12, "{}", still.amax());
 }
+
+/// Every knob on at once: `config_used.toml` records the seed and every value, and running it
+/// again gives the same CSV bit for bit.
+#[test]
+fn config_used_reproduces_a_perturbed_run_bit_for_bit() {
+    let sets = [
+        "simulation.duration=1",
+        "output.log_every=1",
+        "output.frames=false",
+        "perturbation.seed=31",
+        "perturbation.model.mass_spread_percent=2",
+        "perturbation.model.com_offset=0.001",
+        "perturbation.model.armature_scale=0.8",
+        "perturbation.sensing.joint_angle_noise=2e-4",
+        "perturbation.sensing.joint_velocity_noise=1e-3",
+        "perturbation.sensing.base_orientation_noise=1e-4",
+        "perturbation.sensing.force_noise=0.02",
+        "perturbation.sensing.force_cutoff_hz=100",
+        "perturbation.sensing.encoder_counts=100000",
+        "perturbation.latency.sensor_steps=2",
+        "perturbation.latency.actuator_steps=1",
+        "perturbation.friction.coulomb=0.002",
+        "perturbation.friction.viscous=0.001",
+    ]
+    .map(|s| sandbox::config::parse_set_arg(s).unwrap());
+    let first = load_config(&shipped_path(), &sets).unwrap();
+    let a = csv_of(&first, "perturbed_a");
+    let used = Path::new(env!("CARGO_TARGET_TMPDIR")).join("perturbed_a/config_used.toml");
+    let text = std::fs::read_to_string(&used).unwrap();
+    assert!(text.contains("seed = 31") && text.contains("encoder_counts = 100000"), "{text}");
+    let again = load_config(&used, &[]).unwrap();
+    assert_eq!(again, first);
+    let b = csv_of(&again, "perturbed_b");
+    assert!(a == b, "config_used.toml must reproduce the perturbed run");
+    let plain = csv_of(&load_config(&shipped_path(), &sets[..3]).unwrap(), "perturbed_plain");
+    assert!(a != plain, "the perturbations change the run");
+}
