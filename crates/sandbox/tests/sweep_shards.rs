@@ -1,6 +1,7 @@
 //! Sharded sweeps with real processes of the `sandbox` binary (README "Sharding"): four shards in
 //! parallel and a merge give the bytes of the one-machine sweep; a shard killed mid-run resumes
-//! without redoing its finished runs, and the merge refuses until it is complete.
+//! without redoing its finished runs, and the merge refuses until it is complete; a killed whole
+//! sweep keeps its finished rows in sweep.csv and `--resume` completes it.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -86,6 +87,23 @@ fn four_parallel_shards_merge_into_the_single_run_and_a_killed_shard_resumes() {
     assert!(log.contains(&format!("{} runs ({rows_before} already done)", 4 - rows_before)), "{log}");
     ok(merge(&[&a, &b]), "merge after the resume");
     same_files(&single, &a);
+
+    // A whole sweep killed after its first row keeps that row in sweep.csv; --resume runs only
+    // the missing runs and ends with the one-machine bytes.
+    let killed = dir("shards_killed_whole");
+    let mut child = sweep(&killed, &[]).spawn().unwrap();
+    let whole_csv = killed.join("sweep.csv");
+    let start = Instant::now();
+    while std::fs::read_to_string(&whole_csv).map_or(0, |t| t.matches('\n').count()) < 2 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no row appeared");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let kept = std::fs::read_to_string(&whole_csv).unwrap();
+    assert!(kept.starts_with("run,variant,seed,controller.k_d,status,") && kept.matches('\n').count() >= 2, "{kept}");
+    ok(sweep(&killed, &["--resume"]).output().unwrap(), "resumed sweep");
+    same_files(&single, &killed);
 
     // A shard of another sweep definition is refused by the merge.
     let other = dir("shards_other");
