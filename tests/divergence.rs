@@ -36,11 +36,12 @@ fn exploding_gains_stop_on_a_non_finite_state() {
 
 #[test]
 fn a_joint_beyond_its_limit_stops_the_run() {
-    // A 150 mm CoM stroke drives the ankle roll past its ±24° range.
-    let (code, msg, out) = run("limit", &["task.com.y=[{start=0.0,end=5.0,to=0.15},{start=5.0,end=10.0,to=0.0}]"]);
+    // Lowering the CoM by 80 mm in 2 s bends the ankles past their ±60° pitch range. (A CoM
+    // target outside the support polygon, the old way to get here, is now refused before the run.)
+    let (code, msg, out) = run("limit", &["task.com.z=[{start=0.0,end=2.0,to=-0.08}]"]);
     assert_ne!(code, 0);
     assert!(msg.contains("beyond its limit") && msg.contains("simulation.joint_limit_margin"), "{msg}");
-    assert!(msg.contains("simulation stopped at t = 2."), "{msg}");
+    assert!(msg.contains("simulation stopped at t = 1.") && msg.contains("LEG5"), "{msg}");
     assert_kept_csv(&out, &msg);
 }
 

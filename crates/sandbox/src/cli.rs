@@ -1,8 +1,9 @@
 //! The `sandbox` command line: one run, `--watch`, and `sweep`.
 //!
-//! Bad input (config, URDF, flags) is rejected before anything runs, with exit status 1 and a
-//! message naming the file, line, column, key and what is allowed; clap's usage errors exit
-//! with status 2.
+//! Bad input (config, URDF, flags) is rejected before anything runs, with a message naming the
+//! file, line, column, key and what is allowed. Exit status (`--help`, README): 0 done, 1 the
+//! configuration or the run failed, 2 the command line is malformed. Nothing is printed with
+//! `println!`: see [`crate::console`].
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -13,7 +14,7 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::config::{parse_set_arg, SetArg};
 use crate::scenario::{self, RunOptions};
-use crate::session::{config_path, load_checked, write_config_used, Overrides, SessionError};
+use crate::session::{begin_run, config_path, load_checked, Overrides, SessionError};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -25,7 +26,17 @@ Examples:
   sandbox sweep --vary wall.stiffness=500,1000 --vary controller.right_hand.k_hf=[0.5,0,0],[1,0,0]
 
 Keys are documented in assets/sandbox.toml. A --set value is a TOML value (0.002, [1, 2, 3],
-\"text\") or a bare word taken as a string (wall.model=rapier-contact).";
+\"text\") or a bare word taken as a string (wall.model=rapier-contact).
+
+Output folder: a run first removes what the previous run of its folder wrote, and refuses a
+folder another run is using. `sandbox --config out/config_used.toml` writes to out-rerun/.
+
+Exit status:
+  0  done (a sweep: at least one variant ran)
+  1  the configuration, the model or the task is invalid (in the file or in a --set/--vary
+     value), the output folder cannot be used, the job is too large (--yes), or the run failed
+  2  the command line is malformed: unknown flag, missing value, a --set/--vary that is not
+     KEY=VALUE with a TOML value";
 
 /// HOAP-2 under the Reaction Null-Space motion/force controller, simulated in Rapier.
 ///
@@ -65,6 +76,11 @@ pub struct Cli {
     /// --frames) and prints the summary table with the change from the previous run.
     #[arg(long, short = 'w')]
     pub watch: bool,
+
+    /// Start a job estimated above 10 GB of files or 1 hour of run time (without it, such a
+    /// job is refused; a job that does not fit on the free disk is refused either way).
+    #[arg(long, short = 'y', global = true)]
+    pub yes: bool,
 
     /// With --watch: also render frames and the contact sheet on every run.
     #[arg(long, requires = "watch")]
@@ -119,7 +135,7 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let _ = std::io::stdout().flush();
-            eprintln!("error: {e}");
+            crate::console::err(format!("error: {}", crate::console::error_text(&e.to_string())));
             ExitCode::FAILURE
         }
     }
@@ -144,6 +160,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 jobs: args.jobs.map(|j| j as usize),
                 metric: args.metric.clone(),
                 quiet: cli.quiet,
+                yes: cli.yes,
             })
         }
         None if cli.watch => {
@@ -158,16 +175,24 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
             };
             crate::watch::watch(&opts, &mut std::io::stdout(), scenario::run)
         }
-        None => run_once(&path, &cli.set, &overrides, cli.quiet),
+        None => run_once(&path, &cli.set, &overrides, cli.quiet, cli.yes),
     }
 }
 
-fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) -> Result<(), SessionError> {
+fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool, yes: bool) -> Result<(), SessionError> {
     let config = load_checked(path, sets, overrides)?;
     let out_dir = config.output.dir.clone();
-    let used = write_config_used(&config, &out_dir)?;
+    let estimate = crate::budget::run_estimate(&config);
+    crate::budget::check(&estimate, &out_dir, yes, "this run", &crate::budget::run_description(&config))
+        .map_err(SessionError::TooLarge)?;
+    let (_folder, used) = begin_run(&config)?;
     if !quiet {
-        println!("config: {}\noutputs: {} (config used: {})", path.display(), out_dir.display(), used.display());
+        crate::console::out(format_args!(
+            "config: {}\noutputs: {} (config used: {})",
+            path.display(),
+            out_dir.display(),
+            used.display()
+        ));
     }
     let opts = RunOptions {
         out_dir,
@@ -177,7 +202,7 @@ fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) ->
         write_plot: config.output.plot,
     };
     let summary = scenario::run(&config, &opts, None)?;
-    print!("{}", summary.print_table(None));
+    crate::console::out_raw(summary.print_table(None));
     Ok(())
 }
 

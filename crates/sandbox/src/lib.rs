@@ -8,6 +8,27 @@
 //! [`plant`] → [`scenario`] → [`output`] and [`frames`]/[`render`]; [`config`], [`session`],
 //! [`watch`] and [`sweep`] drive it, and [`cli`] parses the command line on top of them.
 
+// Printing never panics: `println!`, `print!`, `eprintln!` and `eprint!` panic when the stream
+// is closed (`sandbox | head -1`), which would kill a run halfway. Inside this crate they are
+// these versions (macros defined here are in scope in every module below), which drop the text
+// instead; see `console`.
+#[allow(unused_macros)]
+macro_rules! println {
+    ($($arg:tt)*) => { $crate::console::out(format_args!($($arg)*)) };
+}
+#[allow(unused_macros)]
+macro_rules! print {
+    ($($arg:tt)*) => { $crate::console::out_raw(format_args!($($arg)*)) };
+}
+#[allow(unused_macros)]
+macro_rules! eprintln {
+    ($($arg:tt)*) => { $crate::console::err(format_args!($($arg)*)) };
+}
+#[allow(unused_macros)]
+macro_rules! eprint {
+    ($($arg:tt)*) => { $crate::console::err_raw(format_args!($($arg)*)) };
+}
+
 // The physics and the run.
 pub mod plant;
 pub mod scenario;
@@ -18,7 +39,11 @@ pub mod output;
 pub mod render;
 
 // How users drive it: the config, what run/watch/sweep share, and the command line on top.
+pub mod budget;
 pub mod config;
+pub mod console;
+pub mod outdir;
+pub mod preflight;
 pub mod session;
 pub mod sweep;
 pub mod watch;

@@ -65,6 +65,9 @@ pub enum RunError {
     /// The simulation diverged; what was logged so far is kept.
     #[error("simulation stopped at t = {t:.3} s: {quantity}. {kept}")]
     Diverged { t: f64, quantity: String, kept: String },
+    /// The output folder cannot take the run (in use by another run, a file, not writable).
+    #[error("{0}")]
+    Folder(#[from] crate::outdir::FolderError),
 }
 
 fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
@@ -366,7 +369,48 @@ impl StepSink for FrameSink<'_> {
 /// Runs the scenario of `config`, writing into `opts.out_dir`: `timeseries.csv`, `summary.json`,
 /// `fig2.png`, `config_used.toml`, and with frames `frames/frame_NNNNN.png` and
 /// `contact_sheet.png`. `cancel` is checked every control step.
+///
+/// The folder is begun as a run folder first ([`crate::outdir::RunFolder`]: locked against a
+/// second run, the previous run's files removed). A run that fails after that still writes
+/// `summary.json`, with `"status": "failed"`, the reason, the time and the metrics so far.
 pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool>) -> Result<RunSummary, RunError> {
+    let folder = crate::outdir::RunFolder::begin(&opts.out_dir)?;
+    let mut partial = PartialRun::default();
+    let result = run_in_folder(config, opts, cancel, &mut partial);
+    if let Err(e) = &result {
+        partial.write_failed_summary(config, &opts.out_dir, e);
+    }
+    drop(folder);
+    result
+}
+
+/// What a run knew when it stopped, for the `summary.json` of a failed run.
+#[derive(Default)]
+struct PartialRun {
+    /// The metrics of the samples so far (`None` before the first step).
+    summary: Option<RunSummary>,
+    /// The simulated time the simulation stopped at, if it diverged.
+    stopped_at_t_s: Option<f64>,
+}
+
+impl PartialRun {
+    fn write_failed_summary(&self, config: &SandboxConfig, out: &Path, e: &RunError) {
+        if !config.output.summary {
+            return;
+        }
+        let t = self.stopped_at_t_s.or(self.summary.as_ref().map(|s| s.sim_time_s));
+        let outcome = crate::output::RunOutcome::failed(crate::console::error_text(&e.to_string()), t);
+        // Best effort: the run's own error is the one to report.
+        let _ = crate::output::write_outcome_json(&out.join("summary.json"), &outcome, self.summary.as_ref());
+    }
+}
+
+fn run_in_folder(
+    config: &SandboxConfig,
+    opts: &RunOptions,
+    cancel: Option<&AtomicBool>,
+    partial: &mut PartialRun,
+) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     let out = &opts.out_dir;
     std::fs::create_dir_all(out).map_err(|e| output_err(out, e))?;
@@ -422,6 +466,10 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         simulate(&mut setup, config, steps, cancel, &progress, &mut sinks)
     };
     progress.finish_and_clear();
+    partial.summary = recorder.recorder.summary(started.elapsed().as_secs_f64());
+    if let Err(Stop::Diverged { t, .. }) = &result {
+        partial.stopped_at_t_s = Some(*t);
+    }
     let frames = pipeline.map(|p| p.finish());
     match result {
         Ok(()) => {}

@@ -32,6 +32,12 @@ pub enum SessionError {
     /// A sweep could not be set up or finished.
     #[error("{0}")]
     Sweep(String),
+    /// The output folder cannot take the run (another run has it, it is a file, ...).
+    #[error("{0}")]
+    Folder(#[from] crate::outdir::FolderError),
+    /// The job is larger than the user agreed to, or than the free disk.
+    #[error("{0}")]
+    TooLarge(String),
 }
 
 /// Command-line overrides applied on top of the loaded config.
@@ -61,7 +67,82 @@ pub fn load_checked(path: &Path, sets: &[SetArg], overrides: &Overrides) -> Resu
     if let Some(out) = &overrides.out {
         config.output.dir = out.clone();
     }
+    if let Some(note) = keep_config_folder(path, &mut config, overrides.out.is_some())? {
+        crate::console::err(format!("note: {note}"));
+    }
+    warn_about_meshes_once(&config.robot.urdf);
     Ok(config)
+}
+
+/// The sibling folder a run of a config that lives in its own output folder writes to.
+pub fn rerun_dir(dir: &Path) -> PathBuf {
+    let name = dir.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    dir.with_file_name(format!("{name}-rerun"))
+}
+
+/// A run clears its output folder first, so it must not run into the folder that holds its
+/// own config file (`sandbox --config out/config_used.toml` reproducing the run in `out/`).
+/// With `--out` given, that is refused; otherwise the outputs go to the sibling
+/// [`rerun_dir`] (`out-rerun/`), and the note saying so is returned.
+fn keep_config_folder(
+    path: &Path,
+    config: &mut SandboxConfig,
+    explicit_out: bool,
+) -> Result<Option<String>, ConfigError> {
+    let (Ok(file), Ok(dir)) = (std::fs::canonicalize(path), std::fs::canonicalize(&config.output.dir)) else {
+        return Ok(None); // a folder that does not exist yet holds no config
+    };
+    if !file.starts_with(&dir) {
+        return Ok(None);
+    }
+    let out = config.output.dir.clone();
+    if explicit_out {
+        return Err(ConfigError::Syntax {
+            location: None,
+            message: format!(
+                "--out {} holds the config file being run ({}), and a run first removes the previous run's \
+                 files from its folder; give another folder, e.g. --out {}",
+                out.display(),
+                path.display(),
+                rerun_dir(&out).display()
+            ),
+        });
+    }
+    let sibling = rerun_dir(&out);
+    config.output.dir = sibling.clone();
+    Ok(Some(format!(
+        "{} is inside the output folder {}; this run writes to {} instead, so the run it came from stays \
+         (give --out to choose)",
+        path.display(),
+        out.display(),
+        sibling.display()
+    )))
+}
+
+/// Prints the `<mesh>` warning of a URDF ([`crate::preflight::mesh_warning`]) the first time
+/// this process loads it (a sweep loads it once per variant, `--watch` once per save).
+fn warn_about_meshes_once(urdf: &Path) {
+    static WARNED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+    let mut warned = WARNED.lock().unwrap_or_else(|p| p.into_inner());
+    if warned.iter().any(|p| p == urdf) {
+        return;
+    }
+    warned.push(urdf.to_path_buf());
+    if let Ok(model) = rns_control::Model::from_urdf_file(urdf) {
+        if let Some(w) = crate::preflight::mesh_warning(&model) {
+            crate::console::err(format!("warning: {w}"));
+        }
+    }
+}
+
+/// Begins the run of `config` in its output folder ([`crate::outdir::RunFolder::begin`]: the
+/// lock taken, the previous run's files removed) and writes `config_used.toml` there. Keep the
+/// handle for as long as the run lasts.
+pub fn begin_run(config: &SandboxConfig) -> Result<(crate::outdir::RunFolder, PathBuf), SessionError> {
+    let dir = &config.output.dir;
+    let folder = crate::outdir::RunFolder::begin(dir)?;
+    let used = write_config_used(config, dir)?;
+    Ok((folder, used))
 }
 
 /// The config file to use: `--config`, else `assets/sandbox.toml` in the current folder, else

@@ -93,6 +93,8 @@ pub struct SweepOptions {
     pub metric: String,
     /// No per-variant progress lines.
     pub quiet: bool,
+    /// `--yes`: start even when the estimate is above the confirmation thresholds.
+    pub yes: bool,
 }
 
 /// One variant of the grid.
@@ -169,7 +171,22 @@ where
     }
     let base = load_checked(&opts.config_path, &opts.sets, &Overrides { out: opts.out.clone(), no_render: true })?;
     let base_out = base.output.dir.clone();
+    // Before building the variants (10,000 of them take a while to check): what it will cost.
+    let count = opts.vary.iter().map(|v| v.values.len()).fold(1usize, |n, k| n.saturating_mul(k));
+    if count <= MAX_VARIANTS {
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        // Variants write neither frames nor the CSV.
+        let mut variant = base.clone();
+        variant.output.csv = false;
+        variant.output.frames = false;
+        let estimate = crate::budget::sweep_estimate(&variant, count, opts.jobs.map_or(cores, |j| j.min(count)));
+        let what = format!("this sweep of {count} variants");
+        crate::budget::check(&estimate, &base_out, opts.yes, &what, &crate::budget::run_description(&variant))
+            .map_err(SessionError::TooLarge)?;
+    }
     let variants = build_variants(opts, &base_out)?;
+    // The sweep's folder is a run folder too: locked, the previous sweep's files removed.
+    let _folder = crate::outdir::RunFolder::begin(&base_out)?;
     write_config_used(&base, &base_out)?;
 
     let n = variants.len();
@@ -232,7 +249,7 @@ where
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
     let out_dir = variant.config.output.dir.clone();
-    write_config_used(&variant.config, &out_dir).map_err(|e| e.to_string())?;
+    let (_folder, _) = crate::session::begin_run(&variant.config).map_err(|e| e.to_string())?;
     let run_opts = RunOptions { out_dir, render_frames: false, progress: false, write_csv: false, write_plot: false };
     runner(&variant.config, &run_opts, None).map_err(|e| e.to_string())
 }
@@ -469,6 +486,7 @@ mod tests {
             jobs: Some(jobs),
             metric: DEFAULT_METRIC.into(),
             quiet: true,
+            yes: false,
         }
     }
 

@@ -16,7 +16,7 @@ use std::time::{Duration, SystemTime};
 use crate::config::{SandboxConfig, SetArg};
 use crate::output::RunSummary;
 use crate::scenario::{RunError, RunOptions};
-use crate::session::{load_checked, write_config_used, Overrides, SessionError};
+use crate::session::{begin_run, load_checked, Overrides, SessionError};
 
 /// What `--watch` watches and how it runs.
 #[derive(Clone, Debug)]
@@ -99,7 +99,7 @@ where
         loads += 1;
         let outcome = match load_checked(path, &opts.sets, &overrides) {
             Err(e) => {
-                say(out, &format!("[watch] load {loads}: error: {e}"));
+                say(out, &format!("[watch] load {loads}: error: {}", crate::console::error_text(&e.to_string())));
                 None
             }
             Ok(config) => Some(run_one(opts, &config, loads, out, &mut fp, &runner)?),
@@ -112,7 +112,7 @@ where
                 false
             }
             Some(Outcome::Failed(e)) => {
-                say(out, &format!("[watch] run {loads} failed: {e}"));
+                say(out, &format!("[watch] run {loads} failed: {}", crate::console::error_text(&e.to_string())));
                 false
             }
             None => false,
@@ -150,7 +150,12 @@ where
     W: Write,
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
-    write_config_used(config, &config.output.dir)?;
+    // Every run of the loop is a run of the folder: the previous run's files go, the lock is held.
+    let _folder = match begin_run(config) {
+        Ok((folder, _)) => folder,
+        Err(SessionError::Folder(e)) => return Ok(Outcome::Failed(RunError::Folder(e))),
+        Err(e) => return Err(e),
+    };
     let run_opts = RunOptions {
         out_dir: config.output.dir.clone(),
         render_frames: config.output.frames,

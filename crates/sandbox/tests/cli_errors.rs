@@ -280,8 +280,9 @@ fn set_out_of_range_and_unparsable() {
     let dir = scratch("set_value");
     let out = run(&dir, &["--set", "simulation.dt=-1"]);
     expect(&out, &dir, 1, &["in `--set simulation.dt=-1`: simulation.dt = -1", "1e-5 ≤ dt ≤ 0.01"]);
+    // A value that is not TOML is a malformed argument, like a missing `=`: status 2.
     let out = run(&dir, &["--set", "controller.k_pv=[1,"]);
-    expect(&out, &dir, 1, &["--set controller.k_pv=[1,", "is not a TOML value"]);
+    expect(&out, &dir, 2, &["bad --set argument `controller.k_pv=[1,`", "is not a TOML value"]);
     let out = run(&dir, &["--set", "simulation.substeps=2.5"]);
     expect(
         &out,

@@ -32,14 +32,41 @@ impl Location {
         let col = text[line_start..start].chars().count() + 1;
         let line_text = text[line_start..line_end].trim_end_matches('\r').to_string();
         let width = text[start..end.min(line_end)].chars().count().max(1);
-        Self { origin: origin.to_string(), line, col, line_text, width, is_set_arg }
+        let origin = crate::console::clip(origin, SNIPPET_CHARS);
+        Self { origin, line, col, line_text, width, is_set_arg }
     }
 
-    /// The offending line with a caret under the error, indented for the terminal.
+    /// The offending line with a caret under the error, indented for the terminal. A long line
+    /// is shown as a window of [`SNIPPET_CHARS`] characters around the error.
     pub fn snippet(&self) -> String {
-        let pad = " ".repeat(self.col.saturating_sub(1));
-        format!("    {}\n    {}{}", self.line_text, pad, "^".repeat(self.width))
+        let (text, col, width) = window(&self.line_text, self.col, self.width);
+        let pad = " ".repeat(col.saturating_sub(1));
+        format!("    {text}\n    {pad}{}", "^".repeat(width))
     }
+}
+
+/// Longest quoted input line (and `--set` argument named as the origin), in characters.
+pub const SNIPPET_CHARS: usize = 160;
+
+/// A window of `line` around the 1-based column `col` (marked `…` where cut), with the column
+/// and the caret width inside it.
+fn window(line: &str, col: usize, width: usize) -> (String, usize, usize) {
+    let n = line.chars().count();
+    if n <= SNIPPET_CHARS {
+        return (line.to_string(), col, width);
+    }
+    let first = col.saturating_sub(1).saturating_sub(SNIPPET_CHARS / 3).min(n.saturating_sub(SNIPPET_CHARS));
+    let mut text: String = line.chars().skip(first).take(SNIPPET_CHARS).collect();
+    let mut col = col - first;
+    if first > 0 {
+        text.insert(0, '…');
+        col += 1;
+    }
+    if first + SNIPPET_CHARS < n {
+        text.push('…');
+    }
+    let width = width.min(SNIPPET_CHARS + 1 - (col - usize::from(first > 0))).max(1);
+    (text, col, width)
 }
 
 fn floor_char_boundary(s: &str, mut i: usize) -> usize {

@@ -76,6 +76,17 @@ pub fn parse_set_arg(raw: &str) -> Result<SetArg, ConfigError> {
     if value_span.is_empty() {
         return Err(bad("the value is missing after `=`"));
     }
+    // A value that is not TOML is a malformed argument, like a missing `=` (exit status 2).
+    let value_text = &raw[value_span.clone()];
+    if let Err(e) = DeValue::parse(value_text) {
+        if !looks_like_bare_word(value_text) {
+            return Err(bad(&format!(
+                "`{value_text}` is not a TOML value ({}); write numbers as `5` or `0.002`, arrays as \
+                 `[1, 2, 3]`, text as `\"text\"` or a bare word",
+                e.message().trim_end()
+            )));
+        }
+    }
     Ok(SetArg { flag: "--set", raw: raw.to_string(), key, key_spans, value_span })
 }
 
@@ -85,7 +96,11 @@ pub fn parse_set_arg(raw: &str) -> Result<SetArg, ConfigError> {
 /// and the initial posture inside the joint limits.
 pub fn load_config(path: &Path, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
     let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
-    parse_with_sets(&text, &path.display().to_string(), sets, |c| {
+    parse_with_sets(&text, &path.display().to_string(), sets, |c, urdf_given| {
+        // A config that does not name a URDF runs the shipped model, wherever the file is.
+        if !urdf_given {
+            c.robot.urdf = super::shipped_urdf();
+        }
         c.resolve_paths(path.parent().unwrap_or(Path::new("")));
         if !c.robot.urdf.is_file() {
             return Err(ConfigError::invalid(
@@ -96,14 +111,15 @@ pub fn load_config(path: &Path, sets: &[SetArg]) -> Result<SandboxConfig, Config
         }
         let model = rns_control::Model::from_urdf_file(&c.robot.urdf)
             .map_err(|e| ConfigError::Model { message: e.to_string(), location: None })?;
-        c.check_model(&model)
+        c.check_model(&model)?;
+        crate::preflight::check(c, &model)
     })
 }
 
 /// Load a config from TOML text; `origin` names it in errors (a file name, `<string>`).
 /// Relative paths are left as written.
 pub fn load_config_str(text: &str, origin: &str, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
-    parse_with_sets(text, origin, sets, |_| Ok(()))
+    parse_with_sets(text, origin, sets, |_, _| Ok(()))
 }
 
 /// The virtual source: the file text at offset 0, then every `--set` argument, each after a
@@ -211,7 +227,7 @@ fn parse_with_sets(
     text: &str,
     origin: &str,
     sets: &[SetArg],
-    resolve: impl FnOnce(&mut SandboxConfig) -> Result<(), ConfigError>,
+    resolve: impl FnOnce(&mut SandboxConfig, bool) -> Result<(), ConfigError>,
 ) -> Result<SandboxConfig, ConfigError> {
     let sources = Sources::new(origin, text, sets);
     let mut root = match DeTable::parse(text) {
@@ -233,7 +249,8 @@ fn parse_with_sets(
         syntax(sources.locate(span), message)
     })?;
     config.validate().map_err(|e| attach_location(e, &index, &sources))?;
-    resolve(&mut config).map_err(|e| attach_location(e, &index, &sources))?;
+    let urdf_given = index.entries.iter().any(|(p, _, _)| p == "robot.urdf");
+    resolve(&mut config, urdf_given).map_err(|e| attach_location(e, &index, &sources))?;
     Ok(config)
 }
 
@@ -379,10 +396,75 @@ fn explain_serde_error(message: &str, span: &Range<usize>, index: &SpanIndex) ->
             return format!("{path} = \"{value}\" is not allowed; {hint}allowed values: {}", list(allowed));
         }
     }
+    let message = plain_type_names(message);
     match path {
         Some(path) => format!("{path}: {message}"),
-        None => message.to_string(),
+        None => message,
     }
+}
+
+/// serde's messages in the config's words: TOML types, not Rust ones (`expected u32` →
+/// `expected a whole number ≥ 0`, `invalid type: map` → `invalid type: table`).
+fn plain_type_names(message: &str) -> String {
+    let unsigned = "a whole number ≥ 0";
+    let signed = "a whole number";
+    let words: [(&str, &str); 16] = [
+        ("expected u8", unsigned),
+        ("expected u16", unsigned),
+        ("expected u32", unsigned),
+        ("expected u64", unsigned),
+        ("expected usize", unsigned),
+        ("expected i8", signed),
+        ("expected i16", signed),
+        ("expected i32", signed),
+        ("expected i64", signed),
+        ("expected isize", signed),
+        ("expected f32", "a number"),
+        ("expected f64", "a number"),
+        ("expected a sequence", "an array"),
+        ("expected a map", "a table"),
+        ("expected a borrowed string", "a string"),
+        ("expected unit", "nothing"),
+    ];
+    let mut out = message.to_string();
+    for (rust, plain) in words {
+        out = replace_word(&out, rust, &format!("expected {plain}"));
+    }
+    // `expected struct SegmentSpec`, `expected enum WallModel`, `expected tuple struct ...`.
+    for (lead, plain) in
+        [("expected struct ", "a table"), ("expected tuple struct ", "a table"), ("expected enum ", "a string")]
+    {
+        while let Some(at) = out.find(lead) {
+            let name_end = out[at + lead.len()..]
+                .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .map_or(out.len(), |i| at + lead.len() + i);
+            out.replace_range(at..name_end, &format!("expected {plain}"));
+        }
+    }
+    for (rust, plain) in
+        [("invalid type: map", "invalid type: table"), ("invalid type: sequence", "invalid type: array")]
+    {
+        out = out.replace(rust, plain);
+    }
+    out
+}
+
+/// `text` with `word` replaced where it is not followed by a letter, digit or `_`.
+fn replace_word(text: &str, word: &str, with: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find(word) {
+        let after = &rest[at + word.len()..];
+        out.push_str(&rest[..at]);
+        if after.starts_with(|c: char| c.is_alphanumeric() || c == '_') {
+            out.push_str(word);
+        } else {
+            out.push_str(with);
+        }
+        rest = after;
+    }
+    out.push_str(rest);
+    out
 }
 
 fn list(words: &[&str]) -> String {
@@ -461,14 +543,15 @@ mod tests {
         assert!(s.contains("    controller.k_pvv=1\n               ^^^^^"), "caret under the key: {s}");
         let s = err("", &["simulation.dt=-1"]).to_string();
         assert!(s.starts_with("in `--set simulation.dt=-1`: simulation.dt = -1"), "{s}");
-        let s = err("", &["simulation.dt=[1,"]).to_string();
-        assert!(s.contains("--set simulation.dt=[1,") && s.contains("is not a TOML value"), "{s}");
+        let e = parse_set_arg("simulation.dt=[1,").unwrap_err().to_string();
+        assert!(e.contains("bad --set argument `simulation.dt=[1,`") && e.contains("is not a TOML value"), "{e}");
         let s = err("[simulation]\ndt = 0.001\n", &["simulation.dt.x=1"]).to_string();
         assert!(s.contains("`simulation.dt` is a float, not a table"), "{s}");
         // Not in the file: the default is a number, and serde says so.
         let s = err("", &["simulation.dt.x=1"]).to_string();
         assert!(
-            s.contains("--set simulation.dt.x=1") && s.contains("simulation.dt: invalid type: map, expected f64"),
+            s.contains("--set simulation.dt.x=1")
+                && s.contains("simulation.dt: invalid type: table, expected a number"),
             "{s}"
         );
     }

@@ -24,6 +24,20 @@ pub use suggest::{did_you_mean, edit_distance};
 /// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).
 pub const N_JOINTS: usize = 20;
 
+/// The shipped HOAP-2 model in the source tree this binary was built from.
+const COMPILED_SHIPPED_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf");
+
+/// The model a config runs when it does not set `robot.urdf`: `assets/hoap2.urdf` in the current
+/// folder, else the one of the source tree (the same rule as for the default config file).
+pub fn shipped_urdf() -> PathBuf {
+    let local = Path::new("assets/hoap2.urdf");
+    if local.is_file() {
+        std::path::absolute(local).unwrap_or_else(|_| local.to_path_buf())
+    } else {
+        PathBuf::from(COMPILED_SHIPPED_URDF)
+    }
+}
+
 /// The whole configuration of one sandbox run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -117,7 +131,8 @@ pub struct SimulationConfig {
     pub gravity: f64,
     /// A run fails when a foot moves farther than this from its initial position, m.
     pub foot_drift_limit: f64,
-    /// A run warns when a joint comes closer than this to a limit, rad.
+    /// A joint past its limit counts as a violation; one past it by more than this stops the
+    /// run, rad.
     pub joint_limit_margin: f64,
 }
 

@@ -23,7 +23,7 @@ mod summary;
 
 pub use fig2::{register_fonts, write_fig2, write_metric_plot, FIG2_HEIGHT, FIG2_WIDTH};
 pub use record::{PlotSeries, Recorder, RunRecord, PLOT_PERIOD_S};
-pub use summary::RunSummary;
+pub use summary::{write_outcome_json, RunOutcome, RunSummary};
 
 /// Names of the logged channels that depend on the robot model.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -407,13 +407,61 @@ enum Sense {
     Neutral,
 }
 
+/// How a run ended, the first keys of `summary.json`: `"status": "ok"` for a completed run;
+/// `"status": "failed"` with `"error"` (the reason, as printed) and `"stopped_at_t_s"` (the
+/// simulated time it stopped at; `null` when it stopped before the first step) for a failed
+/// one, whose metrics are those of the samples up to that instant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunOutcome {
+    /// `ok` or `failed`.
+    pub status: String,
+    /// Why the run failed.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub error: Option<String>,
+    /// Simulated time of the stop, s.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub stopped_at_t_s: Option<f64>,
+}
+
+impl RunOutcome {
+    /// A completed run.
+    pub fn ok() -> Self {
+        Self { status: "ok".into(), error: None, stopped_at_t_s: None }
+    }
+
+    /// A failed run: why, and when (simulated time; `None` before the first step).
+    pub fn failed(error: impl Into<String>, stopped_at_t_s: Option<f64>) -> Self {
+        Self {
+            status: "failed".into(),
+            error: Some(error.into()),
+            stopped_at_t_s: stopped_at_t_s.filter(|t| t.is_finite()),
+        }
+    }
+}
+
+/// `summary.json`: the outcome, then the metrics (none when the run failed before its first
+/// step).
+#[derive(Serialize)]
+struct SummaryFile<'a> {
+    #[serde(flatten)]
+    outcome: &'a RunOutcome,
+    #[serde(flatten)]
+    summary: Option<&'a RunSummary>,
+}
+
+/// Writes `summary.json` for `outcome` with the metrics so far, if any (pretty JSON, one
+/// trailing newline).
+pub fn write_outcome_json(path: &Path, outcome: &RunOutcome, summary: Option<&RunSummary>) -> io::Result<()> {
+    let mut text = serde_json::to_string_pretty(&SummaryFile { outcome, summary }).map_err(io::Error::other)?;
+    text.push('\n');
+    std::fs::write(path, text).map_err(|e| io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display())))
+}
+
 impl RunSummary {
-    /// Writes the summary as pretty JSON (one trailing newline).
+    /// Writes the summary of a completed run as pretty JSON (one trailing newline), after
+    /// `"status": "ok"` (see [`RunOutcome`]).
     pub fn write_summary_json(&self, path: &Path) -> io::Result<()> {
-        let mut text = serde_json::to_string_pretty(self).map_err(io::Error::other)?;
-        text.push('\n');
-        std::fs::write(path, text)
-            .map_err(|e| io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display())))
+        write_outcome_json(path, &RunOutcome::ok(), Some(self))
     }
 
     /// Reads a summary written by [`RunSummary::write_summary_json`] (e.g. the previous run
