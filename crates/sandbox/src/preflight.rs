@@ -99,7 +99,7 @@ fn urdf_value(model: &Model) -> String {
 
 fn check_mass(model: &Model) -> Result<(), ConfigError> {
     let bodies = model.bodies();
-    if !(model.total_mass() > 0.0) {
+    if model.total_mass().is_nan() || model.total_mass() <= 0.0 {
         return Err(ConfigError::invalid(
             "robot.urdf",
             urdf_value(model),

@@ -275,9 +275,19 @@ fn config(dir: &Path, text: &str) -> PathBuf {
     path
 }
 
-/// Refused before anything runs: status 1, every word in stderr, no output folder.
+/// Refused before anything runs: status 1 within a minute (not after the run: some of these
+/// would run for hours), every word in stderr, no output folder.
 fn refused(dir: &Path, args: &[&str], words: &[&str]) -> String {
-    let o = run(dir, &[args, &["--out", "out"]].concat());
+    let mut child =
+        sandbox(dir, &[args, &["--out", "out"]].concat()).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let mut pipe = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut text = Vec::new();
+        std::io::Read::read_to_end(&mut pipe, &mut text).unwrap();
+        text
+    });
+    let status = wait_at_most(&mut child, Duration::from_secs(60), &format!("sandbox {args:?}"));
+    let o = Output { status, stdout: Vec::new(), stderr: reader.join().unwrap() };
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     for w in words {
