@@ -10,10 +10,13 @@
 use std::fmt::Display;
 use std::io::Write;
 
+/// Longest word (run of characters without a space) of an error message, in characters; a
+/// longer one (a huge value echoed back) is cut in the middle.
+pub const MAX_WORD_CHARS: usize = 160;
 /// Longest line of an error message, in characters; longer lines are cut in the middle.
-pub const MAX_LINE_CHARS: usize = 400;
+pub const MAX_LINE_CHARS: usize = 2000;
 /// Longest error message, in characters.
-pub const MAX_MESSAGE_CHARS: usize = 4000;
+pub const MAX_MESSAGE_CHARS: usize = 6000;
 
 /// Prints one line to stdout; a closed or failing stdout is ignored.
 pub fn out(text: impl Display) {
@@ -69,7 +72,8 @@ pub fn bounded_message(message: &str) -> String {
         if i > 0 {
             out.push('\n');
         }
-        out.push_str(&clip(line, MAX_LINE_CHARS));
+        let words: Vec<String> = line.split(' ').map(|w| clip(w, MAX_WORD_CHARS)).collect();
+        out.push_str(&clip(&words.join(" "), MAX_LINE_CHARS));
         if out.len() > MAX_MESSAGE_CHARS {
             let cut = out.char_indices().nth(MAX_MESSAGE_CHARS).map_or(out.len(), |(i, _)| i);
             out.truncate(cut);
@@ -160,7 +164,11 @@ mod tests {
         assert!(c.ends_with("END") && c.contains("characters left out"), "{c}");
         assert_eq!(clip("short", 100), "short");
         let m = bounded_message(&format!("first\n{}\nlast", "x".repeat(1_000_000)));
-        assert!(m.len() < 1000 && m.starts_with("first\n") && m.ends_with("\nlast"), "{m}");
+        assert!(m.len() < 400 && m.starts_with("first\n") && m.ends_with("\nlast"), "{m}");
+        let spaced = bounded_message(&"ab ".repeat(1_000_000));
+        assert!(spaced.len() < MAX_LINE_CHARS + 100, "{}", spaced.len());
+        let list = (0..100).map(|i| format!("metric_number_{i}")).collect::<Vec<_>>().join(", ");
+        assert_eq!(bounded_message(&list), list, "a long list of short words is kept whole");
         let many = "line\n".repeat(100_000);
         assert!(bounded_message(&many).len() < MAX_MESSAGE_CHARS + 100);
     }

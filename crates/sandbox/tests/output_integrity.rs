@@ -457,10 +457,15 @@ fn messages_are_short_plain_and_exit_codes_consistent() {
         &["--config", c.to_str().unwrap()],
         &["c.toml:2:7: controller.k_d: invalid type: string", "expected a number"],
     );
-    assert!(e.len() < 4000, "{} bytes of stderr", e.len());
+    assert!(e.len() < 2000, "{} bytes of stderr", e.len());
     let c = config(&dir, &format!("[controller]\nk_d = 5 {huge}\n"));
     let e = refused(&dir, &["--config", c.to_str().unwrap()], &["c.toml:2:", "TOML syntax error"]);
-    assert!(e.len() < 4000, "{} bytes of stderr", e.len());
+    assert!(e.len() < 2000, "{} bytes of stderr", e.len());
+    // Spaces do not help: a 10 MB line of short words is cut too.
+    let spaced = "x ".repeat(5_000_000);
+    let c = config(&dir, &format!("[controller]\nk_d = 5 {spaced}\n"));
+    let e = refused(&dir, &["--config", c.to_str().unwrap()], &["c.toml:2:", "TOML syntax error"]);
+    assert!(e.len() < 8000, "{} bytes of stderr", e.len());
 
     // --out naming a file.
     std::fs::write(dir.join("afile"), "x").unwrap();
