@@ -24,7 +24,7 @@ use image::RgbaImage;
 use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
 use sandbox::config::{load_config, SandboxConfig};
-use sandbox::frames::{build_scene, stripe_point, FrameState, WallGeometry, WIPING_FORCE_N};
+use sandbox::frames::{build_scene, stripe_point, FrameState, Stripe, WallGeometry};
 use sandbox::render::compare::{compare, diff_image, Comparison, Tolerance};
 use sandbox::render::{Arrow, Camera, Instance, RenderError, RenderSettings, Renderer, Scene, Shape};
 use sandbox::scenario::{poses_at, setup};
@@ -32,7 +32,7 @@ use sandbox::scenario::{poses_at, setup};
 /// Size of the compared frames: small enough for llvmpipe in CI, large enough that a 3°
 /// shoulder change moves the arm by a few pixels.
 const SETTINGS: RenderSettings =
-    RenderSettings { width: 160, height: 120, msaa: 4, shadows: true, shadow_map_size: 1024 };
+    RenderSettings { width: 160, height: 120, msaa: 4, fxaa: false, shadows: true, shadow_map_size: 1024 };
 
 /// DOF index of RARM1 (right shoulder pitch).
 const RARM1: usize = 12;
@@ -126,16 +126,19 @@ impl Fixture {
             push_force: if overlays { 4.0 } else { 0.0 },
             com: Vector3::new(0.01, 0.0, 0.0),
         };
-        let stripe: Vec<Point3<f32>> = if overlays {
-            (0..=40)
-                .map(|i| {
-                    let t = i as f64 / 40.0;
-                    let p = self.hand0 + Vector3::new(0.0, 0.03 * (t * std::f64::consts::TAU).sin(), -0.05 * t);
-                    stripe_point(&self.wall, &p)
-                })
-                .collect()
+        let stripe = if overlays {
+            Stripe::from_points(
+                (0..=40)
+                    .map(|i| {
+                        let t = i as f64 / 40.0;
+                        let p =
+                            self.hand0 + Vector3::new(0.0, 0.03 * (t * std::f64::consts::TAU).sin(), -0.05 * t);
+                        stripe_point(&self.wall, &p)
+                    })
+                    .collect(),
+            )
         } else {
-            Vec::new()
+            Stripe::default()
         };
         let mut scene = Scene::default();
         build_scene(&self.model, &self.wall, self.floor_z, &state, &stripe, &mut scene);
@@ -158,11 +161,7 @@ impl Fixture {
             poses_at(&self.config, &times).unwrap_or_else(|e| panic!("closed loop: {e}"))
         });
         let k = (t * FPS).round() as usize;
-        let stripe: Vec<Point3<f32>> = states[..=k]
-            .iter()
-            .filter(|s| s.push_force > WIPING_FORCE_N)
-            .map(|s| stripe_point(&self.wall, &s.hand))
-            .collect();
+        let stripe = Stripe::of(&self.wall, &states[..=k]);
         let mut scene = Scene::default();
         build_scene(&self.model, &self.wall, self.floor_z, &states[k], &stripe, &mut scene);
         scene
@@ -472,4 +471,58 @@ fn closed_loop_frames_2_5_s_apart_fail_against_each_other() {
         eprintln!("{} vs frame at {} s: {:.4} % bad pixels", names[i], times[i + 1], 100.0 * c.fraction);
         assert!(!c.passes(), "{} does not tell t = {} s apart: {c:?}", names[i], times[i + 1]);
     }
+}
+
+/// Not a check: the antialiasing comparison of the README. Renders the shipped view of the
+/// closed-loop frame at t = 5 s at 640×480 with 4× MSAA (the old default), without
+/// antialiasing, and with the shipped settings, and tiles three crops of each, enlarged 3×
+/// (nearest neighbour, so the pixels are seen), into `target/visual-preview/aa_crops.png`;
+/// with `UPDATE_README_IMAGES=1` also into `docs/img/aa_crops.png`
+/// (`cargo test -p sandbox --test visual -- --ignored antialiasing_crops`).
+#[test]
+#[ignore]
+fn antialiasing_crops() {
+    let f = fixture();
+    let (shipped, camera) = sandbox::scenario::render_settings(&f.config);
+    let scene = f.closed_loop(5.0);
+    let variants = [
+        ("4x MSAA (old default)", RenderSettings { msaa: 4, fxaa: false, ..shipped }),
+        ("no antialiasing", RenderSettings { msaa: 1, fxaa: false, ..shipped }),
+        (
+            if shipped.fxaa { "FXAA (new default)" } else { "shipped settings" },
+            shipped,
+        ),
+    ];
+    // Crops (x, y, w, h) of the 640×480 frame: the hand on the wall, the feet and the CoM
+    // marker, the wall's edge against the floor.
+    let crops = [(330, 70, 110, 90), (215, 320, 110, 90), (470, 250, 110, 90)];
+    const K: u32 = 3;
+    const LABEL_H: u32 = 22;
+    let (cw, ch) = (110 * K, 90 * K);
+    let mut sheet = RgbaImage::from_pixel(
+        crops.len() as u32 * (cw + 4) + 4,
+        variants.len() as u32 * (ch + LABEL_H + 4) + 4,
+        image::Rgba([255, 255, 255, 255]),
+    );
+    for (row, (label, settings)) in variants.iter().enumerate() {
+        let mut r = Renderer::new(settings).unwrap_or_else(|e| panic!("{e}"));
+        let img = r.render(&scene, &camera).unwrap_or_else(|e| panic!("{e}"));
+        let y0 = 4 + row as u32 * (ch + LABEL_H + 4);
+        sandbox::render::draw_text(&mut sheet, 6, i64::from(y0 + 4), label, 2, image::Rgba([0, 0, 0, 255]));
+        for (col, &(x, y, w, h)) in crops.iter().enumerate() {
+            let crop = image::imageops::crop_imm(&img, x, y, w, h).to_image();
+            let big = image::imageops::resize(&crop, w * K, h * K, image::imageops::FilterType::Nearest);
+            let x0 = 4 + col as u32 * (cw + 4);
+            image::imageops::replace(&mut sheet, &big, i64::from(x0), i64::from(y0 + LABEL_H));
+        }
+    }
+    let dir = failure_dir().with_file_name("visual-preview");
+    std::fs::create_dir_all(&dir).unwrap();
+    sheet.save(dir.join("aa_crops.png")).unwrap();
+    if std::env::var_os("UPDATE_README_IMAGES").is_some() {
+        let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/img/aa_crops.png"));
+        sheet.save(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        eprintln!("wrote {}", p.display());
+    }
+    eprintln!("wrote {}", dir.join("aa_crops.png").display());
 }

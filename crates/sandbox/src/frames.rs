@@ -1,13 +1,26 @@
 //! The frames of a run: what one frame shows (robot, wall, reaction-force arrow, wiped stripe,
-//! CoM on the floor) and the threaded pipeline that renders and encodes them beside the
+//! CoM on the floor) and the threaded pipeline that renders and writes them beside the
 //! simulation.
 //!
 //! The simulation thread hands a [`FrameState`] to the render thread every `1/fps` simulated
-//! seconds; the render thread builds the [`Scene`], renders it and passes the image to PNG
-//! encoder threads. Bounded channels keep memory flat; nothing waits for the PNGs until the run
-//! ends.
+//! seconds; the render thread builds the [`Scene`], renders it (frame k is read back while
+//! k + 1 renders) and hands the image to the writers, each on its own thread: the PNG
+//! encoder(s), the animated preview ([`preview`], `preview.gif`) and, with ffmpeg, the video
+//! ([`video`], `wipe.mp4`). Bounded queues keep memory flat.
+//!
+//! **Failures stop the run.** Any error in any pipeline thread (rendering, readback, a PNG that
+//! cannot be written, the preview, ffmpeg) or a panic there is recorded once, with the file
+//! and the OS error, in a shared status that the simulation polls every step
+//! ([`FramePipeline::failure`]). From then on every writer drains its queue without working, so
+//! no thread ever blocks on a dead one: the run stops within a step, and
+//! [`FramePipeline::finish`] returns at once. Frames are written to a temporary name and
+//! renamed, so every `frame_NNNNN.png` present is complete.
+
+pub mod preview;
+pub mod video;
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -16,15 +29,22 @@ use image::RgbaImage;
 use nalgebra::{Isometry3, Point3, Vector3};
 use rns_control::Model;
 
+use crate::config::{SandboxConfig, VideoMode};
 use crate::render::{
-    contact_sheet, robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Renderer, Scene,
-    Shape,
+    contact_sheet, robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderInfo, RenderSettings,
+    Renderer, Scene, Shape,
 };
 
-/// Arrow length per newton of hand force, m/N (3 N → 6 cm).
-pub const ARROW_M_PER_N: f64 = 0.02;
+/// Arrow length per newton of hand force, m/N (3 N → 9 cm, 0.2 N → 6 mm).
+pub const ARROW_M_PER_N: f64 = 0.03;
+/// Height of the reaction arrow above the contact point, m: clear of the hand (a 15 mm sphere
+/// behind the contact point) and of the forearm below it, which would otherwise hide it.
+pub const ARROW_LIFT_M: f64 = 0.026;
 /// Push force above which the hand counts as wiping (for the stripe), N.
 pub const WIPING_FORCE_N: f64 = 0.05;
+/// Spacing of the stored stripe points, m. The hand moves about 0.2 mm per frame: storing every
+/// frame's point would draw hundreds of overlapping tube pieces for a 60 mm path.
+pub const STRIPE_STEP_M: f64 = 0.002;
 
 /// The wall as drawn: its face plane and extent.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,14 +74,74 @@ pub struct FrameState {
     pub com: Vector3<f64>,
 }
 
-/// Builds the scene of one frame into `scene` (cleared first). `stripe` is the wiped path so far
-/// (hand points while pressing), drawn on the wall face.
+/// The wiped path so far: the hand points on the wall face while the hand presses
+/// (push > [`WIPING_FORCE_N`]), one run per continuous press, points [`STRIPE_STEP_M`] apart
+/// and the last one at the hand.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Stripe {
+    runs: Vec<Vec<Point3<f32>>>,
+    pressing: bool,
+}
+
+impl Stripe {
+    /// Adds the hand point of `state` if the hand presses.
+    pub fn record(&mut self, wall: &WallGeometry, state: &FrameState) {
+        if state.push_force <= WIPING_FORCE_N {
+            self.pressing = false;
+            return;
+        }
+        let p = stripe_point(wall, &state.hand);
+        if !self.pressing {
+            self.runs.push(Vec::new());
+            self.pressing = true;
+        }
+        let Some(run) = self.runs.last_mut() else { return };
+        let n = run.len();
+        // The last point follows the hand until it is a step away from the one before.
+        if n >= 2 && (run[n - 2] - p).norm() < STRIPE_STEP_M as f32 {
+            run[n - 1] = p;
+        } else {
+            run.push(p);
+        }
+    }
+
+    /// The runs of points (each run is drawn as one tube).
+    pub fn runs(&self) -> &[Vec<Point3<f32>>] {
+        &self.runs
+    }
+
+    /// A stripe of one run through `points` (tests, pictures).
+    pub fn from_points(points: Vec<Point3<f32>>) -> Stripe {
+        Stripe { runs: vec![points], pressing: false }
+    }
+
+    /// The stripe of the frames `states` (in time order).
+    pub fn of<'a>(wall: &WallGeometry, states: impl IntoIterator<Item = &'a FrameState>) -> Stripe {
+        let mut s = Stripe::default();
+        for st in states {
+            s.record(wall, st);
+        }
+        s
+    }
+}
+
+/// Colour of the reaction arrow.
+pub const ARROW_COLOR: [f32; 4] = [0.85, 0.15, 0.1, 1.0];
+/// Colour of the wiped stripe.
+pub const STRIPE_COLOR: [f32; 4] = [0.1, 0.45, 0.9, 1.0];
+/// Colour of the CoM floor marker (a yellow disc in a dark ring).
+pub const COM_MARKER_COLOR: [f32; 4] = [1.0, 0.82, 0.1, 1.0];
+
+/// Builds the scene of one frame into `scene` (cleared first): the wall, the robot, the
+/// wall's reaction on the hand as an arrow just above the contact point, the wiped stripe on
+/// the wall face and the CoM's ground projection. The arrow, the stripe and the marker are
+/// annotations: where the robot hides them they show through it (see [`Scene`]).
 pub fn build_scene(
     model: &Model,
     wall: &WallGeometry,
     floor_z: f64,
     state: &FrameState,
-    stripe: &[Point3<f32>],
+    stripe: &Stripe,
     scene: &mut Scene,
 ) {
     scene.instances.clear();
@@ -79,24 +159,23 @@ pub fn build_scene(
     });
     robot_instances(model, &state.body_poses, &mut scene.instances);
     if state.push_force > 1e-3 {
-        // The wall's reaction on the hand points along −x: drawn from the hand point towards the
-        // robot, so that it stands out of the wall.
+        // The wall's reaction on the hand points along −x: drawn from the wall face towards the
+        // robot, just above the hand, so that neither the hand nor the forearm hides it.
         let len = state.push_force * ARROW_M_PER_N;
+        let tail = Vector3::new(wall.face_x, state.hand.y, state.hand.z + ARROW_LIFT_M);
         scene.arrows.push(Arrow {
-            origin: Point3::from(state.hand).cast(),
+            origin: Point3::from(tail).cast(),
             vector: Vector3::new(-len, 0.0, 0.0).cast(),
             radius: 0.004,
-            color: [0.85, 0.15, 0.1, 1.0],
+            color: ARROW_COLOR,
         });
     }
-    if stripe.len() >= 2 {
-        scene.polylines.push(Polyline { points: stripe.to_vec(), radius: 0.005, color: [0.1, 0.45, 0.9, 1.0] });
+    for run in stripe.runs() {
+        scene.polylines.push(Polyline { points: run.clone(), radius: 0.005, color: STRIPE_COLOR });
     }
-    scene.floor_markers.push(FloorMarker {
-        xy: [state.com.x as f32, state.com.y as f32],
-        radius: 0.012,
-        color: [0.95, 0.75, 0.1, 1.0],
-    });
+    let xy = [state.com.x as f32, state.com.y as f32];
+    scene.floor_markers.push(FloorMarker { xy, radius: 0.017, color: [0.08, 0.08, 0.1, 1.0] });
+    scene.floor_markers.push(FloorMarker { xy, radius: 0.012, color: COM_MARKER_COLOR });
 }
 
 /// Where a stripe point lies: on the wall face, a hair in front so it is not hidden by the wall.
@@ -109,6 +188,9 @@ pub fn frame_path(frames_dir: &Path, k: usize) -> PathBuf {
     frames_dir.join(format!("frame_{k:05}.png"))
 }
 
+/// Writes one frame to a file; the default is [`write_frame_png`]. Tests inject failing ones.
+pub type FrameWriter = fn(&Path, &RgbaImage) -> Result<(), String>;
+
 /// Settings of the frame pipeline.
 pub struct FramePipelineSettings {
     pub render: RenderSettings,
@@ -118,6 +200,59 @@ pub struct FramePipelineSettings {
     pub floor_z: f64,
     /// Indices of the frames to keep for the contact sheet (see [`keyframe_indices`]).
     pub keyframes: Vec<usize>,
+    /// Frames per simulated second (the preview's and the video's timing).
+    pub fps: f64,
+    /// Write the animated preview here (`preview.gif`).
+    pub preview: Option<PathBuf>,
+    /// Write the video with ffmpeg.
+    pub video: Option<video::VideoSettings>,
+    /// A line for the user at start (e.g. how to get ffmpeg), printed to stderr when
+    /// `announce` is set.
+    pub notice: Option<String>,
+    pub announce: bool,
+    /// How each frame file is written.
+    pub writer: FrameWriter,
+}
+
+/// The pipeline settings of a rendering run of `config` writing into `out_dir`, for a run of
+/// `frames` frames. Fails (before anything starts) when `output.video = "mp4"` and ffmpeg is
+/// not on the PATH. `announce`: print the notice (no ffmpeg with `"auto"`) to stderr.
+pub fn pipeline_settings(
+    config: &SandboxConfig,
+    out_dir: &Path,
+    wall: WallGeometry,
+    floor_z: f64,
+    frames: usize,
+    announce: bool,
+) -> Result<FramePipelineSettings, String> {
+    let (render, camera) = crate::scenario::render_settings(config);
+    let fps = f64::from(config.render.fps);
+    let mp4 = out_dir.join("wipe.mp4");
+    let (video, notice) = match (config.output.video, video::find_ffmpeg()) {
+        (VideoMode::Off, _) => (None, None),
+        (_, Some(ffmpeg)) => (Some(video::VideoSettings { ffmpeg, path: mp4 }), None),
+        (VideoMode::Auto, None) => (None, Some(video::not_found_notice(&mp4))),
+        (VideoMode::Mp4, None) => {
+            return Err(format!(
+                "output.video = \"mp4\" needs ffmpeg on the PATH, and there is none; {} or set output.video = \"auto\"",
+                video::INSTALL_HINT
+            ))
+        }
+    };
+    Ok(FramePipelineSettings {
+        render,
+        camera,
+        frames_dir: out_dir.join("frames"),
+        wall,
+        floor_z,
+        keyframes: keyframe_indices(&config.render.contact_sheet_times, fps, frames),
+        fps,
+        preview: config.output.preview.then(|| out_dir.join("preview.gif")),
+        video,
+        notice,
+        announce,
+        writer: write_frame_png,
+    })
 }
 
 /// What the pipeline produced.
@@ -127,15 +262,70 @@ pub struct FramesWritten {
     pub adapter: String,
 }
 
-/// The render thread and its PNG encoders.
+/// The first failure of any pipeline thread, shared by all of them and the simulation.
+#[derive(Default)]
+struct Status {
+    failed: AtomicBool,
+    error: Mutex<Option<String>>,
+}
+
+impl Status {
+    fn fail(&self, message: String) {
+        let mut e = self.error.lock().unwrap_or_else(|p| p.into_inner());
+        if e.is_none() {
+            *e = Some(message);
+        }
+        self.failed.store(true, Ordering::SeqCst);
+    }
+
+    fn failed(&self) -> bool {
+        self.failed.load(Ordering::Relaxed)
+    }
+
+    fn error(&self) -> Option<String> {
+        if !self.failed() {
+            return None;
+        }
+        self.error.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+}
+
+/// Records a panic of the thread that holds it (a panicking writer must stop the run too).
+struct PanicGuard(Arc<Status>, &'static str);
+
+impl Drop for PanicGuard {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.fail(format!("the {} thread panicked", self.1));
+        }
+    }
+}
+
+/// A rendered frame on its way to the writers; the last writer done with it hands the buffer
+/// back to the renderer.
+struct Job {
+    k: usize,
+    image: Arc<RgbaImage>,
+}
+
+fn recycle(image: Arc<RgbaImage>, spare: &SyncSender<RgbaImage>) {
+    if let Ok(img) = Arc::try_unwrap(image) {
+        // Full (the renderer has enough spares) or gone: just drop it.
+        let _ = spare.try_send(img);
+    }
+}
+
+/// The render thread and its writers.
 pub struct FramePipeline {
     tx: Option<SyncSender<FrameState>>,
     render: Option<JoinHandle<Result<FramesWritten, String>>>,
-    adapter: String,
+    status: Arc<Status>,
+    info: RenderInfo,
 }
 
 impl FramePipeline {
-    /// Starts the threads; fails at once (before any simulation) if no adapter can be had.
+    /// Starts the threads; fails at once (before any simulation) if no adapter can be had, the
+    /// frames folder cannot be made, or a writer cannot start (the preview file, ffmpeg).
     pub fn start(model: Arc<Model>, settings: FramePipelineSettings) -> Result<FramePipeline, String> {
         std::fs::create_dir_all(&settings.frames_dir)
             .map_err(|e| format!("cannot create {}: {e}", settings.frames_dir.display()))?;
@@ -144,44 +334,79 @@ impl FramePipeline {
             for e in entries.flatten() {
                 let name = e.file_name();
                 let name = name.to_string_lossy();
-                if name.starts_with("frame_") && name.ends_with(".png") {
+                if name.starts_with("frame_") && (name.ends_with(".png") || name.ends_with(".png.partial")) {
                     let _ = std::fs::remove_file(e.path());
                 }
             }
         }
-        let (init_tx, init_rx) = sync_channel::<Result<String, String>>(1);
+        if let (true, Some(notice)) = (settings.announce, &settings.notice) {
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "{notice}");
+        }
+        let status = Arc::new(Status::default());
+        let (init_tx, init_rx) = sync_channel::<Result<RenderInfo, String>>(1);
         let (tx, rx) = sync_channel::<FrameState>(8);
+        let st = Arc::clone(&status);
         let render = std::thread::Builder::new()
             .name("render".into())
-            .spawn(move || render_thread(model, settings, rx, init_tx))
+            .spawn(move || {
+                let _guard = PanicGuard(Arc::clone(&st), "render");
+                let r = render_thread(model, settings, rx, init_tx, &st);
+                if let Err(e) = &r {
+                    st.fail(e.clone());
+                }
+                r
+            })
             .map_err(|e| format!("cannot start the render thread: {e}"))?;
         match init_rx.recv() {
-            Ok(Ok(adapter)) => Ok(FramePipeline { tx: Some(tx), render: Some(render), adapter }),
+            Ok(Ok(info)) => Ok(FramePipeline { tx: Some(tx), render: Some(render), status, info }),
             Ok(Err(e)) => {
                 let _ = render.join();
                 Err(e)
             }
-            Err(_) => Err("the render thread stopped before it started".into()),
+            Err(_) => Err(status.error().unwrap_or_else(|| "the render thread stopped before it started".into())),
         }
     }
 
     /// The adapter in use ("llvmpipe (Vulkan)", ...).
     pub fn adapter(&self) -> &str {
-        &self.adapter
+        &self.info.adapter
     }
 
-    /// Queues one frame (blocks only when the renderer is 8 frames behind).
+    /// The adapter, backend and settings of the frames (for `summary.json`).
+    pub fn render_info(&self) -> RenderInfo {
+        self.info.clone()
+    }
+
+    /// The first failure of any pipeline thread, if one failed (cheap: one atomic load when
+    /// none did; the simulation calls it every step).
+    pub fn failure(&self) -> Option<String> {
+        self.status.error()
+    }
+
+    /// Queues one frame (blocks only while the renderer is 8 frames behind). Fails at once
+    /// with the pipeline's first error once a pipeline thread has failed.
     pub fn send(&self, state: FrameState) -> Result<(), String> {
+        if let Some(e) = self.status.error() {
+            return Err(e);
+        }
         match &self.tx {
-            Some(tx) => tx.send(state).map_err(|_| "the render thread stopped early".to_string()),
+            Some(tx) => tx.send(state).map_err(|_| {
+                self.status.error().unwrap_or_else(|| "the render thread stopped early".to_string())
+            }),
             None => Err("pipeline closed".into()),
         }
     }
 
-    /// Waits for every frame to be rendered and written.
+    /// Waits for every frame to be rendered and written (or, after a failure, for the threads
+    /// to stop, which they do at once) and returns the first error of any thread.
     pub fn finish(mut self) -> Result<FramesWritten, String> {
         drop(self.tx.take());
-        match self.render.take().map(|h| h.join()) {
+        let joined = self.render.take().map(|h| h.join());
+        if let Some(e) = self.status.error() {
+            return Err(e);
+        }
+        match joined {
             Some(Ok(r)) => r,
             Some(Err(_)) => Err("the render thread panicked".into()),
             None => Err("pipeline already finished".into()),
@@ -189,11 +414,53 @@ impl FramePipeline {
     }
 }
 
+/// Spawns a writer thread: `work` is called for every job until it fails; after any failure of
+/// the pipeline, jobs are drained without work so that the render thread never blocks.
+/// `end` runs once the queue is closed, with `failed` telling whether the pipeline failed.
+fn spawn_writer<S: Send + 'static>(
+    name: &'static str,
+    status: &Arc<Status>,
+    spare: &SyncSender<RgbaImage>,
+    rx: Arc<Mutex<Receiver<Job>>>,
+    mut state: S,
+    mut work: impl FnMut(&mut S, &Job) -> Result<(), String> + Send + 'static,
+    end: impl FnOnce(S, bool) -> Result<(), String> + Send + 'static,
+) -> Result<JoinHandle<()>, String> {
+    let status = Arc::clone(status);
+    let spare = spare.clone();
+    std::thread::Builder::new()
+        .name(name.into())
+        .spawn(move || {
+            let _guard = PanicGuard(Arc::clone(&status), name);
+            loop {
+                let job = match rx.lock() {
+                    Ok(rx) => rx.recv(),
+                    Err(_) => {
+                        status.fail(format!("the {name} queue is poisoned"));
+                        return;
+                    }
+                };
+                let Ok(job) = job else { break };
+                if !status.failed() {
+                    if let Err(e) = work(&mut state, &job) {
+                        status.fail(e);
+                    }
+                }
+                recycle(job.image, &spare);
+            }
+            if let Err(e) = end(state, status.failed()) {
+                status.fail(e);
+            }
+        })
+        .map_err(|e| format!("cannot start the {name} thread: {e}"))
+}
+
 fn render_thread(
     model: Arc<Model>,
     s: FramePipelineSettings,
     rx: Receiver<FrameState>,
-    init: SyncSender<Result<String, String>>,
+    init: SyncSender<Result<RenderInfo, String>>,
+    status: &Arc<Status>,
 ) -> Result<FramesWritten, String> {
     let mut renderer = match Renderer::new(&s.render) {
         Ok(r) => r,
@@ -202,107 +469,189 @@ fn render_thread(
             return Err("no renderer".into());
         }
     };
+    let info = renderer.info();
     let adapter = renderer.adapter_info();
-    let _ = init.send(Ok(adapter.clone()));
-    // PNG encoders: as many as the machine has cores beyond the simulation and render threads.
-    let workers = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2).saturating_sub(1).clamp(1, 4);
-    let (png_tx, png_rx) = sync_channel::<(PathBuf, RgbaImage)>(16);
-    let png_rx = Arc::new(Mutex::new(png_rx));
+
     // Encoded images come back for reuse: a fresh 1.2 MB image per frame costs page faults
     // and zeroing on every frame.
-    let (spare_tx, spare_rx) = sync_channel::<RgbaImage>(16);
-    let encoders: Vec<JoinHandle<Result<(), String>>> = (0..workers)
-        .map(|i| {
-            let rx = Arc::clone(&png_rx);
-            let spare = spare_tx.clone();
-            std::thread::Builder::new()
-                .name(format!("png-{i}"))
-                .spawn(move || loop {
-                    let job = rx.lock().map_err(|_| "png queue poisoned".to_string())?.recv();
-                    match job {
-                        Ok((path, img)) => {
-                            write_png_fast(&path, &img)?;
-                            // Full (the renderer has enough spares) or gone: just drop it.
-                            let _ = spare.try_send(img);
-                        }
-                        Err(_) => return Ok(()),
-                    }
-                })
-                .expect("spawning a PNG encoder thread")
-        })
-        .collect();
+    let (spare_tx, spare_rx) = sync_channel::<RgbaImage>(24);
+    // PNG encoders: as many as the machine has cores beyond the simulation and render
+    // threads (at least one; their queue is shared).
+    let workers = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2).saturating_sub(1).clamp(1, 4);
+    let (png_tx, png_rx) = sync_channel::<Job>(16);
+    let png_rx = Arc::new(Mutex::new(png_rx));
+    let mut writers: Vec<JoinHandle<()>> = Vec::new();
+    let mut queues: Vec<(SyncSender<Job>, usize)> = vec![(png_tx, 1)];
+    let started = (|| -> Result<(), String> {
+        for i in 0..workers {
+            let dir = s.frames_dir.clone();
+            let writer = s.writer;
+            let name = ["png-0", "png-1", "png-2", "png-3"][i];
+            writers.push(spawn_writer(
+                name,
+                status,
+                &spare_tx,
+                Arc::clone(&png_rx),
+                (),
+                move |_, job| writer(&frame_path(&dir, job.k), &job.image),
+                |_, _| Ok(()),
+            )?);
+        }
+        if let Some(path) = &s.preview {
+            let enc = preview::PreviewWriter::new(path, s.render.width, s.render.height, s.fps)?;
+            let every = enc.frame_step();
+            let (tx, rx) = sync_channel::<Job>(16);
+            writers.push(spawn_writer(
+                "preview",
+                status,
+                &spare_tx,
+                Arc::new(Mutex::new(rx)),
+                Some(enc),
+                |enc, job| enc.as_mut().map_or(Ok(()), |e| e.add(&job.image)),
+                // After a failure the frames so far still make a valid, shorter animation.
+                |enc, _failed| enc.map_or(Ok(()), |e| e.finish().map(|_| ())),
+            )?);
+            queues.push((tx, every));
+        }
+        if let Some(v) = &s.video {
+            let writer = video::VideoWriter::start(v, s.render.width, s.render.height, s.fps)?;
+            let (tx, rx) = sync_channel::<Job>(8);
+            writers.push(spawn_writer(
+                "video",
+                status,
+                &spare_tx,
+                Arc::new(Mutex::new(rx)),
+                Some(writer),
+                |w, job| w.as_mut().map_or(Ok(()), |w| w.write(&job.image)),
+                |w, failed| w.map_or(Ok(()), |w| w.finish(failed)),
+            )?);
+            queues.push((tx, 1));
+        }
+        Ok(())
+    })();
+    if let Err(e) = started {
+        let _ = init.send(Err(e.clone()));
+        drop(queues);
+        for h in writers {
+            let _ = h.join();
+        }
+        return Err(e);
+    }
+    let _ = init.send(Ok(info));
+
     let mut keyframes: Vec<(f64, RgbaImage)> = Vec::new();
     let mut scene = Scene::default();
-    let mut stripe: Vec<Point3<f32>> = Vec::new();
-    // Frames go out one behind: frame k is read back and queued for PNG while k + 1 renders.
+    let mut stripe = Stripe::default();
+    // Frames go out one behind: frame k is read back and handed to the writers while k + 1
+    // renders.
     let mut count = 0usize;
     let mut pending_t: Option<f64> = None;
     let mut submitted = 0usize;
-    let mut error: Option<String> = None;
-    let mut emit = |img: RgbaImage, t: f64, error: &mut Option<String>| {
+    let mut emit = |img: RgbaImage, t: f64| {
         if s.keyframes.contains(&count) {
             keyframes.push((t, img.clone()));
         }
-        if png_tx.send((frame_path(&s.frames_dir, count), img)).is_err() {
-            *error = Some("a PNG encoder stopped".into());
+        let image = Arc::new(img);
+        for (q, every) in &queues {
+            if count % every == 0 {
+                // A writer only stops receiving when its thread is gone; its error is in the
+                // status, so there is nothing to add here.
+                let _ = q.send(Job { k: count, image: Arc::clone(&image) });
+            }
         }
+        drop(image);
         count += 1;
     };
     let (w, h) = (s.render.width, s.render.height);
+    let mut failed = false;
     for state in rx {
-        if error.is_some() {
-            continue; // drain so the simulation never blocks on a dead renderer
+        if status.failed() {
+            failed = true;
+            break; // dropping the queue makes the simulation's next send fail at once
         }
-        if state.push_force > WIPING_FORCE_N {
-            stripe.push(stripe_point(&s.wall, &state.hand));
-        }
+        stripe.record(&s.wall, &state);
         build_scene(&model, &s.wall, s.floor_z, &state, &stripe, &mut scene);
         let mut img = spare_rx.try_recv().unwrap_or_else(|_| RgbaImage::new(w, h));
         match renderer.render_pipelined(&scene, &s.camera, &mut img) {
             Ok(previous) => {
                 if let (true, Some(t)) = (previous, pending_t) {
-                    emit(img, t, &mut error);
+                    emit(img, t);
                 }
                 pending_t = Some(state.t);
                 submitted += 1;
             }
-            Err(e) => error = Some(format!("rendering frame {submitted} (t = {:.3} s) failed: {e}", state.t)),
-        }
-    }
-    if let (None, Some(t)) = (&error, pending_t) {
-        let mut img = RgbaImage::new(w, h);
-        match renderer.finish_pipelined(&mut img) {
-            Ok(true) => emit(img, t, &mut error),
-            Ok(false) => {}
             Err(e) => {
-                let k = submitted - 1;
-                error = Some(format!("reading back frame {k} (t = {t:.3} s) failed: {e}"));
+                status.fail(format!("rendering frame {submitted} (t = {:.3} s) failed: {e}", state.t));
+                failed = true;
+                break;
             }
         }
     }
-    drop(png_tx);
-    for h in encoders {
-        match h.join() {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => error = error.or(Some(e)),
-            Err(_) => error = error.or(Some("a PNG encoder panicked".into())),
+    if let (false, Some(t)) = (failed || status.failed(), pending_t) {
+        let mut img = RgbaImage::new(w, h);
+        match renderer.finish_pipelined(&mut img) {
+            Ok(true) => emit(img, t),
+            Ok(false) => {}
+            Err(e) => status.fail(format!("reading back frame {} (t = {t:.3} s) failed: {e}", submitted - 1)),
         }
     }
-    match error {
+    drop(emit);
+    drop(queues);
+    for h in writers {
+        let _ = h.join();
+    }
+    match status.error() {
         Some(e) => Err(e),
         None => Ok(FramesWritten { frames: count, keyframes, adapter }),
     }
 }
 
-/// Writes an RGBA PNG with fast compression: frames are many and large, and the default level
-/// costs about three times the time of rendering one.
-pub fn write_png_fast(path: &Path, img: &RgbaImage) -> Result<(), String> {
+/// Writes a frame as an RGB PNG (the frames are opaque: no alpha channel, a quarter less to
+/// compress) with fast compression (fdeflate, Sub filter: README "Rendering costs"), to
+/// `<path>.partial` first and renamed when complete, so a frame that exists is whole. Errors
+/// name the frame and give the OS error.
+pub fn write_frame_png(path: &Path, img: &RgbaImage) -> Result<(), String> {
+    use std::io::Write;
+    let partial = path.with_extension("png.partial");
+    let fail = |e: &dyn std::fmt::Display| {
+        let _ = std::fs::remove_file(&partial);
+        format!("cannot write {}: {e}", path.display())
+    };
+    let file = std::fs::File::create(&partial).map_err(|e| fail(&e))?;
+    let mut out = std::io::BufWriter::with_capacity(1 << 17, file);
+    let rgb: Vec<u8> = img.as_raw().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    encode_png(&mut out, &rgb, img.width(), img.height(), image::ExtendedColorType::Rgb8).map_err(|e| fail(&e))?;
+    // A BufWriter dropped with data in it swallows the error (disk full): flush explicitly.
+    out.flush().map_err(|e| fail(&e))?;
+    drop(out);
+    std::fs::rename(&partial, path).map_err(|e| fail(&e))
+}
+
+fn encode_png(
+    out: &mut impl std::io::Write,
+    data: &[u8],
+    width: u32,
+    height: u32,
+    color: image::ExtendedColorType,
+) -> Result<(), String> {
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     use image::ImageEncoder;
+    PngEncoder::new_with_quality(out, CompressionType::Fast, FilterType::Sub)
+        .write_image(data, width, height, color)
+        .map_err(|e| match e {
+            image::ImageError::IoError(io) => io.to_string(),
+            other => other.to_string(),
+        })
+}
+
+/// Writes an RGBA PNG with fast compression (the contact sheet; frames use
+/// [`write_frame_png`]).
+pub fn write_png_fast(path: &Path, img: &RgbaImage) -> Result<(), String> {
+    use std::io::Write;
     let file = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    let encoder = PngEncoder::new_with_quality(std::io::BufWriter::new(file), CompressionType::Fast, FilterType::Sub);
-    encoder
-        .write_image(img.as_raw(), img.width(), img.height(), image::ExtendedColorType::Rgba8)
+    let mut out = std::io::BufWriter::new(file);
+    encode_png(&mut out, img.as_raw(), img.width(), img.height(), image::ExtendedColorType::Rgba8)
+        .and_then(|()| out.flush().map_err(|e| e.to_string()))
         .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
@@ -313,8 +662,63 @@ pub fn keyframe_indices(times: &[f64], fps: f64, frames: usize) -> Vec<usize> {
     times.iter().map(|t| ((t * fps).round().max(0.0) as usize).min(frames.saturating_sub(1))).collect()
 }
 
-/// Tiles the keyframes into one image, four per row.
+/// Columns of the contact sheet of `n` tiles: all in one row up to 4, else 4 or 3 columns,
+/// whichever leaves fewer cells of the last row empty (9 → 3 × 3, 8 → 4 × 2, 6 → 3 × 2, 7 →
+/// 4 + 3). A short last row is centred by [`contact_sheet`], so no empty cell shows.
+pub fn contact_sheet_columns(n: usize) -> usize {
+    if n <= 4 {
+        return n.max(1);
+    }
+    let empty = |c: usize| c * n.div_ceil(c) - n;
+    if empty(3) < empty(4) {
+        3
+    } else {
+        4
+    }
+}
+
+/// Tiles the keyframes into one image (see [`contact_sheet_columns`]).
 pub fn write_contact_sheet(path: &Path, keyframes: &[(f64, RgbaImage)]) -> Result<(), String> {
-    let sheet = contact_sheet(keyframes, keyframes.len().clamp(1, 4));
+    let sheet = contact_sheet(keyframes, contact_sheet_columns(keyframes.len()));
     write_png_fast(path, &sheet)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contact_sheet_rows_are_balanced() {
+        let got: Vec<usize> = (1..=12).map(contact_sheet_columns).collect();
+        assert_eq!(got, [1, 2, 3, 4, 3, 3, 4, 4, 3, 4, 4, 4]);
+    }
+
+    #[test]
+    fn stripe_points_are_spaced_and_end_at_the_hand() {
+        let wall = WallGeometry { face_x: 0.2, thickness: 0.02, center_yz: [0.0, 0.0], size: [0.4, 0.4] };
+        let state = |z: f64, push: f64| FrameState {
+            t: 0.0,
+            body_poses: Vec::new(),
+            hand: Vector3::new(0.2, 0.0, z),
+            push_force: push,
+            com: Vector3::zeros(),
+        };
+        let mut s = Stripe::default();
+        s.record(&wall, &state(0.0, 0.01)); // not pressing yet
+        assert!(s.runs().is_empty());
+        for i in 0..=100 {
+            s.record(&wall, &state(0.0002 * i as f64, 1.0)); // 20 mm in 0.2 mm steps
+        }
+        let run = &s.runs()[0];
+        assert_eq!(run.len(), 11, "every 2 mm plus the live end: {run:?}");
+        assert!((run.last().unwrap().z - 0.02).abs() < 1e-6, "ends at the hand");
+        for w in run.windows(2).take(run.len() - 2) {
+            assert!((w[1] - w[0]).norm() >= STRIPE_STEP_M as f32 - 1e-6);
+        }
+        // Lifting the hand ends the run; pressing again starts another.
+        s.record(&wall, &state(0.03, 0.0));
+        s.record(&wall, &state(0.05, 1.0));
+        assert_eq!(s.runs().len(), 2);
+        assert_eq!(s.runs()[1].len(), 1, "a new press is one point (drawn as a dot)");
+    }
 }

@@ -15,7 +15,7 @@ use rns_control::controller::{ControllerError, MeasuredState, RnsController};
 use rns_control::{Configuration, Data, Model, ModelError};
 
 use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
-use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
+use crate::frames::{FramePipeline, FrameState, WallGeometry};
 use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
 use crate::plant::{Plant, PlantError, PlantSettings, WallModel, WallSettings};
 use crate::render::{Camera, RenderSettings};
@@ -153,8 +153,9 @@ pub fn render_settings(config: &SandboxConfig) -> (RenderSettings, Camera) {
         width: r.width,
         height: r.height,
         msaa: r.msaa,
+        fxaa: r.fxaa,
         shadows: r.shadows,
-        ..RenderSettings::default()
+        shadow_map_size: r.shadow_map_size,
     };
     let c = &r.camera;
     let camera = Camera {
@@ -193,23 +194,14 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     let fps = config.render.fps as f64;
     let frame_every = (1.0 / (fps * dt)).max(1.0);
     let pipeline = if opts.render_frames {
-        let (render, camera) = render_settings(config);
-        let settings = FramePipelineSettings {
-            render,
-            camera,
-            frames_dir: out.join("frames"),
-            wall,
-            floor_z,
-            keyframes: crate::frames::keyframe_indices(
-                &config.render.contact_sheet_times,
-                fps,
-                (steps as f64 / frame_every + 1e-9).floor() as usize + 1,
-            ),
-        };
+        let frames = (steps as f64 / frame_every + 1e-9).floor() as usize + 1;
+        let settings = crate::frames::pipeline_settings(config, out, wall, floor_z, frames, opts.progress)
+            .map_err(RunError::Frames)?;
         Some(FramePipeline::start(Arc::clone(&model), settings).map_err(RunError::Render)?)
     } else {
         None
     };
+    let render_info = pipeline.as_ref().map(FramePipeline::render_info);
 
     let progress = if opts.progress { ProgressBar::new(steps as u64) } else { ProgressBar::hidden() };
     progress.set_style(
@@ -283,6 +275,11 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             break;
         }
         if let Some(p) = &pipeline {
+            // A failed pipeline thread (a frame that cannot be written, ...) stops the run now.
+            if let Some(e) = p.failure() {
+                result = Err(frames_failed(t, e, &mut recorder, opts, &csv_path));
+                break;
+            }
             if (step as f64) >= next_frame as f64 * frame_every - 1e-9 {
                 let state = FrameState {
                     t,
@@ -294,7 +291,7 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
                 };
                 next_frame += 1;
                 if let Err(e) = p.send(state) {
-                    result = Err(RunError::Render(e));
+                    result = Err(frames_failed(t, e, &mut recorder, opts, &csv_path));
                     break;
                 }
             }
@@ -326,7 +323,8 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     let frames = pipeline.map(|p| p.finish());
     result?;
     let sim_wall = started.elapsed().as_secs_f64();
-    let record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    let mut record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    record.summary.render = render_info;
     if config.output.summary {
         let path = out.join("summary.json");
         record.summary.write_summary_json(&path).map_err(|e| output_err(&path, e))?;
@@ -344,6 +342,16 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         }
     }
     Ok(record.summary)
+}
+
+/// A failed frame pipeline: flushes what was logged and says where it is kept.
+fn frames_failed(t: f64, error: String, recorder: &mut Recorder, opts: &RunOptions, csv: &Path) -> RunError {
+    let kept = if opts.write_csv && recorder.flush().is_ok() {
+        format!("The time series up to t = {t:.3} s is kept in {}.", csv.display())
+    } else {
+        "No time series was written.".to_string()
+    };
+    RunError::Frames(format!("frames: {error}; the run stopped at t = {t:.3} s. {kept}"))
 }
 
 /// Flushes what was logged, and says where it is kept.

@@ -154,7 +154,7 @@ fn contact_sheet_time_outside_the_run() {
     config_case(
         "sheet",
         "[simulation]\nduration = 6.0\n",
-        &["render.contact_sheet_times[4] = 8", "0 ..= 6 s (simulation.duration)"],
+        &["render.contact_sheet_times[5] = 7.5", "0 ..= 6 s (simulation.duration)"],
     );
 }
 

@@ -137,6 +137,22 @@ pub struct OutputConfig {
     pub frames: bool,
     /// Log one CSV row every this many control steps.
     pub log_every: u32,
+    /// Write `preview.gif`, a small animation of the frames, with them.
+    pub preview: bool,
+    /// Write `wipe.mp4` (H.264) of the frames with ffmpeg: see [`VideoMode`].
+    pub video: VideoMode,
+}
+
+/// `output.video`: whether a rendering run also writes `wipe.mp4` through `ffmpeg`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VideoMode {
+    /// When `ffmpeg` is on the PATH; otherwise one line says how to get it.
+    Auto,
+    /// Never.
+    Off,
+    /// Always: a rendering run without `ffmpeg` on the PATH is refused before it starts.
+    Mp4,
 }
 
 /// `[render]`: headless wgpu rendering.
@@ -149,10 +165,14 @@ pub struct RenderConfig {
     pub height: u32,
     /// Frames per simulated second.
     pub fps: u32,
-    /// Multisample count (1 or 4).
+    /// Multisample count (1 or 4), used as given (never "the adapter's maximum").
     pub msaa: u32,
+    /// FXAA post-process antialiasing.
+    pub fxaa: bool,
     /// Shadow mapping on or off.
     pub shadows: bool,
+    /// Side of the square shadow map, px.
+    pub shadow_map_size: u32,
     /// Simulated times shown in `contact_sheet.png`, s; each inside `[0, duration]` (checked
     /// only when `output.frames` is on).
     pub contact_sheet_times: Vec<f64>,
@@ -232,7 +252,16 @@ impl Default for SimulationConfig {
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        Self { dir: PathBuf::from("out"), csv: true, summary: true, plot: true, frames: true, log_every: 10 }
+        Self {
+            dir: PathBuf::from("out"),
+            csv: true,
+            summary: true,
+            plot: true,
+            frames: true,
+            log_every: 10,
+            preview: true,
+            video: VideoMode::Auto,
+        }
     }
 }
 
@@ -242,9 +271,11 @@ impl Default for RenderConfig {
             width: 640,
             height: 480,
             fps: 30,
-            msaa: 4,
+            msaa: 1,
+            fxaa: true,
             shadows: true,
-            contact_sheet_times: vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0],
+            shadow_map_size: 1024,
+            contact_sheet_times: vec![0.0, 1.5, 3.0, 4.5, 6.0, 7.5, 9.0, 10.5, 12.0],
             camera: CameraConfig::default(),
         }
     }

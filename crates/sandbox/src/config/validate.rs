@@ -176,6 +176,7 @@ impl SandboxConfig {
                 "is not a supported sample count; allowed: 1 or 4",
             ));
         }
+        in_range("render.shadow_map_size", v.shadow_map_size, 256, 4096, " px")?;
         // Frames are taken at control steps: more frames per second than steps cannot be honoured.
         if o.frames && f64::from(v.fps) * s.dt > 1.0 + 1e-9 {
             return Err(ConfigError::invalid(
@@ -318,6 +319,7 @@ mod tests {
         reject(|c| c.simulation.solver_iterations = 0, "simulation.solver_iterations", &["1 ..= 1000"]);
         reject(|c| c.render.msaa = 2, "render.msaa", &["= 2", "1 or 4"]);
         reject(|c| c.render.width = 8, "render.width", &["16 ..= 4096"]);
+        reject(|c| c.render.shadow_map_size = 100, "render.shadow_map_size", &["= 100", "256 ..= 4096"]);
         reject(|c| c.render.fps = 0, "render.fps", &["1 ..= 240"]);
         reject(|c| c.simulation.dt = 1e-300, "simulation.dt", &["1e-5 ≤ dt ≤ 0.01 s"]);
         reject(
@@ -337,7 +339,7 @@ mod tests {
             "render.fps",
             &["≤ 1 / simulation.dt = 100 frames/s"],
         );
-        reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[7]", &["= 13", "0 ..= 12 s"]);
+        reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[9]", &["= 13", "0 ..= 12 s"]);
         reject(|c| c.output.log_every = 0, "output.log_every", &["≥ 1"]);
         reject(|c| c.wall.stiffness = 0.0, "wall.stiffness", &["> 0"]);
         reject(|c| c.simulation.duration = -1.0, "simulation.duration", &["= -1"]);

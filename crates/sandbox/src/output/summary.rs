@@ -119,6 +119,11 @@ pub struct RunSummary {
     pub non_finite_steps: u64,
     /// Time of the first sample that held a non-finite number, s.
     pub first_non_finite_t_s: Option<f64>,
+    /// What drew the frames (adapter, backend, MSAA samples, FXAA, shadows, size); absent in
+    /// a run without frames. Written, not read back: it describes the run, it is not a metric
+    /// (so `sweep`, whose variants never render, does not list it).
+    #[serde(skip_serializing_if = "Option::is_none", skip_deserializing)]
+    pub render: Option<crate::render::RenderInfo>,
 }
 
 /// Running statistics, updated with every sample without allocating (the last-second window
@@ -395,6 +400,7 @@ impl Stats {
             joint_limit_violations: self.violations,
             non_finite_steps: self.non_finite_steps,
             first_non_finite_t_s: self.first_non_finite_t,
+            render: None,
         })
     }
 }

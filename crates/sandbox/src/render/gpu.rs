@@ -5,6 +5,7 @@ use std::sync::mpsc;
 use nalgebra::{Matrix4, Point3, Vector3};
 use wgpu::util::DeviceExt;
 
+use super::fxaa::Fxaa;
 use super::meshes::{self, Mesh, Vertex};
 use super::scene::{InstanceLists, InstanceRaw, Lod, MESH_KINDS, N_KINDS};
 use super::{Camera, RenderError, RenderSettings, Scene};
@@ -81,7 +82,11 @@ pub struct Renderer {
     sky_pipeline: wgpu::RenderPipeline,
     floor_pipeline: wgpu::RenderPipeline,
     mesh_pipeline: wgpu::RenderPipeline,
+    /// Hidden parts of annotations, blended over what hides them.
+    xray_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
+    /// FXAA over the frame read back (when `settings.fxaa`), with its reusable buffers.
+    fxaa: Option<Fxaa>,
     meshes: [GpuMesh; N_KINDS],
     instance_buffer: wgpu::Buffer,
     instance_capacity: usize,
@@ -101,6 +106,13 @@ pub struct Renderer {
     /// readback slot and submission.
     pending: Option<(usize, wgpu::SubmissionIndex)>,
     padded_row_bytes: u32,
+}
+
+/// Instance ranges in the instance buffer: the solid objects of each mesh kind, then the
+/// annotations of each mesh kind.
+struct Ranges {
+    solids: [std::ops::Range<u32>; N_KINDS],
+    annotations: [std::ops::Range<u32>; N_KINDS],
 }
 
 fn new_instance_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
@@ -408,6 +420,48 @@ impl Renderer {
             cache: None,
         });
 
+        let xray_targets = [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: Some(wgpu::BlendState {
+                color: wgpu::BlendComponent {
+                    src_factor: wgpu::BlendFactor::SrcAlpha,
+                    dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                    operation: wgpu::BlendOperation::Add,
+                },
+                // The frame stays opaque.
+                alpha: wgpu::BlendComponent {
+                    src_factor: wgpu::BlendFactor::Zero,
+                    dst_factor: wgpu::BlendFactor::One,
+                    operation: wgpu::BlendOperation::Add,
+                },
+            }),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let xray_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("annotations x-ray"),
+            layout: Some(&main_pl),
+            vertex: wgpu::VertexState {
+                module: &scene_shader,
+                entry_point: Some("vs_mesh"),
+                compilation_options: Default::default(),
+                buffers: &layouts,
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
+            // Only where something nearer was drawn; the depth buffer keeps the occluder.
+            depth_stencil: Some(depth(false, wgpu::CompareFunction::Greater)),
+            multisample: msaa,
+            fragment: Some(wgpu::FragmentState {
+                module: &scene_shader,
+                entry_point: Some("fs_xray"),
+                compilation_options: Default::default(),
+                targets: &xray_targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        let fxaa = settings.fxaa.then(Fxaa::default);
+
         let meshes = [
             GpuMesh::new(&device, &meshes::unit_box(), "box"),
             GpuMesh::new(&device, &meshes::unit_cylinder(meshes::SEGMENTS), "cylinder"),
@@ -463,7 +517,9 @@ impl Renderer {
             sky_pipeline,
             floor_pipeline,
             mesh_pipeline,
+            xray_pipeline,
             shadow_pipeline,
+            fxaa,
             meshes,
             instance_buffer,
             instance_capacity: MIN_INSTANCE_CAPACITY,
@@ -484,6 +540,24 @@ impl Renderer {
     /// The adapter in use: name, backend, device type and driver.
     pub fn adapter_info(&self) -> String {
         describe(&self.adapter_info)
+    }
+
+    /// The adapter, backend and settings (for `summary.json`).
+    pub fn info(&self) -> super::RenderInfo {
+        let i = &self.adapter_info;
+        let s = &self.settings;
+        super::RenderInfo {
+            adapter: i.name.clone(),
+            backend: format!("{:?}", i.backend),
+            device_type: format!("{:?}", i.device_type),
+            driver: format!("{} {}", i.driver, i.driver_info).trim().to_string(),
+            msaa_samples: s.msaa,
+            fxaa: s.fxaa,
+            shadows: s.shadows,
+            shadow_map_size: s.shadow_map_size,
+            width: s.width,
+            height: s.height,
+        }
     }
 
     /// The settings this renderer was made for.
@@ -637,13 +711,17 @@ impl Renderer {
         }
     }
 
-    fn upload_instances(&mut self) -> [std::ops::Range<u32>; N_KINDS] {
+    fn upload_instances(&mut self) -> Ranges {
         self.staging.clear();
-        let mut ranges: [std::ops::Range<u32>; N_KINDS] = Default::default();
-        for kind in MESH_KINDS {
-            let start = self.staging.len() as u32;
-            self.staging.extend_from_slice(&self.lists.lists[kind as usize]);
-            ranges[kind as usize] = start..self.staging.len() as u32;
+        let mut ranges = Ranges { solids: Default::default(), annotations: Default::default() };
+        for (lists, out) in
+            [(&self.lists.lists, &mut ranges.solids), (&self.lists.annotations, &mut ranges.annotations)]
+        {
+            for kind in MESH_KINDS {
+                let start = self.staging.len() as u32;
+                self.staging.extend_from_slice(&lists[kind as usize]);
+                out[kind as usize] = start..self.staging.len() as u32;
+            }
         }
         if self.staging.len() > self.instance_capacity {
             self.instance_capacity = self.staging.len().next_power_of_two();
@@ -691,7 +769,8 @@ impl Renderer {
             });
             pass.set_pipeline(&self.shadow_pipeline);
             pass.set_bind_group(0, &self.shadow_bind_group, &[]);
-            self.draw_meshes(&mut pass, &ranges);
+            self.draw_meshes(&mut pass, &ranges.solids);
+            self.draw_meshes(&mut pass, &ranges.annotations);
         }
         {
             let (view, resolve_target) = match &self.msaa_view {
@@ -723,11 +802,15 @@ impl Renderer {
             // floor behind them, then the sky only where nothing was drawn.
             pass.set_bind_group(0, &self.main_bind_group, &[]);
             pass.set_pipeline(&self.mesh_pipeline);
-            self.draw_meshes(&mut pass, &ranges);
+            self.draw_meshes(&mut pass, &ranges.solids);
+            self.draw_meshes(&mut pass, &ranges.annotations);
             pass.set_pipeline(&self.floor_pipeline);
             pass.draw(0..6, 0..1);
             pass.set_pipeline(&self.sky_pipeline);
             pass.draw(0..3, 0..1);
+            // Last, with the whole depth buffer: the annotations' hidden parts.
+            pass.set_pipeline(&self.xray_pipeline);
+            self.draw_meshes(&mut pass, &ranges.annotations);
         }
         if let Some(slot) = copy_out {
             encoder.copy_texture_to_buffer(
@@ -805,6 +888,9 @@ impl Renderer {
             }
         }
         readback.unmap();
+        if let Some(fxaa) = &mut self.fxaa {
+            fxaa.apply(out, w as usize, h as usize);
+        }
         Ok(())
     }
 }
@@ -834,7 +920,7 @@ mod tests {
 
     #[test]
     fn pipelined_frames_equal_one_shot_frames_in_order() {
-        let settings = RenderSettings { width: 96, height: 72, msaa: 4, shadows: true, shadow_map_size: 256 };
+        let settings = RenderSettings { width: 96, height: 72, msaa: 4, fxaa: true, shadows: true, shadow_map_size: 256 };
         let mut r = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
         let camera = Camera::default();
         let scenes = scenes();

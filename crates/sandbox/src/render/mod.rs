@@ -19,6 +19,8 @@
 //! font, no system font), [`compare`] holds the tolerant image metric of the visual tests.
 
 pub mod compare;
+mod fxaa;
+pub use fxaa::Fxaa;
 mod gpu;
 mod meshes;
 mod robot;
@@ -29,6 +31,30 @@ pub use gpu::Renderer;
 pub use robot::robot_instances;
 pub use scene::{Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Scene, Shape};
 pub use text::{contact_sheet, draw_text, text_width};
+
+/// What drew the frames, for `summary.json`: the adapter (on a machine without a GPU,
+/// `llvmpipe`), its backend and the settings that set the look and the cost.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct RenderInfo {
+    /// Adapter name, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+    pub adapter: String,
+    /// wgpu backend: "Vulkan", "Gl", "Metal", "Dx12".
+    pub backend: String,
+    /// "Cpu" (software rasteriser), "DiscreteGpu", "IntegratedGpu", ...
+    pub device_type: String,
+    /// Driver and its version.
+    pub driver: String,
+    /// MSAA samples per pixel, as asked for (never raised to the adapter's maximum).
+    pub msaa_samples: u32,
+    /// FXAA post-process on the frames.
+    pub fxaa: bool,
+    /// Shadow mapping, and the side of the shadow map (px).
+    pub shadows: bool,
+    pub shadow_map_size: u32,
+    /// Frame size (px).
+    pub width: u32,
+    pub height: u32,
+}
 
 /// Everything that can go wrong when making or using a [`Renderer`].
 #[derive(Debug, thiserror::Error)]

@@ -64,7 +64,8 @@ pub struct Polyline {
     pub color: [f32; 4],
 }
 
-/// A flat disc lying on the floor, e.g. the CoM ground projection.
+/// A flat disc lying on the floor, e.g. the CoM ground projection. Discs later in
+/// [`Scene::floor_markers`] lie on top of earlier ones.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FloorMarker {
     /// Centre (x, y) on the floor, world (m).
@@ -76,6 +77,11 @@ pub struct FloorMarker {
 }
 
 /// Everything one frame shows. World frame of `docs/conventions.md` (z up, metres).
+///
+/// `instances` are solid objects. `arrows`, `polylines` and `floor_markers` are annotations:
+/// drawn like solids where they are in view, and where a solid hides them (the CoM marker
+/// between the legs, the reaction arrow inside the hand, the stripe behind the forearm) drawn
+/// again over it at [`ANNOTATION_XRAY_OPACITY`], so they are never lost from view.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// Solid objects.
@@ -102,6 +108,9 @@ impl Default for Scene {
         }
     }
 }
+
+/// Opacity of the hidden parts of annotations drawn over what hides them (0..1).
+pub const ANNOTATION_XRAY_OPACITY: f32 = 0.55;
 
 /// A pinhole camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -193,7 +202,12 @@ pub struct RenderSettings {
     /// Image height (px).
     pub height: u32,
     /// MSAA sample count: 1 or 4 (guaranteed on every backend); others if the adapter has them.
+    /// Always the count asked for, never "the most the adapter has": a driver update that
+    /// raises the maximum must not silently change the images or the cost.
     pub msaa: u32,
+    /// FXAA (a post-process antialiasing pass over the resolved image) on/off. With `msaa: 1`
+    /// it gives edges close to 4× MSAA for a fraction of the cost on a software rasteriser.
+    pub fxaa: bool,
     /// Shadow mapping on/off.
     pub shadows: bool,
     /// Side of the square shadow map (px).
@@ -201,10 +215,10 @@ pub struct RenderSettings {
 }
 
 impl Default for RenderSettings {
-    /// 640×480, 4× MSAA, 1024² shadow map (about 0.7 mm per texel over the robot and the
-    /// wall, finer than a pixel at this size).
+    /// 640×480, no MSAA + FXAA, 1024² shadow map (about 0.7 mm per texel over the robot and
+    /// the wall, finer than a pixel at this size). See the README's render cost table for why.
     fn default() -> Self {
-        RenderSettings { width: 640, height: 480, msaa: 4, shadows: true, shadow_map_size: 1024 }
+        RenderSettings { width: 640, height: 480, msaa: 1, fxaa: true, shadows: true, shadow_map_size: 1024 }
     }
 }
 
@@ -247,10 +261,13 @@ pub(crate) struct InstanceRaw {
 }
 
 /// Reusable per-kind instance lists (cleared, never shrunk, so steady-state frames do not
-/// allocate) plus the bounds of what casts shadows.
+/// allocate) plus the bounds of what casts shadows. `lists` are the solid objects,
+/// `annotations` the arrows, polylines and floor markers, which are drawn a second time where
+/// something hides them (see [`Scene`]).
 #[derive(Default)]
 pub(crate) struct InstanceLists {
     pub lists: [Vec<InstanceRaw>; N_KINDS],
+    pub annotations: [Vec<InstanceRaw>; N_KINDS],
     /// `None`: always the detailed meshes.
     pub lod: Option<Lod>,
     pub bounds_min: Vector3<f32>,
@@ -311,7 +328,7 @@ fn z_to(dir: &Vector3<f32>) -> UnitQuaternion<f32> {
 
 impl InstanceLists {
     pub fn clear(&mut self) {
-        for l in &mut self.lists {
+        for l in self.lists.iter_mut().chain(self.annotations.iter_mut()) {
             l.clear();
         }
         self.any = false;
@@ -319,9 +336,18 @@ impl InstanceLists {
         self.bounds_max = Vector3::repeat(f32::MIN);
     }
 
-    /// Adds a unit mesh scaled by `scale` (local axes) then posed by `pose`.
-    /// `radius` bounds the scaled mesh around the pose origin (for the shadow frustum).
-    fn push(&mut self, kind: MeshKind, pose: &Isometry3<f32>, scale: Vector3<f32>, radius: f32, color: [f32; 4]) {
+    /// Adds a unit mesh scaled by `scale` (local axes) then posed by `pose`, to the solid
+    /// objects or (`annotation`) to the annotations. `radius` bounds the scaled mesh around the
+    /// pose origin (for the shadow frustum).
+    fn push(
+        &mut self,
+        annotation: bool,
+        kind: MeshKind,
+        pose: &Isometry3<f32>,
+        scale: Vector3<f32>,
+        radius: f32,
+        color: [f32; 4],
+    ) {
         if scale.iter().any(|s| *s <= 0.0) {
             return; // degenerate: nothing visible
         }
@@ -349,7 +375,9 @@ impl InstanceLists {
             }
             _ => kind,
         };
-        self.lists[kind as usize].push(InstanceRaw { model, color });
+        // Alpha tells the shader what it is: 1 a solid, 0 an annotation (not shadowed).
+        let (lists, alpha) = if annotation { (&mut self.annotations, 0.0) } else { (&mut self.lists, 1.0) };
+        lists[kind as usize].push(InstanceRaw { model, color: [color[0], color[1], color[2], alpha] });
         let r = Vector3::repeat(radius);
         self.bounds_min = self.bounds_min.inf(&(t - r));
         self.bounds_max = self.bounds_max.sup(&(t + r));
@@ -376,17 +404,17 @@ impl InstanceLists {
                     for (name, v) in ["half_extents.x", "half_extents.y", "half_extents.z"].iter().zip(h.iter()) {
                         check_len(&what, name, *v)?;
                     }
-                    self.push(MeshKind::Box, p, h, h.norm(), color);
+                    self.push(false, MeshKind::Box, p, h, h.norm(), color);
                 }
                 Shape::Cylinder { radius, half_length } => {
                     check_len(&what, "radius", radius)?;
                     check_len(&what, "half_length", half_length)?;
                     let s = Vector3::new(radius, radius, half_length);
-                    self.push(MeshKind::Cylinder, p, s, s.norm(), color);
+                    self.push(false, MeshKind::Cylinder, p, s, s.norm(), color);
                 }
                 Shape::Sphere { radius } => {
                     check_len(&what, "radius", radius)?;
-                    self.push(MeshKind::Sphere, p, Vector3::repeat(radius), radius, color);
+                    self.push(false, MeshKind::Sphere, p, Vector3::repeat(radius), radius, color);
                 }
             }
         }
@@ -409,13 +437,13 @@ impl InstanceLists {
                 let c = a.origin + dir * (0.5 * shaft_len);
                 let pose = Isometry3::from_parts(Translation3::from(c.coords), rot);
                 let s = Vector3::new(a.radius, a.radius, 0.5 * shaft_len);
-                self.push(MeshKind::Cylinder, &pose, s, s.norm(), color);
+                self.push(true, MeshKind::Cylinder, &pose, s, s.norm(), color);
             }
             // Unit cone: base radius 1 at z = 0, apex at z = 1.
             let base = a.origin + dir * shaft_len;
             let pose = Isometry3::from_parts(Translation3::from(base.coords), rot);
             let s = Vector3::new(head_r, head_r, head_len);
-            self.push(MeshKind::Cone, &pose, s, s.norm(), color);
+            self.push(true, MeshKind::Cone, &pose, s, s.norm(), color);
         }
         for (i, pl) in scene.polylines.iter().enumerate() {
             let what = Item("polylines", i);
@@ -430,7 +458,7 @@ impl InstanceLists {
             let r = pl.radius;
             for p in &pl.points {
                 let pose = Isometry3::translation(p.x, p.y, p.z);
-                self.push(MeshKind::Sphere, &pose, Vector3::repeat(r), r, color);
+                self.push(true, MeshKind::Sphere, &pose, Vector3::repeat(r), r, color);
             }
             for w in pl.points.windows(2) {
                 let d = w[1] - w[0];
@@ -441,7 +469,7 @@ impl InstanceLists {
                 let c = w[0] + 0.5 * d;
                 let pose = Isometry3::from_parts(Translation3::from(c.coords), z_to(&(d / len)));
                 let s = Vector3::new(r, r, 0.5 * len);
-                self.push(MeshKind::Cylinder, &pose, s, s.norm(), color);
+                self.push(true, MeshKind::Cylinder, &pose, s, s.norm(), color);
             }
         }
         for (i, m) in scene.floor_markers.iter().enumerate() {
@@ -452,11 +480,12 @@ impl InstanceLists {
                 return Err(RenderError::InvalidScene(format!("{what}: xy {:?} must be finite", m.xy)));
             }
             // A 2 mm thick disc resting on the floor: thick enough to win the depth test
-            // against the floor at any sensible distance, thin enough to look flat.
-            let half = 0.001;
+            // against the floor at any sensible distance, thin enough to look flat. Each later
+            // marker is 0.5 mm higher, so stacked discs (a dot in a ring) do not fight.
+            let half = 0.001 + 0.00025 * i as f32;
             let pose = Isometry3::translation(m.xy[0], m.xy[1], scene.floor_height + half);
             let s = Vector3::new(m.radius, m.radius, half);
-            self.push(MeshKind::Cylinder, &pose, s, m.radius, color);
+            self.push(true, MeshKind::Cylinder, &pose, s, m.radius, color);
         }
         Ok(())
     }
@@ -479,16 +508,17 @@ mod tests {
         };
         let mut l = InstanceLists::default();
         l.build(&scene).unwrap();
-        assert_eq!(l.lists[MeshKind::Cylinder as usize].len(), 1);
-        assert_eq!(l.lists[MeshKind::Cone as usize].len(), 1);
+        assert_eq!(l.annotations[MeshKind::Cylinder as usize].len(), 1);
+        assert_eq!(l.annotations[MeshKind::Cone as usize].len(), 1);
+        assert!(l.lists.iter().all(|k| k.is_empty()), "an arrow is an annotation, not a solid");
         // Cone apex = base + model * (0,0,1): must land on the arrow tip (0.1, 0.2, 0.1).
-        let cone = l.lists[MeshKind::Cone as usize][0].model;
+        let cone = l.annotations[MeshKind::Cone as usize][0].model;
         let apex: Vec<f32> = (0..3).map(|r| cone[3][r] + cone[2][r]).collect();
         for (a, e) in apex.iter().zip([0.1, 0.2, 0.1]) {
             assert!((a - e).abs() < 1e-6, "apex {apex:?}"); // f32 rounding only
         }
         // Shaft ends where the head starts: 0.2 - 6 * 0.005 = 0.17 m long.
-        let shaft = l.lists[MeshKind::Cylinder as usize][0].model;
+        let shaft = l.annotations[MeshKind::Cylinder as usize][0].model;
         let half = (shaft[2][0].powi(2) + shaft[2][1].powi(2) + shaft[2][2].powi(2)).sqrt();
         assert!((half - 0.085).abs() < 1e-6);
     }
@@ -524,8 +554,8 @@ mod tests {
         };
         let mut l = InstanceLists::default();
         l.build(&scene).unwrap();
-        assert_eq!(l.lists[MeshKind::Sphere as usize].len(), 4);
-        assert_eq!(l.lists[MeshKind::Cylinder as usize].len(), 2);
+        assert_eq!(l.annotations[MeshKind::Sphere as usize].len(), 4);
+        assert_eq!(l.annotations[MeshKind::Cylinder as usize].len(), 2);
     }
 
     #[test]

@@ -58,7 +58,8 @@ fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
     return 0.25 * sum;
 }
 
-fn shade(base: vec3<f32>, n_in: vec3<f32>, p: vec3<f32>, spec_strength: f32) -> vec3<f32> {
+// `shadowed`: false for annotations, which stay as bright in the robot's shadow as in the sun.
+fn shade(base: vec3<f32>, n_in: vec3<f32>, p: vec3<f32>, spec_strength: f32, shadowed: bool) -> vec3<f32> {
     let v = normalize(g.eye.xyz - p);
     // Two-sided: a face seen from behind (open meshes, inside of a cap) is lit as its front.
     var n = normalize(n_in);
@@ -67,7 +68,10 @@ fn shade(base: vec3<f32>, n_in: vec3<f32>, p: vec3<f32>, spec_strength: f32) -> 
     }
     let l = g.light_dir.xyz;
     let ndl = max(dot(n, l), 0.0);
-    let lit = shadow_factor(p, n);
+    var lit = 1.0;
+    if (shadowed) {
+        lit = shadow_factor(p, n);
+    }
     let hemi = mix(GROUND_AMBIENT, SKY_AMBIENT, n.z * 0.5 + 0.5);
     let h = normalize(l + v);
     let spec = spec_strength * pow(max(dot(n, h), 0.0), 40.0) * step(0.0, ndl) * lit;
@@ -174,7 +178,8 @@ struct MeshOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(2) color: vec3<f32>,
+    // rgb: linear colour; a: 1 for solids, 0 for annotations (not shadowed).
+    @location(2) color: vec4<f32>,
 };
 
 @vertex
@@ -191,11 +196,20 @@ fn vs_mesh(in: MeshIn) -> MeshOut {
     out.clip = g.view_proj * world;
     out.world = world.xyz;
     out.normal = n;
-    out.color = in.color.rgb;
+    out.color = in.color;
     return out;
 }
 
 @fragment
 fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(shade(in.color, in.normal, in.world, 0.25), 1.0);
+    return vec4<f32>(shade(in.color.rgb, in.normal, in.world, 0.25, in.color.a > 0.5), 1.0);
+}
+
+// Annotations where a solid hides them: drawn over it (depth test "greater", no depth write),
+// blended at this opacity (`ANNOTATION_XRAY_OPACITY` in scene.rs).
+const XRAY_OPACITY: f32 = 0.55;
+
+@fragment
+fn fs_xray(in: MeshOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(shade(in.color.rgb, in.normal, in.world, 0.25, false), XRAY_OPACITY);
 }

@@ -161,9 +161,13 @@ pub fn contact_sheet(frames: &[(f64, RgbaImage)], columns: usize) -> RgbaImage {
     );
     // Legible from thumbnails (160×120 → 1) to full frames (640×480 → 4).
     let scale = (th / 120).clamp(1, 8);
+    let n = frames.len() as u32;
     for (i, (t, frame)) in frames.iter().enumerate() {
         let (c, r) = (i as u32 % columns, i as u32 / columns);
-        let x0 = GUTTER + c * (tw + GUTTER);
+        // A short last row is centred: no empty cell at its end.
+        let in_row = if r + 1 == rows { n - r * columns } else { columns };
+        let shift = (columns - in_row) * (tw + GUTTER) / 2;
+        let x0 = GUTTER + shift + c * (tw + GUTTER);
         let y0 = GUTTER + r * (th + GUTTER);
         let (ox, oy) = ((tw - frame.width()) / 2, (th - frame.height()) / 2);
         image::imageops::replace(&mut sheet, frame, i64::from(x0 + ox), i64::from(y0 + oy));
@@ -206,8 +210,11 @@ mod tests {
         assert_eq!(sheet.get_pixel(x, y).0, [255, 255, 255, 255]);
         // Far from the label, the frame is untouched.
         assert_eq!(sheet.get_pixel(164 + 150, 2 + 100).0, [200, 0, 0, 255]);
-        // Empty sixth slot keeps the gutter colour.
-        assert_eq!(sheet.get_pixel(2 * 162 + 50, 124 + 50).0, [40, 40, 44, 255]);
+        // The short last row (2 of 3) is centred: half a cell of gutter colour on each side,
+        // its first tile starts half a tile in.
+        assert_eq!(sheet.get_pixel(40, 124 + 50).0, [40, 40, 44, 255]);
+        assert_eq!(sheet.get_pixel(3 * 162 - 40, 124 + 50).0, [40, 40, 44, 255]);
+        assert_ne!(sheet.get_pixel(2 + 81 + 40, 124 + 100).0, [40, 40, 44, 255]);
     }
 
     #[test]

@@ -1,0 +1,247 @@
+//! FXAA 3.11 ("quality" variant, Timothy Lottes, NVIDIA 2009–2011) on the CPU, over the frame
+//! read back from the GPU.
+//!
+//! Per pixel: the luma contrast of the four neighbours decides whether this is an edge (most
+//! pixels, sky and floor, stop there); on an edge, its direction comes from the 3×3
+//! neighbourhood, both ends of the edge are searched along it (between the two rows it
+//! separates, 5 steps of 1, 1.5, 2, 4 and 12 pixels: Lottes' preset 12), and the pixel is
+//! blended with its neighbour across the edge by its position along the edge (a long edge gets a
+//! linear ramp, as coverage would give), at least by the sub-pixel amount of an isolated pixel.
+//! Luma is computed from the sRGB values (perceptual, as FXAA expects); the blend is in linear
+//! light, as an MSAA resolve or a GPU sampler would blend.
+//!
+//! Why on the CPU: on a software rasteriser (llvmpipe) the same algorithm as a fragment shader
+//! costs 20 ms a frame at 640×480 (its SIMD blocks run the edge search as long as their slowest
+//! pixel, with gathers for every tap); this code costs about 3 ms (README, "Rendering costs").
+//! On a real GPU it is still cheap beside the readback. Deterministic: same input, same output.
+
+/// Smallest contrast treated as an edge, absolute and relative to the local maximum luma
+/// (Lottes' "high quality" values).
+const EDGE_THRESHOLD_MIN: f32 = 0.0312;
+const EDGE_THRESHOLD_MAX: f32 = 0.125;
+/// Amount of sub-pixel blending (0 = off, 1 = softer); Lottes' default.
+const SUBPIXEL_QUALITY: f32 = 0.75;
+/// Steps along the edge, pixels (preset 12).
+const STEPS: [f32; 5] = [1.0, 1.5, 2.0, 4.0, 12.0];
+
+/// Reusable buffers of [`Fxaa::apply`] (no allocation per frame once sized).
+#[derive(Default)]
+pub struct Fxaa {
+    /// Luma of every pixel, 0..255.
+    luma: Vec<u8>,
+    /// Pixels of one row that pass the edge test.
+    edges: Vec<u32>,
+    changes: Vec<(u32, [u8; 3])>,
+    to_linear: Vec<f32>,
+    to_srgb: Vec<u8>,
+}
+
+/// Entries of the linear → sRGB table (12 bits: finer than 8-bit sRGB steps everywhere).
+const TO_SRGB_N: usize = 4096;
+
+impl Fxaa {
+    fn tables(&mut self) {
+        if self.to_linear.is_empty() {
+            self.to_linear = (0..256)
+                .map(|v| {
+                    let c = v as f32 / 255.0;
+                    if c <= 0.04045 {
+                        c / 12.92
+                    } else {
+                        ((c + 0.055) / 1.055).powf(2.4)
+                    }
+                })
+                .collect();
+            self.to_srgb = (0..TO_SRGB_N)
+                .map(|i| {
+                    let l = i as f32 / (TO_SRGB_N - 1) as f32;
+                    let c = if l <= 0.003_130_8 { 12.92 * l } else { 1.055 * l.powf(1.0 / 2.4) - 0.055 };
+                    (c * 255.0 + 0.5).clamp(0.0, 255.0) as u8
+                })
+                .collect();
+        }
+    }
+
+    /// Antialiases the RGBA8 (sRGB) image `rgba` of `width × height` in place; alpha is kept.
+    pub fn apply(&mut self, rgba: &mut [u8], width: usize, height: usize) {
+        assert_eq!(rgba.len(), 4 * width * height, "FXAA: buffer size");
+        if width < 3 || height < 3 {
+            return;
+        }
+        self.tables();
+        // Rec. 601 luma of the sRGB values, weights out of 256 (integer: this pass and the edge
+        // test below vectorise).
+        self.luma.clear();
+        self.luma.extend(rgba.chunks_exact(4).map(|p| {
+            ((77 * u32::from(p[0]) + 150 * u32::from(p[1]) + 29 * u32::from(p[2]) + 128) >> 8) as u8
+        }));
+        self.changes.clear();
+        let (w, h) = (width, height);
+        // Thresholds in luma levels: range < max(MIN, MAX · local maximum) is no edge.
+        let min_level = (EDGE_THRESHOLD_MIN * 255.0).round() as u8;
+        let shift = (1.0 / EDGE_THRESHOLD_MAX).log2().round() as u32; // 1/8 → >> 3
+        for y in 0..h {
+            // The edge test of every pixel of the row (border pixels repeat their edge
+            // neighbour, as a clamped texture would).
+            let luma = &self.luma;
+            let row = |y: isize| &luma[y.clamp(0, h as isize - 1) as usize * w..][..w];
+            let (up, cur, down) = (row(y as isize - 1), row(y as isize), row(y as isize + 1));
+            self.edges.clear();
+            let mut test = |x: usize, c: u8, n: u8, s: u8, wl: u8, e: u8| {
+                let lo = c.min(n).min(s).min(wl).min(e);
+                let hi = c.max(n).max(s).max(wl).max(e);
+                if hi - lo >= min_level.max(hi >> shift) {
+                    self.edges.push(x as u32);
+                }
+            };
+            test(0, cur[0], up[0], down[0], cur[0], cur[1]);
+            for x in 1..w - 1 {
+                test(x, cur[x], up[x], down[x], cur[x - 1], cur[x + 1]);
+            }
+            test(w - 1, cur[w - 1], up[w - 1], down[w - 1], cur[w - 2], cur[w - 1]);
+            for i in 0..self.edges.len() {
+                let x = self.edges[i] as usize;
+                if let Some(c) = self.edge_pixel(rgba, w, h, x, y) {
+                    self.changes.push(((y * w + x) as u32, c));
+                }
+            }
+        }
+        for &(p, c) in &self.changes {
+            let i = 4 * p as usize;
+            rgba[i..i + 3].copy_from_slice(&c);
+        }
+    }
+
+    /// The new colour of edge pixel (x, y), `None` when it stays as it is.
+    fn edge_pixel(&self, rgba: &[u8], width: usize, height: usize, x: usize, y: usize) -> Option<[u8; 3]> {
+        let (w, h) = (width as isize, height as isize);
+        let luma = &self.luma;
+        let at = |x: isize, y: isize| f32::from(luma[(y.clamp(0, h - 1) * w + x.clamp(0, w - 1)) as usize]) / 255.0;
+        // Luma between rows/columns: linear interpolation of the luma buffer (the GPU
+        // original samples the colour bilinearly; the luma of that average is nearly the same).
+        let sample = |x: f32, y: f32| {
+            let (x0, y0) = (x.floor(), y.floor());
+            let (fx, fy) = (x - x0, y - y0);
+            let (xi, yi) = (x0 as isize, y0 as isize);
+            let top = at(xi, yi) * (1.0 - fx) + at(xi + 1, yi) * fx;
+            let bottom = at(xi, yi + 1) * (1.0 - fx) + at(xi + 1, yi + 1) * fx;
+            top * (1.0 - fy) + bottom * fy
+        };
+        let (x, y) = (x as isize, y as isize);
+        let (c, n, s, wl, e) = (at(x, y), at(x, y - 1), at(x, y + 1), at(x - 1, y), at(x + 1, y));
+        let range = c.max(n).max(s).max(wl).max(e) - c.min(n).min(s).min(wl).min(e);
+        let (nw, ne, sw, se) = (at(x - 1, y - 1), at(x + 1, y - 1), at(x - 1, y + 1), at(x + 1, y + 1));
+        let (ns, we) = (n + s, wl + e);
+        let (west, east, north, south) = (nw + sw, ne + se, nw + ne, sw + se);
+        let edge_h = (-2.0 * wl + west).abs() + 2.0 * (-2.0 * c + ns).abs() + (-2.0 * e + east).abs();
+        let edge_v = (-2.0 * n + north).abs() + 2.0 * (-2.0 * c + we).abs() + (-2.0 * s + south).abs();
+        let horizontal = edge_h >= edge_v;
+        // Across the edge: 1 on the negative side (-y or -x), 2 on the positive side.
+        let (l1, l2) = if horizontal { (n, s) } else { (wl, e) };
+        let (g1, g2) = (l1 - c, l2 - c);
+        let steepest1 = g1.abs() >= g2.abs();
+        let gradient_scaled = 0.25 * g1.abs().max(g2.abs());
+        let (sign, local_average) = if steepest1 { (-1.0, 0.5 * (l1 + c)) } else { (1.0, 0.5 * (l2 + c)) };
+        // Walk along the edge, half a pixel across, both ways.
+        let (px, py) = (x as f32, y as f32);
+        let (ox, oy) = if horizontal { (1.0, 0.0) } else { (0.0, 1.0) };
+        let (sx, sy) = if horizontal { (px, py + 0.5 * sign) } else { (px + 0.5 * sign, py) };
+        let (mut d1, mut d2) = (0.0f32, 0.0f32);
+        let (mut end1, mut end2) = (0.0f32, 0.0f32);
+        let (mut reached1, mut reached2) = (false, false);
+        for step in STEPS {
+            if !reached1 {
+                d1 += step;
+                end1 = sample(sx - ox * d1, sy - oy * d1) - local_average;
+                reached1 = end1.abs() >= gradient_scaled;
+            }
+            if !reached2 {
+                d2 += step;
+                end2 = sample(sx + ox * d2, sy + oy * d2) - local_average;
+                reached2 = end2.abs() >= gradient_scaled;
+            }
+            if reached1 && reached2 {
+                break;
+            }
+        }
+        let towards1 = d1 < d2;
+        let pixel_offset = -d1.min(d2) / (d1 + d2) + 0.5;
+        // Shift only when the luma at the nearer end varies the same way as at the centre.
+        let correct = ((if towards1 { end1 } else { end2 }) < 0.0) != (c < local_average);
+        let edge_offset = if correct { pixel_offset } else { 0.0 };
+        let average = (1.0 / 12.0) * (2.0 * (ns + we) + west + east);
+        let sub1 = ((average - c).abs() / range).clamp(0.0, 1.0);
+        let sub2 = (-2.0 * sub1 + 3.0) * sub1 * sub1;
+        let offset = edge_offset.max(sub2 * sub2 * SUBPIXEL_QUALITY);
+        if offset <= 0.0 {
+            return None;
+        }
+        // Blend with the neighbour across the edge on the steep side, in linear light.
+        let (nx, ny) = if horizontal { (x, y + sign as isize) } else { (x + sign as isize, y) };
+        let (nx, ny) = (nx.clamp(0, w - 1), ny.clamp(0, h - 1));
+        let i = (4 * (y * w + x)) as usize;
+        let j = (4 * (ny * w + nx)) as usize;
+        let mut out = [0u8; 3];
+        for k in 0..3 {
+            let a = self.to_linear[rgba[i + k] as usize];
+            let b = self.to_linear[rgba[j + k] as usize];
+            let l = a + (b - a) * offset;
+            out[k] = self.to_srgb[((l * (TO_SRGB_N - 1) as f32) + 0.5) as usize];
+        }
+        Some(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hard, slightly slanted edge (black below a line of slope 1/8, white above).
+    fn slanted_edge(w: usize, h: usize) -> Vec<u8> {
+        let mut img = vec![0u8; 4 * w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let white = (y as f32) < 0.5 * h as f32 + x as f32 / 8.0;
+                let v = if white { 255 } else { 0 };
+                img[4 * (y * w + x)..4 * (y * w + x) + 4].copy_from_slice(&[v, v, v, 255]);
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn flat_images_are_unchanged_and_hard_edges_get_intermediate_values() {
+        let mut f = Fxaa::default();
+        let mut flat = vec![120u8; 4 * 32 * 16];
+        let before = flat.clone();
+        f.apply(&mut flat, 32, 16);
+        assert_eq!(flat, before);
+
+        let (w, h) = (64, 32);
+        let mut img = slanted_edge(w, h);
+        let before = img.clone();
+        f.apply(&mut img, w, h);
+        let grey = |v: &[u8]| v.chunks_exact(4).filter(|p| p[0] > 20 && p[0] < 235).count();
+        assert_eq!(grey(&before), 0);
+        // Every column crosses the edge once: most get a ramp pixel.
+        assert!(grey(&img) > w / 2, "{} intermediate pixels", grey(&img));
+        // Far from the edge nothing changed.
+        assert_eq!(&img[..4 * w * 4], &before[..4 * w * 4]);
+        assert!(img.chunks_exact(4).all(|p| p[3] == 255), "alpha kept");
+    }
+
+    #[test]
+    fn the_ramp_follows_the_position_along_the_edge() {
+        // Along a step of slope 1/8 each 8-pixel run of the edge row blends more towards its
+        // end (coverage of a slanted edge grows linearly): the blend is monotonic within a run.
+        let (w, h) = (64, 32);
+        let mut img = slanted_edge(w, h);
+        Fxaa::default().apply(&mut img, w, h);
+        let row = h / 2 + 3; // the edge rises one row every 8 columns: x = 24..31 are on this row
+        let vals: Vec<u8> = (25..31).map(|x| img[4 * (row * w + x)]).collect();
+        let ups = vals.windows(2).filter(|p| p[1] > p[0]).count();
+        let downs = vals.windows(2).filter(|p| p[1] < p[0]).count();
+        assert!(ups == 0 || downs == 0, "not monotonic along the run: {vals:?}");
+        assert!(vals.first() != vals.last(), "no ramp: {vals:?}");
+    }
+}
