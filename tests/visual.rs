@@ -526,3 +526,104 @@ fn antialiasing_crops() {
     }
     eprintln!("wrote {}", dir.join("aa_crops.png").display());
 }
+
+/// Pixels of `a` and `b` (same size) that differ by more than 40/255 in some channel.
+fn changed_pixels(a: &RgbaImage, b: &RgbaImage) -> usize {
+    a.pixels().zip(b.pixels()).filter(|(p, q)| (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > 40)).count()
+}
+
+/// One 640×480 renderer with the shipped settings (the annotation tests look at what a user
+/// sees, through the shipped camera).
+fn render_shipped(scene: &Scene) -> RgbaImage {
+    static R: OnceLock<Mutex<(Renderer, Camera)>> = OnceLock::new();
+    let r = R.get_or_init(|| {
+        let (settings, camera) = sandbox::scenario::render_settings(&fixture().config);
+        Mutex::new((Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}")), camera))
+    });
+    let mut r = r.lock().unwrap_or_else(|p| p.into_inner());
+    let camera = r.1;
+    r.0.render(scene, &camera).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The CoM marker lies between the feet, where the legs hide it from every camera behind the
+/// robot: it must still show (drawn through the legs), at the test size and at the shipped one.
+#[test]
+fn com_marker_shows_in_every_closed_loop_frame() {
+    let f = fixture();
+    for t in [0.0, 2.5, 5.0, 7.5, 10.0] {
+        let scene = f.closed_loop(t);
+        let mut bare = scene.clone();
+        bare.floor_markers.clear();
+        let small = changed_pixels(&render(&scene, &test_camera()), &render(&bare, &test_camera()));
+        let big = changed_pixels(&render_shipped(&scene), &render_shipped(&bare));
+        eprintln!("t = {t} s: CoM marker changes {small} px at 160×120, {big} px at 640×480");
+        assert!(small >= 5 && big >= 120, "CoM marker hardly visible at t = {t} s: {small} / {big} px");
+    }
+}
+
+/// The reaction arrow shows whenever |f| > 0.2 N (not hidden by the hand or the forearm).
+#[test]
+fn reaction_arrow_shows_from_0_2_newtons() {
+    let f = fixture();
+    let poses = f.body_poses(&f.standing_q);
+    let scene_with = |push: f64| {
+        let state = FrameState { t: 0.0, body_poses: poses.clone(), hand: f.hand0, push_force: push, com: Vector3::zeros() };
+        let mut s = Scene::default();
+        build_scene(&f.model, &f.wall, f.floor_z, &state, &Stripe::default(), &mut s);
+        s
+    };
+    let none = render_shipped(&scene_with(0.0));
+    let mut last = 0;
+    for push in [0.2, 0.5, 1.0, 2.0, 3.0] {
+        let n = changed_pixels(&render_shipped(&scene_with(push)), &none);
+        eprintln!("arrow at {push} N: {n} px changed at 640×480");
+        assert!(n >= 40, "arrow at {push} N: only {n} px");
+        assert!(n > last, "a longer arrow must show more: {n} px at {push} N after {last}");
+        last = n;
+    }
+}
+
+/// The wiped stripe shows from the first frame of the wipe (through the hand that covers it).
+#[test]
+fn stripe_shows_from_the_start_of_the_wipe() {
+    let f = fixture();
+    let states = f.closed_loop.get_or_init(|| {
+        let times: Vec<f64> = (0..=(10.0 * FPS) as usize).map(|k| k as f64 / FPS).collect();
+        poses_at(&f.config, &times).unwrap_or_else(|e| panic!("closed loop: {e}"))
+    });
+    let first = states.iter().position(|s| s.push_force > sandbox::frames::WIPING_FORCE_N).expect("the hand presses");
+    for k in [first, first + 1] {
+        let scene = f.closed_loop(k as f64 / FPS);
+        assert!(!scene.polylines.is_empty(), "frame {k}: no stripe");
+        let mut bare = scene.clone();
+        bare.polylines.clear();
+        let n = changed_pixels(&render_shipped(&scene), &render_shipped(&bare));
+        eprintln!("stripe at frame {k} (t = {:.3} s): {n} px changed at 640×480", k as f64 / FPS);
+        assert!(n >= 20, "stripe at frame {k}: only {n} px");
+    }
+}
+
+/// The shipped antialiasing (1 sample + FXAA) against the previous default, 4× MSAA, at the
+/// shipped size and view: the frames must be the same by the goldens' metric. (Without any
+/// antialiasing is reported for comparison.)
+#[test]
+fn shipped_antialiasing_looks_like_4x_msaa_at_640x480() {
+    let f = fixture();
+    let (shipped, camera) = sandbox::scenario::render_settings(&f.config);
+    let mut msaa = Renderer::new(&RenderSettings { msaa: 4, fxaa: false, ..shipped }).unwrap_or_else(|e| panic!("{e}"));
+    let mut none = Renderer::new(&RenderSettings { msaa: 1, fxaa: false, ..shipped }).unwrap_or_else(|e| panic!("{e}"));
+    for t in [0.0, 5.0, 10.0] {
+        let scene = f.closed_loop(t);
+        let reference = msaa.render(&scene, &camera).unwrap();
+        let c = score(&reference, &render_shipped(&scene));
+        let n = score(&reference, &none.render(&scene, &camera).unwrap());
+        eprintln!(
+            "t = {t} s vs 4x MSAA: shipped {:.3} % bad (max delta {}), no AA {:.3} % bad (max delta {}), limit 0.2 %",
+            100.0 * c.fraction,
+            c.max_delta,
+            100.0 * n.fraction,
+            n.max_delta
+        );
+        assert!(c.passes(), "t = {t} s, shipped vs 4x MSAA: {c:?}");
+    }
+}

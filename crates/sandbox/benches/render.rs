@@ -1,6 +1,6 @@
-//! Renderer throughput at 640×480, 4× MSAA, shadows on (`RenderSettings::default()`):
-//! `draw` = render + MSAA resolve (GPU finished), `end_to_end` = render, read back, PNG encode
-//! as the frames of a run are encoded (`frames::write_png_fast` settings);
+//! Renderer throughput at the shipped settings (`RenderSettings::default()`: 640×480, 1 sample
+//! + FXAA, shadows): `draw` = render (GPU finished, no readback, so no FXAA), `end_to_end` =
+//! render, read back, FXAA, PNG encode as the frames of a run are encoded (RGB, fast);
 //! `end_to_end_pipelined` = the same per frame with the readback and encoding of one frame
 //! overlapping the rendering of the next (`Renderer::render_pipelined`, as `frames` does).
 //! Scene: HOAP-2 standing (assets/hoap2.urdf) against the wall with a force arrow, a wiped
@@ -52,14 +52,15 @@ fn scene() -> Scene {
     s
 }
 
-/// The PNG encoding of `sandbox::frames::write_png_fast` (fast compression, Sub filter), into
-/// memory so the disk does not enter the timing.
+/// The PNG encoding of `sandbox::frames::write_frame_png` (RGB, fast compression, Sub
+/// filter), into memory so the disk does not enter the timing.
 fn encode_png_fast(img: &image::RgbaImage, png: &mut Vec<u8>) -> usize {
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     use image::ImageEncoder;
     png.clear();
+    let rgb: Vec<u8> = img.as_raw().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     PngEncoder::new_with_quality(&mut *png, CompressionType::Fast, FilterType::Sub)
-        .write_image(img.as_raw(), img.width(), img.height(), image::ExtendedColorType::Rgba8)
+        .write_image(&rgb, img.width(), img.height(), image::ExtendedColorType::Rgb8)
         .expect("png");
     png.len()
 }
@@ -73,7 +74,7 @@ fn bench(c: &mut Criterion) {
     eprintln!("adapter: {}", r.adapter_info());
     let scene = scene();
     let camera = Camera::default();
-    let mut group = c.benchmark_group("render_640x480_msaa4_shadows");
+    let mut group = c.benchmark_group("render_640x480_shipped");
     group.sample_size(30);
     group.bench_function("draw", |b| b.iter(|| r.draw(&scene, &camera).expect("draw")));
     let mut img = image::RgbaImage::new(settings.width, settings.height);
@@ -99,13 +100,19 @@ fn bench(c: &mut Criterion) {
     // Where the time goes (same scene and camera).
     let mut group = c.benchmark_group("render_640x480_variants");
     group.sample_size(10);
+    // The full matrix (MSAA × FXAA × shadows, shadow-map sizes, PNG levels) with picture
+    // differences is `--bench render_costs`; here the old default for comparison.
     for (name, s) in [
         ("no_shadows", RenderSettings { shadows: false, ..settings }),
-        ("no_msaa", RenderSettings { msaa: 1, ..settings }),
-        ("no_msaa_no_shadows", RenderSettings { msaa: 1, shadows: false, ..settings }),
+        ("msaa4_no_fxaa_old_default", RenderSettings { msaa: 4, fxaa: false, ..settings }),
     ] {
         let mut r = Renderer::new(&s).unwrap_or_else(|e| panic!("{e}"));
-        group.bench_function(name, |b| b.iter(|| r.draw(&scene, &camera).expect("draw")));
+        group.bench_function(format!("{name}_end_to_end"), |b| {
+            b.iter(|| {
+                r.render_into(&scene, &camera, &mut img).expect("render");
+                encode_png_fast(&img, &mut png)
+            })
+        });
     }
     group.finish();
 }
