@@ -131,8 +131,7 @@ impl Fixture {
                 (0..=40)
                     .map(|i| {
                         let t = i as f64 / 40.0;
-                        let p =
-                            self.hand0 + Vector3::new(0.0, 0.03 * (t * std::f64::consts::TAU).sin(), -0.05 * t);
+                        let p = self.hand0 + Vector3::new(0.0, 0.03 * (t * std::f64::consts::TAU).sin(), -0.05 * t);
                         stripe_point(&self.wall, &p)
                     })
                     .collect(),
@@ -488,10 +487,7 @@ fn antialiasing_crops() {
     let variants = [
         ("4x MSAA (old default)", RenderSettings { msaa: 4, fxaa: false, ..shipped }),
         ("no antialiasing", RenderSettings { msaa: 1, fxaa: false, ..shipped }),
-        (
-            if shipped.fxaa { "FXAA (new default)" } else { "shipped settings" },
-            shipped,
-        ),
+        (if shipped.fxaa { "FXAA (new default)" } else { "shipped settings" }, shipped),
     ];
     // Crops (x, y, w, h) of the 640×480 frame: the hand on the wall, the feet and the CoM
     // marker, the wall's edge against the floor.
@@ -567,7 +563,8 @@ fn reaction_arrow_shows_from_0_2_newtons() {
     let f = fixture();
     let poses = f.body_poses(&f.standing_q);
     let scene_with = |push: f64| {
-        let state = FrameState { t: 0.0, body_poses: poses.clone(), hand: f.hand0, push_force: push, com: Vector3::zeros() };
+        let state =
+            FrameState { t: 0.0, body_poses: poses.clone(), hand: f.hand0, push_force: push, com: Vector3::zeros() };
         let mut s = Scene::default();
         build_scene(&f.model, &f.wall, f.floor_z, &state, &Stripe::default(), &mut s);
         s

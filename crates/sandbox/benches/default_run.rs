@@ -54,7 +54,13 @@ fn main() {
     let sets = |s: &[&str]| -> Vec<String> { s.iter().flat_map(|k| ["--set".to_string(), k.to_string()]).collect() };
     let mut variants = vec![
         Variant { name: "shipped", exe: exe.clone(), args: vec![], wall: vec![], cpu: vec![] },
-        Variant { name: "shipped, no video", exe: exe.clone(), args: sets(&["output.video=off"]), wall: vec![], cpu: vec![] },
+        Variant {
+            name: "shipped, no video",
+            exe: exe.clone(),
+            args: sets(&["output.video=off"]),
+            wall: vec![],
+            cpu: vec![],
+        },
         Variant {
             name: "4× MSAA, no FXAA, no preview, no video",
             exe: exe.clone(),

@@ -1,5 +1,5 @@
 //! Renderer throughput at the shipped settings (`RenderSettings::default()`: 640×480, 1 sample
-//! + FXAA, shadows): `draw` = render (GPU finished, no readback, so no FXAA), `end_to_end` =
+//! and FXAA, shadows): `draw` = render (GPU finished, no readback, so no FXAA), `end_to_end` =
 //! render, read back, FXAA, PNG encode as the frames of a run are encoded (RGB, fast);
 //! `end_to_end_pipelined` = the same per frame with the readback and encoding of one frame
 //! overlapping the rendering of the next (`Renderer::render_pipelined`, as `frames` does).

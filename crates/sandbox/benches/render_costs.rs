@@ -27,6 +27,9 @@ use sandbox::render::{RenderSettings, Renderer, Scene};
 use sandbox::scenario::{poses_at, render_settings, setup};
 
 const FRAMES: usize = 10;
+/// Passes over the frames per round of the single-thread measurements (the thread clock of
+/// /proc ticks in milliseconds on some kernels: a round must be long).
+const SINGLE_THREAD_LOOPS: usize = 8;
 
 /// Process CPU time (user + system, every thread), s, from /proc (10 ms ticks; a round is long
 /// enough for that to be well under 1 %).
@@ -128,7 +131,10 @@ fn main() {
         }
     }
     for size in [512, 2048, 4096] {
-        variants.push((format!("FXAA, shadows, map {size}²"), RenderSettings { fxaa: true, shadow_map_size: size, ..base }));
+        variants.push((
+            format!("FXAA, shadows, map {size}²"),
+            RenderSettings { fxaa: true, shadow_map_size: size, ..base },
+        ));
     }
     // How the cost scales with the number of pixels (fragment work) at fixed geometry.
     for (w, h) in [(320, 240), (1280, 960)] {
@@ -216,11 +222,13 @@ fn main() {
     let mut img = plain[0].clone();
     for _ in 0..repeats {
         let t0 = thread_cpu_seconds();
-        for f in &plain {
-            img.copy_from_slice(f);
-            fxaa.apply(&mut img, f.width() as usize, f.height() as usize);
+        for _ in 0..SINGLE_THREAD_LOOPS {
+            for f in &plain {
+                img.copy_from_slice(f);
+                fxaa.apply(&mut img, f.width() as usize, f.height() as usize);
+            }
         }
-        ms.push(1e3 * (thread_cpu_seconds() - t0) / plain.len() as f64);
+        ms.push(1e3 * (thread_cpu_seconds() - t0) / (SINGLE_THREAD_LOOPS * plain.len()) as f64);
     }
     println!("\nFXAA pass alone (thread CPU time): {} ms/frame", cell(median_range(&mut ms)));
     let rgb: Vec<Vec<u8>> =
@@ -248,7 +256,7 @@ fn main() {
         for &(fname, filter) in &filters {
             for rgb in [false, true] {
                 // Only the cheap filters at the slow level, and RGBA only for Sub (the old frames).
-                if (level.0 == "balanced (zlib 6)" && fname != "Sub") || (!rgb && fname != "Sub") {
+                if fname != "Sub" && (level.0 == "balanced (zlib 6)" || !rgb) {
                     continue;
                 }
                 let name = format!("{}, {fname}, {}", level.0, if rgb { "RGB" } else { "RGBA" });
@@ -261,7 +269,7 @@ fn main() {
         for c in &mut png_cases {
             let t0 = thread_cpu_seconds();
             let mut bytes = 0;
-            for (f, rgb) in frames.iter().zip(&rgb) {
+            for (f, rgb) in std::iter::repeat_n(frames.iter().zip(&rgb), SINGLE_THREAD_LOOPS).flatten() {
                 out.clear();
                 let mut e = png::Encoder::new(&mut out, f.width(), f.height());
                 e.set_color(if c.rgb { png::ColorType::Rgb } else { png::ColorType::Rgba });
@@ -278,8 +286,8 @@ fn main() {
                 w.finish().expect("png end");
                 bytes += out.len();
             }
-            c.ms.push(1e3 * (thread_cpu_seconds() - t0) / frames.len() as f64);
-            c.bytes = bytes / frames.len();
+            c.ms.push(1e3 * (thread_cpu_seconds() - t0) / (SINGLE_THREAD_LOOPS * frames.len()) as f64);
+            c.bytes = bytes / (SINGLE_THREAD_LOOPS * frames.len());
         }
     }
     println!("\n| PNG encoding (thread CPU time) | ms/frame | KiB/frame |");

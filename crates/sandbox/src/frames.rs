@@ -391,9 +391,9 @@ impl FramePipeline {
             return Err(e);
         }
         match &self.tx {
-            Some(tx) => tx.send(state).map_err(|_| {
-                self.status.error().unwrap_or_else(|| "the render thread stopped early".to_string())
-            }),
+            Some(tx) => tx
+                .send(state)
+                .map_err(|_| self.status.error().unwrap_or_else(|| "the render thread stopped early".to_string())),
             None => Err("pipeline closed".into()),
         }
     }
@@ -553,7 +553,7 @@ fn render_thread(
         }
         let image = Arc::new(img);
         for (q, every) in &queues {
-            if count % every == 0 {
+            if count.is_multiple_of(*every) {
                 // A writer only stops receiving when its thread is gone; its error is in the
                 // status, so there is nothing to add here.
                 let _ = q.send(Job { k: count, image: Arc::clone(&image) });
@@ -595,7 +595,6 @@ fn render_thread(
             Err(e) => status.fail(format!("reading back frame {} (t = {t:.3} s) failed: {e}", submitted - 1)),
         }
     }
-    drop(emit);
     drop(queues);
     for h in writers {
         let _ = h.join();

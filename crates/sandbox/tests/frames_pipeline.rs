@@ -14,9 +14,7 @@ use image::RgbaImage;
 use nalgebra::{DVector, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
 use sandbox::frames::preview::{decode_frames, downscale_rgb, scale_factor};
-use sandbox::frames::{
-    frame_path, write_frame_png, FramePipeline, FramePipelineSettings, FrameState, WallGeometry,
-};
+use sandbox::frames::{frame_path, write_frame_png, FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
 use sandbox::render::compare::{compare, Tolerance};
 use sandbox::render::{Camera, RenderSettings};
 
@@ -39,7 +37,13 @@ fn standing(model: &Model, t: f64) -> FrameState {
     let mut data = Data::new(model);
     let q = Configuration::neutral(model);
     forward_kinematics(model, &mut data, &q, &DVector::zeros(model.nv()));
-    FrameState { t, body_poses: data.body_pose.clone(), hand: Vector3::new(0.2, -0.1, 0.0), push_force: 1.0, com: Vector3::zeros() }
+    FrameState {
+        t,
+        body_poses: data.body_pose.clone(),
+        hand: Vector3::new(0.2, -0.1, 0.0),
+        push_force: 1.0,
+        com: Vector3::zeros(),
+    }
 }
 
 fn settings(dir: &Path, writer: sandbox::frames::FrameWriter) -> FramePipelineSettings {
@@ -166,12 +170,10 @@ fn read_pipe(p: Option<impl std::io::Read>) -> String {
 #[test]
 fn deleting_the_frames_folder_during_a_real_run_stops_it_and_keeps_the_csv() {
     let out = temp_dir("deleted");
-    let mut child = sandbox_cmd(
-        &out,
-        &["simulation.duration=8", "render.width=160", "render.height=120", "output.video=off"],
-    )
-    .spawn()
-    .expect("sandbox binary");
+    let mut child =
+        sandbox_cmd(&out, &["simulation.duration=8", "render.width=160", "render.height=120", "output.video=off"])
+            .spawn()
+            .expect("sandbox binary");
     let frames = out.join("frames");
     let start = Instant::now();
     while !frame_path(&frames, 5).exists() {
@@ -226,7 +228,11 @@ fn preview_and_video_of_a_real_run() {
             image::Rgba([rgb[i], rgb[i + 1], rgb[i + 2], 255])
         });
         let c = compare(&small, gif_frame, Tolerance::default()).unwrap();
-        eprintln!("preview frame vs frame_{png:05}.png downscaled: {:.3} % bad, max delta {}", 100.0 * c.fraction, c.max_delta);
+        eprintln!(
+            "preview frame vs frame_{png:05}.png downscaled: {:.3} % bad, max delta {}",
+            100.0 * c.fraction,
+            c.max_delta
+        );
         assert!(c.passes(), "preview frame vs frame {png}: {c:?}");
     }
     let mp4 = out.join("wipe.mp4");
@@ -238,7 +244,12 @@ fn preview_and_video_of_a_real_run() {
             .output()
             .expect("ffprobe comes with ffmpeg");
         let info = String::from_utf8_lossy(&probe.stdout);
-        assert_eq!(info.trim(), "h264,480,362,yuv420p,61", "ffprobe: {info} {}", String::from_utf8_lossy(&probe.stderr));
+        assert_eq!(
+            info.trim(),
+            "h264,480,362,yuv420p,61",
+            "ffprobe: {info} {}",
+            String::from_utf8_lossy(&probe.stderr)
+        );
     } else {
         eprintln!("ffmpeg is not on the PATH: the mp4 path is not tested here (CI installs ffmpeg)");
         assert!(!mp4.exists());
@@ -290,5 +301,10 @@ fn dump_preview_frames() {
     for i in [0, frames.len() / 2, frames.len() - 1] {
         frames[i].save(dir.join(format!("preview_{i:03}.png"))).unwrap();
     }
-    eprintln!("{} frames, {} cs in all, written to {}", frames.len(), delays.iter().map(|&d| u32::from(d)).sum::<u32>(), dir.display());
+    eprintln!(
+        "{} frames, {} cs in all, written to {}",
+        frames.len(),
+        delays.iter().map(|&d| u32::from(d)).sum::<u32>(),
+        dir.display()
+    );
 }

@@ -242,7 +242,11 @@ impl PreviewWriter {
     pub fn add(&mut self, frame: &RgbaImage) -> Result<(), String> {
         let (w, h) = downscale_rgb(frame, self.k, &mut self.rgb);
         if (w, h) != self.size {
-            return Err(self.err(format!("frame of {}×{} px, expected the first frame's size", frame.width(), frame.height())));
+            return Err(self.err(format!(
+                "frame of {}×{} px, expected the first frame's size",
+                frame.width(),
+                frame.height()
+            )));
         }
         if self.palette.is_none() {
             let colours: Vec<[f32; 3]> = [super::ARROW_COLOR, super::STRIPE_COLOR, super::COM_MARKER_COLOR]
@@ -319,7 +323,13 @@ impl PreviewWriter {
         std::io::Write::flush(&mut out).map_err(|e| self.err(e))?;
         drop(out);
         let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
-        Ok(PreviewStats { path: self.path.clone(), frames: self.frames, width: self.size.0, height: self.size.1, bytes })
+        Ok(PreviewStats {
+            path: self.path.clone(),
+            frames: self.frames,
+            width: self.size.0,
+            height: self.size.1,
+            bytes,
+        })
     }
 }
 

@@ -90,13 +90,22 @@ impl VideoWriter {
         let said = self.stderr.take().and_then(|h| h.join().ok()).unwrap_or_default();
         let said = said.trim();
         let tail: String = said.chars().rev().take(600).collect::<Vec<_>>().into_iter().rev().collect();
-        format!("ffmpeg failed writing {}: {what}{}{tail}", self.path.display(), if tail.is_empty() { "" } else { ": " })
+        format!(
+            "ffmpeg failed writing {}: {what}{}{tail}",
+            self.path.display(),
+            if tail.is_empty() { "" } else { ": " }
+        )
     }
 
     /// Sends one frame.
     pub fn write(&mut self, img: &RgbaImage) -> Result<(), String> {
         if img.dimensions() != self.size {
-            return Err(format!("{}: frame of {:?} px, expected {:?}", self.path.display(), img.dimensions(), self.size));
+            return Err(format!(
+                "{}: frame of {:?} px, expected {:?}",
+                self.path.display(),
+                img.dimensions(),
+                self.size
+            ));
         }
         let r = match &mut self.stdin {
             Some(s) => s.write_all(img.as_raw()),

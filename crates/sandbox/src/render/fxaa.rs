@@ -72,9 +72,10 @@ impl Fxaa {
         // Rec. 601 luma of the sRGB values, weights out of 256 (integer: this pass and the edge
         // test below vectorise).
         self.luma.clear();
-        self.luma.extend(rgba.chunks_exact(4).map(|p| {
-            ((77 * u32::from(p[0]) + 150 * u32::from(p[1]) + 29 * u32::from(p[2]) + 128) >> 8) as u8
-        }));
+        self.luma.extend(
+            rgba.chunks_exact(4)
+                .map(|p| ((77 * u32::from(p[0]) + 150 * u32::from(p[1]) + 29 * u32::from(p[2]) + 128) >> 8) as u8),
+        );
         self.changes.clear();
         let (w, h) = (width, height);
         // Thresholds in luma levels: range < max(MIN, MAX · local maximum) is no edge.

@@ -920,7 +920,8 @@ mod tests {
 
     #[test]
     fn pipelined_frames_equal_one_shot_frames_in_order() {
-        let settings = RenderSettings { width: 96, height: 72, msaa: 4, fxaa: true, shadows: true, shadow_map_size: 256 };
+        let settings =
+            RenderSettings { width: 96, height: 72, msaa: 4, fxaa: true, shadows: true, shadow_map_size: 256 };
         let mut r = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
         let camera = Camera::default();
         let scenes = scenes();
