@@ -7,11 +7,12 @@
 //! its children: llvmpipe's threads, ffmpeg):
 //! * `shipped`: `sandbox` as a user runs it (frames, preview.gif, wipe.mp4 when ffmpeg is on
 //!   the PATH, CSV, plots);
-//! * `shipped, no video`: `output.video = "off"`;
+//! * `shipped, no video`: `output.video = "off"`; `…, no preview`: also `output.preview = false`;
 //! * `4× MSAA, no FXAA, no preview, no video`: the previous defaults' rendering on this code;
 //! * `--no-render`: the simulation and logs alone;
 //! * `baseline` when `DEFAULT_RUN_BASELINE=/path/to/an/older/sandbox` is set: that binary with
-//!   its own defaults (e.g. a build of the commit before a change).
+//!   its own defaults (e.g. a build of the commit before a change), run without `--config` from
+//!   a folder without `assets/`, so it reads the shipped config of its own source tree.
 //!
 //! `DEFAULT_RUN_ROUNDS=N` sets the number of rounds (default 3). Outputs go to a temporary
 //! folder.
@@ -39,6 +40,8 @@ struct Variant {
     name: &'static str,
     exe: PathBuf,
     args: Vec<String>,
+    /// Run with `--config assets/sandbox.toml` of this tree (false: the binary's own default).
+    own_config: bool,
     wall: Vec<f64>,
     cpu: Vec<f64>,
 }
@@ -53,11 +56,12 @@ fn main() {
     let exe = PathBuf::from(env!("CARGO_BIN_EXE_sandbox"));
     let sets = |s: &[&str]| -> Vec<String> { s.iter().flat_map(|k| ["--set".to_string(), k.to_string()]).collect() };
     let mut variants = vec![
-        Variant { name: "shipped", exe: exe.clone(), args: vec![], wall: vec![], cpu: vec![] },
+        Variant { name: "shipped", exe: exe.clone(), args: vec![], own_config: true, wall: vec![], cpu: vec![] },
         Variant {
             name: "shipped, no video",
             exe: exe.clone(),
             args: sets(&["output.video=off"]),
+            own_config: true,
             wall: vec![],
             cpu: vec![],
         },
@@ -65,13 +69,28 @@ fn main() {
             name: "4× MSAA, no FXAA, no preview, no video",
             exe: exe.clone(),
             args: sets(&["render.msaa=4", "render.fxaa=false", "output.preview=false", "output.video=off"]),
+            own_config: true,
             wall: vec![],
             cpu: vec![],
         },
-        Variant { name: "--no-render", exe: exe.clone(), args: vec!["--no-render".into()], wall: vec![], cpu: vec![] },
+        Variant {
+            name: "--no-render",
+            exe: exe.clone(),
+            args: vec!["--no-render".into()],
+            own_config: true,
+            wall: vec![],
+            cpu: vec![],
+        },
     ];
     if let Some(b) = std::env::var_os("DEFAULT_RUN_BASELINE") {
-        variants.push(Variant { name: "baseline", exe: PathBuf::from(b), args: vec![], wall: vec![], cpu: vec![] });
+        variants.push(Variant {
+            name: "baseline",
+            exe: PathBuf::from(b),
+            args: vec![],
+            own_config: false,
+            wall: vec![],
+            cpu: vec![],
+        });
     }
     let out = std::env::temp_dir().join(format!("sandbox_default_run_{}", std::process::id()));
     let ffmpeg = sandbox::frames::video::find_ffmpeg();
@@ -84,9 +103,12 @@ fn main() {
         for v in &mut variants {
             let _ = std::fs::remove_dir_all(&out);
             let (t0, c0) = (Instant::now(), children_cpu_seconds());
-            let status = Command::new(&v.exe)
-                .arg("--config")
-                .arg(&config)
+            let mut cmd = Command::new(&v.exe);
+            if v.own_config {
+                cmd.arg("--config").arg(&config);
+            }
+            let status = cmd
+                .current_dir(std::env::temp_dir())
                 .arg("--out")
                 .arg(&out)
                 .arg("--quiet")

@@ -129,7 +129,7 @@ impl Stripe {
 pub const ARROW_COLOR: [f32; 4] = [0.85, 0.15, 0.1, 1.0];
 /// Colour of the wiped stripe.
 pub const STRIPE_COLOR: [f32; 4] = [0.1, 0.45, 0.9, 1.0];
-/// Colour of the CoM floor marker (a yellow disc in a dark ring).
+/// Colour of the CoM floor marker (a disc of 15 mm radius).
 pub const COM_MARKER_COLOR: [f32; 4] = [1.0, 0.82, 0.1, 1.0];
 
 /// Builds the scene of one frame into `scene` (cleared first): the wall, the robot, the
@@ -174,8 +174,7 @@ pub fn build_scene(
         scene.polylines.push(Polyline { points: run.clone(), radius: 0.005, color: STRIPE_COLOR });
     }
     let xy = [state.com.x as f32, state.com.y as f32];
-    scene.floor_markers.push(FloorMarker { xy, radius: 0.017, color: [0.08, 0.08, 0.1, 1.0] });
-    scene.floor_markers.push(FloorMarker { xy, radius: 0.012, color: COM_MARKER_COLOR });
+    scene.floor_markers.push(FloorMarker { xy, radius: 0.015, color: COM_MARKER_COLOR });
 }
 
 /// Where a stripe point lies: on the wall face, a hair in front so it is not hidden by the wall.
@@ -455,6 +454,26 @@ fn spawn_writer<S: Send + 'static>(
         .map_err(|e| format!("cannot start the {name} thread: {e}"))
 }
 
+/// Sends `job` to a writer's queue; waits while the queue is full, but gives up as soon as the
+/// pipeline has failed (a writer that died in a panic no longer drains its queue) or the writer
+/// is gone. Its error is in the status already.
+fn send_unless_failed(q: &SyncSender<Job>, job: Job, status: &Status) {
+    let mut job = job;
+    loop {
+        match q.try_send(job) {
+            Ok(()) => return,
+            Err(std::sync::mpsc::TrySendError::Full(j)) => {
+                if status.failed() {
+                    return;
+                }
+                job = j;
+                std::thread::sleep(std::time::Duration::from_micros(200));
+            }
+            Err(std::sync::mpsc::TrySendError::Disconnected(_)) => return,
+        }
+    }
+}
+
 fn render_thread(
     model: Arc<Model>,
     s: FramePipelineSettings,
@@ -529,6 +548,8 @@ fn render_thread(
         }
         Ok(())
     })();
+    // Only the writers hold the PNG queue's receiver: if they all die, sends fail at once.
+    drop(png_rx);
     if let Err(e) = started {
         let _ = init.send(Err(e.clone()));
         drop(queues);
@@ -554,9 +575,7 @@ fn render_thread(
         let image = Arc::new(img);
         for (q, every) in &queues {
             if count.is_multiple_of(*every) {
-                // A writer only stops receiving when its thread is gone; its error is in the
-                // status, so there is nothing to add here.
-                let _ = q.send(Job { k: count, image: Arc::clone(&image) });
+                send_unless_failed(q, Job { k: count, image: Arc::clone(&image) }, status);
             }
         }
         drop(image);

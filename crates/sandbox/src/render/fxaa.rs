@@ -17,7 +17,7 @@
 
 /// Smallest contrast treated as an edge, absolute and relative to the local maximum luma
 /// (Lottes' "high quality" values).
-const EDGE_THRESHOLD_MIN: f32 = 0.0312;
+const EDGE_THRESHOLD_MIN: f32 = 0.0625;
 const EDGE_THRESHOLD_MAX: f32 = 0.125;
 /// Amount of sub-pixel blending (0 = off, 1 = softer); Lottes' default.
 const SUBPIXEL_QUALITY: f32 = 0.75;
@@ -29,8 +29,8 @@ const STEPS: [f32; 5] = [1.0, 1.5, 2.0, 4.0, 12.0];
 pub struct Fxaa {
     /// Luma of every pixel, 0..255.
     luma: Vec<u8>,
-    /// Pixels of one row that pass the edge test.
-    edges: Vec<u32>,
+    /// Edge-test result of each pixel of one row (non-zero: an edge).
+    edges: Vec<u8>,
     changes: Vec<(u32, [u8; 3])>,
     to_linear: Vec<f32>,
     to_srgb: Vec<u8>,
@@ -87,23 +87,21 @@ impl Fxaa {
             let luma = &self.luma;
             let row = |y: isize| &luma[y.clamp(0, h as isize - 1) as usize * w..][..w];
             let (up, cur, down) = (row(y as isize - 1), row(y as isize), row(y as isize + 1));
-            self.edges.clear();
-            let mut test = |x: usize, c: u8, n: u8, s: u8, wl: u8, e: u8| {
+            let test = |c: u8, n: u8, s: u8, wl: u8, e: u8| {
                 let lo = c.min(n).min(s).min(wl).min(e);
                 let hi = c.max(n).max(s).max(wl).max(e);
-                if hi - lo >= min_level.max(hi >> shift) {
-                    self.edges.push(x as u32);
-                }
+                u8::from(hi - lo >= min_level.max(hi >> shift))
             };
-            test(0, cur[0], up[0], down[0], cur[0], cur[1]);
-            for x in 1..w - 1 {
-                test(x, cur[x], up[x], down[x], cur[x - 1], cur[x + 1]);
-            }
-            test(w - 1, cur[w - 1], up[w - 1], down[w - 1], cur[w - 2], cur[w - 1]);
-            for i in 0..self.edges.len() {
-                let x = self.edges[i] as usize;
-                if let Some(c) = self.edge_pixel(rgba, w, h, x, y) {
-                    self.changes.push(((y * w + x) as u32, c));
+            self.edges.clear();
+            self.edges.push(test(cur[0], up[0], down[0], cur[0], cur[1]));
+            // Branch-free over the interior, so that it vectorises.
+            self.edges.extend((1..w - 1).map(|x| test(cur[x], up[x], down[x], cur[x - 1], cur[x + 1])));
+            self.edges.push(test(cur[w - 1], up[w - 1], down[w - 1], cur[w - 2], cur[w - 1]));
+            for x in 0..w {
+                if self.edges[x] != 0 {
+                    if let Some(c) = self.edge_pixel(rgba, w, h, x, y) {
+                        self.changes.push(((y * w + x) as u32, c));
+                    }
                 }
             }
         }
@@ -120,10 +118,11 @@ impl Fxaa {
         let at = |x: isize, y: isize| f32::from(luma[(y.clamp(0, h - 1) * w + x.clamp(0, w - 1)) as usize]) / 255.0;
         // Luma between rows/columns: linear interpolation of the luma buffer (the GPU
         // original samples the colour bilinearly; the luma of that average is nearly the same).
+        // Positions are ≥ -21 (the longest search step from the image border): truncating
+        // after an offset of 64 is the floor, without the libm call.
         let sample = |x: f32, y: f32| {
-            let (x0, y0) = (x.floor(), y.floor());
-            let (fx, fy) = (x - x0, y - y0);
-            let (xi, yi) = (x0 as isize, y0 as isize);
+            let (xi, yi) = ((x + 64.0) as isize - 64, (y + 64.0) as isize - 64);
+            let (fx, fy) = (x - xi as f32, y - yi as f32);
             let top = at(xi, yi) * (1.0 - fx) + at(xi + 1, yi) * fx;
             let bottom = at(xi, yi + 1) * (1.0 - fx) + at(xi + 1, yi + 1) * fx;
             top * (1.0 - fy) + bottom * fy

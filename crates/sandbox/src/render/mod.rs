@@ -8,8 +8,12 @@
 //! [`robot_instances`] turns the HOAP-2 model's visuals and body poses into instances.
 //!
 //! Look: one directional light (Lambert + hemisphere ambient + a little Blinn-Phong specular),
-//! shadow mapping from the light (4-tap bilinear PCF), 4× MSAA resolved before readback, a sky
-//! gradient, and a floor with a subtle, filtered 10 cm checker that fades into the horizon.
+//! shadow mapping from the light (4-tap bilinear PCF), a sky gradient, and a floor with a
+//! subtle, filtered 10 cm checker that fades into the horizon. Antialiasing: the MSAA sample
+//! count asked for (1 or 4, never the adapter's maximum) and/or FXAA on the CPU over the frame
+//! read back ([`Fxaa`]; the shipped default is 1 sample + FXAA, see the README's cost table).
+//! Annotations (arrows, tubes, floor markers) are not shadowed and show through the solids that
+//! hide them, at [`scene::ANNOTATION_XRAY_OPACITY`].
 //!
 //! GPU: any wgpu backend (Vulkan, GL, Metal, DX12). Without a GPU, Mesa's software Vulkan
 //! driver (llvmpipe) works: `apt-get install mesa-vulkan-drivers`. The same inputs on the same
