@@ -75,8 +75,8 @@ pub struct FrameState {
 }
 
 /// The wiped path so far: the hand points on the wall face while the hand presses
-/// (push > [`WIPING_FORCE_N`]), one run per continuous press, points [`STRIPE_STEP_M`] apart
-/// and the last one at the hand.
+/// (push > [`WIPING_FORCE_N`]), one run per continuous press, points about [`STRIPE_STEP_M`]
+/// apart (less at most the hand's motion between two frames) and the last one at the hand.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Stripe {
     runs: Vec<Vec<Point3<f32>>>,
@@ -728,10 +728,13 @@ mod tests {
             s.record(&wall, &state(0.0002 * i as f64, 1.0)); // 20 mm in 0.2 mm steps
         }
         let run = &s.runs()[0];
-        assert_eq!(run.len(), 11, "every 2 mm plus the live end: {run:?}");
+        // A point is fixed when the next one would be a step away from the one before it: the
+        // fixed points are a step apart less at most one sample's motion (0.2 mm).
+        assert_eq!(run.len(), 12, "about every 2 mm plus the live end: {run:?}");
         assert!((run.last().unwrap().z - 0.02).abs() < 1e-6, "ends at the hand");
         for w in run.windows(2).take(run.len() - 2) {
-            assert!((w[1] - w[0]).norm() >= STRIPE_STEP_M as f32 - 1e-6);
+            let d = (w[1] - w[0]).norm();
+            assert!(d <= STRIPE_STEP_M as f32 + 1e-6 && d >= (STRIPE_STEP_M - 0.0002) as f32 - 1e-6, "{d}");
         }
         // Lifting the hand ends the run; pressing again starts another.
         s.record(&wall, &state(0.03, 0.0));

@@ -7,7 +7,7 @@
 //!
 //! * **Size and rate**: frames are box-filtered down by an integer factor to at most 400 px wide
 //!   (640×480 → 320×240) and every `round(fps / 15)`-th frame is kept (30 → 15 frames/s), with
-//!   delays in whole centiseconds that add up to the simulated time (7, 7, 6, …); the last
+//!   delays in whole centiseconds that add up to the simulated time (7, 6, 7, …); the last
 //!   frame is held for a second before the loop restarts.
 //! * **256 colours**: one global palette, learned (NeuQuant) from the first frame plus ramps of
 //!   the annotation colours that appear later (reaction arrow, stripe, CoM marker), and an
@@ -16,7 +16,8 @@
 //! * **Only what changed**: each frame after the first is the bounding box of the pixels whose
 //!   index changed, unchanged pixels inside it transparent (they keep the previous frame).
 //!
-//! The shipped 12 s run gives about 1–2 MB and costs about 1 ms of CPU per kept frame.
+//! The shipped 12 s run gives about 0.3 MB (181 frames of 320×240) and costs about 0.3 s of
+//! CPU in all.
 
 use std::borrow::Cow;
 use std::fs::File;
@@ -393,8 +394,9 @@ mod tests {
         assert_eq!((stats.frames, stats.width, stats.height), (8, 160, 120));
         let (frames, delays) = decode_frames(&path).unwrap();
         assert_eq!(frames.len(), 8);
-        // 15 frames/s: 7, 7, 6 centiseconds, …; the last one held a second longer.
-        assert_eq!(delays, [7, 7, 6, 7, 7, 6, 7, 100 + 6]);
+        // 15 frames/s: frame i shows at round(100 i / 15) cs, so 7, 6, 7, 7, 6, …; the last one
+        // is held a second longer.
+        assert_eq!(delays, [7, 6, 7, 7, 6, 7, 7, 100 + 6]);
         // The last frame shows the box where the last rendered frame has it, in its colour.
         let last = &frames[7];
         let p = last.get_pixel(50, 30).0;
