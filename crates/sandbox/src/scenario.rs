@@ -15,7 +15,7 @@ use rns_control::controller::{ControllerError, MeasuredState, RnsController, Ste
 use rns_control::{Configuration, Data, Model, ModelError};
 
 use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
-use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
+use crate::frames::{FramePipeline, FrameState, WallGeometry};
 use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
 use crate::perturb::{Perturbation, TaskTruth};
 use crate::plant::{Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
@@ -66,6 +66,13 @@ pub enum RunError {
     /// The simulation diverged; what was logged so far is kept.
     #[error("simulation stopped at t = {t:.3} s: {quantity}. {kept}")]
     Diverged { t: f64, quantity: String, kept: String },
+    /// An output failed during the run (the cause names the file and the OS error); what was
+    /// logged up to `t` is kept.
+    #[error("{cause}; the run stopped at t = {t:.3} s. {kept}")]
+    Stopped { t: f64, cause: Box<RunError>, kept: String },
+    /// The output folder cannot take the run (in use by another run, a file, not writable).
+    #[error("{0}")]
+    Folder(#[from] crate::outdir::FolderError),
 }
 
 fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
@@ -167,8 +174,9 @@ pub fn render_settings(config: &SandboxConfig) -> (RenderSettings, Camera) {
         width: r.width,
         height: r.height,
         msaa: r.msaa,
+        fxaa: r.fxaa,
         shadows: r.shadows,
-        ..RenderSettings::default()
+        shadow_map_size: r.shadow_map_size,
     };
     let c = &r.camera;
     let camera = Camera {
@@ -232,7 +240,10 @@ pub trait StepSink {
 enum Stop {
     /// The simulation diverged (non-finite state, joint far past a limit, sole torn off).
     Diverged { t: f64, quantity: String },
-    /// Anything else (a sink failed, the controller refused, cancelled).
+    /// An output of the run failed at `t` (a frame or the CSV could not be written, ...): what
+    /// was logged so far is kept.
+    Sink { t: f64, error: RunError },
+    /// Anything else (the controller refused, cancelled).
     Error(RunError),
 }
 
@@ -313,7 +324,7 @@ fn simulate(
             applied_torque: applied,
         };
         for sink in sinks.iter_mut() {
-            sink.record(&view)?;
+            sink.record(&view).map_err(|error| Stop::Sink { t, error })?;
         }
         if let Some((j, excess)) = worst {
             let name = &model.joint_names()[j];
@@ -400,6 +411,11 @@ struct FrameSink<'p> {
 
 impl StepSink for FrameSink<'_> {
     fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        // A failed pipeline thread (a frame that cannot be written, ...) stops the run now,
+        // not at the next frame.
+        if let Some(e) = self.pipeline.failure() {
+            return Err(RunError::Frames(format!("frames: {e}")));
+        }
         if (s.step as f64) < self.next_frame as f64 * self.frame_every - 1e-9 {
             return Ok(());
         }
@@ -412,14 +428,55 @@ impl StepSink for FrameSink<'_> {
             push_force: s.hand_push_force.x,
             com: s.truth.com,
         };
-        self.pipeline.send(state).map_err(RunError::Render)
+        self.pipeline.send(state).map_err(|e| RunError::Frames(format!("frames: {e}")))
     }
 }
 
 /// Runs the scenario of `config`, writing into `opts.out_dir`: `timeseries.csv`, `summary.json`,
 /// `fig2.png`, `config_used.toml`, and with frames `frames/frame_NNNNN.png` and
 /// `contact_sheet.png`. `cancel` is checked every control step.
+///
+/// The folder is begun as a run folder first ([`crate::outdir::RunFolder`]: locked against a
+/// second run, the previous run's files removed). A run that fails after that still writes
+/// `summary.json`, with `"status": "failed"`, the reason, the time and the metrics so far.
 pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool>) -> Result<RunSummary, RunError> {
+    let folder = crate::outdir::RunFolder::begin(&opts.out_dir)?;
+    let mut partial = PartialRun::default();
+    let result = run_in_folder(config, opts, cancel, &mut partial);
+    if let Err(e) = &result {
+        partial.write_failed_summary(config, &opts.out_dir, e);
+    }
+    drop(folder);
+    result
+}
+
+/// What a run knew when it stopped, for the `summary.json` of a failed run.
+#[derive(Default)]
+struct PartialRun {
+    /// The metrics of the samples so far (`None` before the first step).
+    summary: Option<RunSummary>,
+    /// The simulated time the simulation stopped at, if it diverged.
+    stopped_at_t_s: Option<f64>,
+}
+
+impl PartialRun {
+    fn write_failed_summary(&self, config: &SandboxConfig, out: &Path, e: &RunError) {
+        if !config.output.summary {
+            return;
+        }
+        let t = self.stopped_at_t_s.or(self.summary.as_ref().map(|s| s.sim_time_s));
+        let outcome = crate::output::RunOutcome::failed(crate::console::error_text(&e.to_string()), t);
+        // Best effort: the run's own error is the one to report.
+        let _ = crate::output::write_outcome_json(&out.join("summary.json"), &outcome, self.summary.as_ref());
+    }
+}
+
+fn run_in_folder(
+    config: &SandboxConfig,
+    opts: &RunOptions,
+    cancel: Option<&AtomicBool>,
+    partial: &mut PartialRun,
+) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     let out = &opts.out_dir;
     std::fs::create_dir_all(out).map_err(|e| output_err(out, e))?;
@@ -442,23 +499,14 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     let fps = config.render.fps as f64;
     let frame_every = (1.0 / (fps * config.simulation.dt)).max(1.0);
     let pipeline = if opts.render_frames {
-        let (render, camera) = render_settings(config);
-        let settings = FramePipelineSettings {
-            render,
-            camera,
-            frames_dir: out.join("frames"),
-            wall: setup.wall,
-            floor_z: setup.floor_z,
-            keyframes: crate::frames::keyframe_indices(
-                &config.render.contact_sheet_times,
-                fps,
-                (steps as f64 / frame_every + 1e-9).floor() as usize + 1,
-            ),
-        };
+        let frames = (steps as f64 / frame_every + 1e-9).floor() as usize + 1;
+        let settings = crate::frames::pipeline_settings(config, out, setup.wall, setup.floor_z, frames, opts.progress)
+            .map_err(RunError::Frames)?;
         Some(FramePipeline::start(Arc::clone(&setup.model), settings).map_err(RunError::Render)?)
     } else {
         None
     };
+    let render_info = pipeline.as_ref().map(FramePipeline::render_info);
 
     let progress = if opts.progress { ProgressBar::new(steps as u64) } else { ProgressBar::hidden() };
     progress.set_style(
@@ -475,6 +523,10 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         simulate(&mut setup, config, steps, cancel, &progress, &mut sinks)
     };
     progress.finish_and_clear();
+    partial.summary = recorder.recorder.summary(started.elapsed().as_secs_f64());
+    if let Err(Stop::Diverged { t, .. } | Stop::Sink { t, .. }) = &result {
+        partial.stopped_at_t_s = Some(*t);
+    }
     let frames = pipeline.map(|p| p.finish());
     match result {
         Ok(()) => {}
@@ -488,10 +540,20 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             };
             return Err(RunError::Diverged { t, quantity, kept });
         }
+        Err(Stop::Sink { t, error }) => {
+            let csv = &recorder.csv_path;
+            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+                format!("The time series up to t = {t:.3} s is kept in {}.", csv.display())
+            } else {
+                "No time series was kept.".to_string()
+            };
+            return Err(RunError::Stopped { t, cause: Box::new(error), kept });
+        }
     }
     let sim_wall = started.elapsed().as_secs_f64();
     let RecorderSink { recorder, csv_path } = recorder;
-    let record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    let mut record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    record.summary.render = render_info;
     if config.output.summary {
         let path = out.join("summary.json");
         record.summary.write_summary_json(&path).map_err(|e| output_err(&path, e))?;
@@ -542,7 +604,7 @@ pub fn run_with_sinks(config: &SandboxConfig, sinks: &mut [&mut dyn StepSink]) -
     let steps = (config.simulation.duration / config.simulation.dt).round() as usize;
     match simulate(&mut setup, config, steps, None, &ProgressBar::hidden(), sinks) {
         Ok(()) => Ok(()),
-        Err(Stop::Error(e)) => Err(e),
+        Err(Stop::Error(e) | Stop::Sink { error: e, .. }) => Err(e),
         Err(Stop::Diverged { t, quantity }) => Err(RunError::Diverged { t, quantity, kept: String::new() }),
     }
 }
@@ -557,7 +619,7 @@ pub fn poses_at(config: &SandboxConfig, times: &[f64]) -> Result<Vec<FrameState>
     let mut poses = PoseSink { times, dt, out: Vec::with_capacity(times.len()) };
     match simulate(&mut setup, config, steps, None, &ProgressBar::hidden(), &mut [&mut poses]) {
         Ok(()) => Ok(poses.out),
-        Err(Stop::Error(e)) => Err(e),
+        Err(Stop::Error(e) | Stop::Sink { error: e, .. }) => Err(e),
         Err(Stop::Diverged { t, quantity }) => Err(RunError::Diverged { t, quantity, kept: String::new() }),
     }
 }

@@ -29,7 +29,7 @@ pub use robustness::{robustness_csv, Table, CRITERIA};
 use crate::config::{did_you_mean, parse_set_arg, SandboxConfig, SetArg};
 use crate::output::RunSummary;
 use crate::scenario::{RunError, RunOptions};
-use crate::session::{load_checked, write_config_used, Overrides, SessionError};
+use crate::session::{load_checked, Overrides, SessionError};
 
 /// The metric plotted by default: the RMS force-tracking error of the wiping hand, the main
 /// outcome of the paper's force-controlled axis.
@@ -118,6 +118,8 @@ pub struct SweepOptions {
     /// Without `--shard`: keep the rows of an interrupted run of the same sweep in the folder
     /// instead of starting afresh.
     pub resume: bool,
+    /// `--yes`: start even when the estimate is above the confirmation thresholds.
+    pub yes: bool,
 }
 
 /// One variant of the grid.
@@ -324,6 +326,29 @@ where
     }
     let base = load_checked(&opts.config_path, &opts.sets, &Overrides { out: None, no_render: true })?;
     let dir = opts.out.clone().unwrap_or_else(|| base.output.dir.join("sweep"));
+    // Before building the variants (10,000 of them take a while to check): what it will cost.
+    let n_variants = opts.vary.iter().map(|v| v.values.len()).fold(1usize, |n, k| n.saturating_mul(k));
+    let count = n_variants.saturating_mul(opts.seeds);
+    if count <= MAX_VARIANTS {
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        // Variants write neither frames nor the CSV.
+        let mut variant = base.clone();
+        variant.output.csv = false;
+        variant.output.frames = false;
+        let share = opts.shard.map_or(count, |s| s.len(count));
+        let estimate = crate::budget::sweep_estimate(&variant, share, opts.jobs.map_or(cores, |j| j.min(share.max(1))));
+        let what = if opts.seeds > 1 || opts.shard.is_some() {
+            format!(
+                "this sweep of {share} runs ({n_variants} variants × {} seeds{})",
+                opts.seeds,
+                opts.shard.map_or(String::new(), |s| format!(", shard {s}"))
+            )
+        } else {
+            format!("this sweep of {count} variants")
+        };
+        crate::budget::check(&estimate, &dir, opts.yes, &what, &crate::budget::run_description(&variant))
+            .map_err(SessionError::TooLarge)?;
+    }
     let variants = build_variants(opts, &dir)?;
     let runs = expand_runs(&variants, opts.seeds, &dir);
     let keys: Vec<String> = opts.vary.iter().map(|v| v.key.clone()).collect();
@@ -331,9 +356,16 @@ where
     let header = columns.header_line();
     let hash = definition_hash(&header, &runs).map_err(SessionError::Sweep)?;
     let shard = opts.shard.unwrap_or(Shard::ALL);
-    if opts.shard.is_none() && !opts.resume {
+    // A whole sweep's folder is a run folder too: locked, the previous sweep's files removed.
+    // Shards share their folder (each writes only its own files) and --resume keeps the rows,
+    // so those take no folder lock and remove nothing.
+    let _folder = if opts.shard.is_none() && !opts.resume {
+        let folder = crate::outdir::RunFolder::begin(&dir)?;
         clean(&dir)?;
-    }
+        Some(folder)
+    } else {
+        None
+    };
     std::fs::create_dir_all(&dir).map_err(|source| SessionError::Write { path: dir.clone(), source })?;
 
     let manifest = Manifest {
@@ -467,7 +499,7 @@ where
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
     let out_dir = run.config.output.dir.clone();
-    write_config_used(&run.config, &out_dir).map_err(|e| e.to_string())?;
+    let (_folder, _) = crate::session::begin_run(&run.config).map_err(|e| e.to_string())?;
     let run_opts = RunOptions { out_dir, render_frames: false, progress: false, write_csv: false, write_plot: false };
     runner(&run.config, &run_opts, None).map_err(|e| e.to_string())
 }
@@ -712,6 +744,7 @@ mod tests {
             seeds: 1,
             shard: None,
             resume: false,
+            yes: false,
         }
     }
 

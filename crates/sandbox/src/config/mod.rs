@@ -26,6 +26,20 @@ pub use suggest::{did_you_mean, edit_distance};
 /// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).
 pub const N_JOINTS: usize = 20;
 
+/// The shipped HOAP-2 model in the source tree this binary was built from.
+const COMPILED_SHIPPED_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf");
+
+/// The model a config runs when it does not set `robot.urdf`: `assets/hoap2.urdf` in the current
+/// folder, else the one of the source tree (the same rule as for the default config file).
+pub fn shipped_urdf() -> PathBuf {
+    let local = Path::new("assets/hoap2.urdf");
+    if local.is_file() {
+        std::path::absolute(local).unwrap_or_else(|_| local.to_path_buf())
+    } else {
+        PathBuf::from(COMPILED_SHIPPED_URDF)
+    }
+}
+
 /// The whole configuration of one sandbox run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -121,7 +135,8 @@ pub struct SimulationConfig {
     pub gravity: f64,
     /// A run fails when a foot moves farther than this from its initial position, m.
     pub foot_drift_limit: f64,
-    /// A run warns when a joint comes closer than this to a limit, rad.
+    /// A joint past its limit counts as a violation; one past it by more than this stops the
+    /// run, rad.
     pub joint_limit_margin: f64,
 }
 
@@ -141,6 +156,22 @@ pub struct OutputConfig {
     pub frames: bool,
     /// Log one CSV row every this many control steps.
     pub log_every: u32,
+    /// Write `preview.gif`, a small animation of the frames, with them.
+    pub preview: bool,
+    /// Write `wipe.mp4` (H.264) of the frames with ffmpeg: see [`VideoMode`].
+    pub video: VideoMode,
+}
+
+/// `output.video`: whether a rendering run also writes `wipe.mp4` through `ffmpeg`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VideoMode {
+    /// When `ffmpeg` is on the PATH; otherwise one line says how to get it.
+    Auto,
+    /// Never.
+    Off,
+    /// Always: a rendering run without `ffmpeg` on the PATH is refused before it starts.
+    Mp4,
 }
 
 /// `[render]`: headless wgpu rendering.
@@ -153,10 +184,14 @@ pub struct RenderConfig {
     pub height: u32,
     /// Frames per simulated second.
     pub fps: u32,
-    /// Multisample count (1 or 4).
+    /// Multisample count (1 or 4), used as given (never "the adapter's maximum").
     pub msaa: u32,
+    /// FXAA post-process antialiasing.
+    pub fxaa: bool,
     /// Shadow mapping on or off.
     pub shadows: bool,
+    /// Side of the square shadow map, px.
+    pub shadow_map_size: u32,
     /// Simulated times shown in `contact_sheet.png`, s; each inside `[0, duration]` (checked
     /// only when `output.frames` is on).
     pub contact_sheet_times: Vec<f64>,
@@ -236,7 +271,16 @@ impl Default for SimulationConfig {
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        Self { dir: PathBuf::from("out"), csv: true, summary: true, plot: true, frames: true, log_every: 10 }
+        Self {
+            dir: PathBuf::from("out"),
+            csv: true,
+            summary: true,
+            plot: true,
+            frames: true,
+            log_every: 10,
+            preview: true,
+            video: VideoMode::Auto,
+        }
     }
 }
 
@@ -246,9 +290,11 @@ impl Default for RenderConfig {
             width: 640,
             height: 480,
             fps: 30,
-            msaa: 4,
+            msaa: 1,
+            fxaa: true,
             shadows: true,
-            contact_sheet_times: vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0],
+            shadow_map_size: 1024,
+            contact_sheet_times: vec![0.0, 1.5, 3.0, 4.5, 6.0, 7.5, 9.0, 10.5, 12.0],
             camera: CameraConfig::default(),
         }
     }
