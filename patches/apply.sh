@@ -82,7 +82,8 @@ case "${1:-}" in
     pristine "$work/a"
     cp -r "$vendor" "$work/b"
     rm -f "$work/b/rustfmt.toml"
-    (cd "$work" && diff -ruN a b > "$diff_file") || [ $? -eq 1 ]
+    # No timestamps in the file headers, so that an unchanged patch gives an unchanged diff.
+    (cd "$work" && { diff -ruN a b || [ $? -eq 1 ]; } | sed -E 's/^(---|\+\+\+) ([^\t]+)\t.*$/\1 \2/' > "$diff_file")
     echo "patches/$DIFF rewritten from vendor/$CRATE"
     ;;
   --pristine)

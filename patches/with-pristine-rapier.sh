@@ -18,4 +18,7 @@ if [ ! -f "$pristine/Cargo.toml" ]; then
   "$root/patches/apply.sh" --pristine "$pristine" >&2
 fi
 [ $# -gt 0 ] || { echo "usage: patches/with-pristine-rapier.sh CARGO_SUBCOMMAND [ARGS...]" >&2; exit 2; }
-exec cargo --config "patch.crates-io.rapier3d-f64.path=\"$pristine\"" "$@"
+# The sandbox's `pristine-rapier` feature leaves out what only the patched crate has.
+subcommand="$1"
+shift
+exec cargo --config "patch.crates-io.rapier3d-f64.path=\"$pristine\"" "$subcommand" --features sandbox/pristine-rapier "$@"

@@ -176,6 +176,12 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         let mb = multibody_joints.get_multibody_mut(mb_index).expect("multibody");
         mb.set_self_contacts_enabled(false);
         mb.damping_mut().fill(0.0);
+        // Gyroscopic and Coriolis forces explicit, as in MuJoCo's Euler integrator (joint springs
+        // and damping, none here, would stay implicit): Rapier's default semi-implicit treatment
+        // costs a third of the step and changes this slow scenario by ~1e-3 of its final errors
+        // (README, "Rapier patch").
+        #[cfg(not(feature = "pristine-rapier"))]
+        mb.set_implicit_coriolis(false);
         mb.forward_kinematics(&bodies, true);
         let ndofs = mb.ndofs();
         if ndofs != 6 + n {
