@@ -204,10 +204,9 @@ fn patched_step_equals_the_published_crate() {
     let model = model();
     let results = cases(&model);
     if std::env::var_os(RECORD_ENV).is_some() {
-        assert!(
-            cfg!(feature = "pristine-rapier"),
-            "{RECORD_ENV}: the reference must come from the published crate; run patches/record-pristine-reference.sh"
-        );
+        if !cfg!(feature = "pristine-rapier") {
+            panic!("{RECORD_ENV}: the reference must come from the published crate; run patches/record-pristine-reference.sh");
+        }
         std::fs::create_dir_all(std::path::Path::new(REFERENCE).parent().unwrap()).unwrap();
         std::fs::write(REFERENCE, serde_json::to_string(&results).unwrap() + "\n").unwrap();
         println!("recorded {REFERENCE}");

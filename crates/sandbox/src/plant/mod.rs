@@ -34,9 +34,14 @@
 //! `dt`, `substeps` (Rapier's `num_solver_iterations`: the TGS-soft substeps) and
 //! `solver_iterations` (`num_internal_pgs_iterations` per substep) come from [`PlantSettings`].
 //!
+//! Rapier is the patched 0.36.1 of `vendor/rapier3d-f64` (README, "Rapier patch"): its
+//! gyroscopic and Coriolis forces are explicit (`Multibody::set_implicit_coriolis(false)`), so one
+//! step integrates `M ν̇ = τ − C − G` by semi-implicit Euler, plus the constraint impulses.
+//!
 //! # Allocation
 //! The plant's own per-step code allocates nothing after [`Plant::new`]; Rapier 0.36 itself
-//! still allocates inside its step (the multibody LU factorisations are rebuilt each step).
+//! still allocates small buffers inside its step (solver vectors, the LU's pivot list; the
+//! patched crate factorises the multibody mass matrix in reused storage).
 
 mod build;
 mod convert;
