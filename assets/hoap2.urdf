@@ -34,7 +34,13 @@
     reference has none). 10 N m is several times the largest torque the standing and wiping
     scenario needs, so it never binds in nominal operation.
 
-  Visuals (no collision geometry: the plant makes its own contacts)
+  Collision geometry: only the soles. RLEGEE and LLEGEE each carry the reference foot box
+  (0.098 x 0.063 x 0.01 m, hoap2prim's Collision element of the sole link), placed exactly as
+  the foot visual, so its bottom face is the sole plane: x in [-0.040, 0.058] m, y in
+  [-0.0315, 0.0315] m in the sole frame. The controller reads the support polygon from it;
+  the plant makes its own contacts.
+
+  Visuals
   - The primitive layout of "hoap2prim" re-expressed in these link frames (its TORSO, HEAD1 and
     HEAD2 shapes moved into ROOT). Its capsules have radius 0.0025 m, a stick figure; here a
     capsule at least 0.05 m long (limb segment, spine, bars) is a cylinder of radius 0.012 m
@@ -575,6 +581,11 @@
       <geometry><box size="0.01 0.063 0.098"/></geometry>
       <material name="body"/>
     </visual>
+    <!-- the sole: the same box; its bottom face (z = 0 in this frame) is the support polygon -->
+    <collision>
+      <origin xyz="0.009 0 0.005" rpy="0 1.5707963267948966 0"/>
+      <geometry><box size="0.01 0.063 0.098"/></geometry>
+    </collision>
   </link>
 
   <joint name="LLEG1" type="revolute">
@@ -916,6 +927,11 @@
       <geometry><box size="0.01 0.063 0.098"/></geometry>
       <material name="body"/>
     </visual>
+    <!-- the sole: the same box; its bottom face (z = 0 in this frame) is the support polygon -->
+    <collision>
+      <origin xyz="0.009 0 0.005" rpy="0 1.5707963267948966 0"/>
+      <geometry><box size="0.01 0.063 0.098"/></geometry>
+    </collision>
   </link>
 
   <joint name="RARM1" type="revolute">

@@ -20,6 +20,26 @@ pub enum ModelError {
         /// The dimensions given.
         dims: Vec<f64>,
     },
+    /// A collision box whose size is not finite and positive.
+    #[error("{file}: link `{link}` has a collision box of size {size:?}; each edge length must be finite and > 0 (m)")]
+    InvalidCollisionBox {
+        /// Source file name.
+        file: String,
+        /// The link.
+        link: String,
+        /// The size as written.
+        size: [f64; 3],
+    },
+    /// A sole frame's support polygon cannot be taken from its collision boxes.
+    #[error("{file}: link `{link}`: {reason}")]
+    SolePolygon {
+        /// Source file name.
+        file: String,
+        /// The sole link.
+        link: String,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
     /// The URDF file could not be read.
     #[error("cannot read URDF file `{path}`: {source}")]
     Io {

@@ -17,6 +17,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;
+pub mod sole;
 pub mod spatial;
 mod urdf;
 
@@ -27,6 +28,7 @@ pub use data::{update_all, Data};
 pub use error::ModelError;
 pub use jacobian::{frame_jacobian, frame_jacobian_dot_times_v};
 pub use kinematics::{forward_kinematics, frame_velocity};
-pub use model::{Body, Frame, FrameId, Geometry, JointIndex, JointKind, LinkId, Model, Visual};
+pub use model::{Body, CollisionBox, Frame, FrameId, Geometry, JointIndex, JointKind, LinkId, Model, Visual};
 pub use rnea::{bias_terms, rnea};
+pub use sole::{PolygonError, SolePolygon};
 pub use urdf::RNS_NAMESPACE;

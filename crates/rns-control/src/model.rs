@@ -121,6 +121,21 @@ pub struct Visual {
     pub rgba: [f32; 4],
 }
 
+/// A box of a link's `<collision>` geometry (the only collision shape the model reads; the plant
+/// makes its own contacts). HOAP-2's sole boxes give the support polygons
+/// ([`Model::sole_polygon`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionBox {
+    /// The URDF link that declares it.
+    pub link: String,
+    /// That link's frame.
+    pub frame: FrameId,
+    /// Placement of the box centre in the link frame (the URDF `<collision><origin>`).
+    pub origin: Isometry3<f64>,
+    /// Full edge lengths along the box's own x, y, z, m (finite, > 0).
+    pub size: Vector3<f64>,
+}
+
 /// A rigid body after fixed-joint merging.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Body {
@@ -152,6 +167,7 @@ pub struct Model {
     pub(crate) source: String,
     pub(crate) bodies: Vec<Body>,
     pub(crate) frames: Vec<Frame>,
+    pub(crate) collision_boxes: Vec<CollisionBox>,
     pub(crate) joint_names: Vec<String>,
     pub(crate) limits: Vec<(f64, f64)>,
     pub(crate) armature: Vec<f64>,
@@ -214,6 +230,23 @@ impl Model {
     /// All frames, one per URDF link, in file order.
     pub fn frames(&self) -> &[Frame] {
         &self.frames
+    }
+
+    /// Every `<collision>` box of the URDF, in file order (links, then their collisions).
+    /// Other collision shapes (cylinders, spheres, meshes) are not read.
+    pub fn collision_boxes(&self) -> &[CollisionBox] {
+        &self.collision_boxes
+    }
+
+    /// The support polygon of the sole frame `frame`: the footprint, in that frame's x-y plane,
+    /// of the collision boxes of its link (their convex hull), counter-clockwise. Each box must
+    /// rest on the frame's sole plane `z = 0` (one face within 1e-9 m of it, the box above).
+    /// The error names the file and the link.
+    ///
+    /// # Panics
+    /// If `frame` does not come from this model.
+    pub fn sole_polygon(&self, frame: FrameId) -> Result<crate::sole::SolePolygon, ModelError> {
+        crate::sole::sole_polygon_of(self, frame)
     }
 
     /// DOF index of the movable joint `name`.

@@ -11,7 +11,7 @@ use std::collections::{HashMap, HashSet};
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::ModelError;
-use crate::model::{Body, Frame, Geometry, JointIndex, JointKind, LinkId, Model, Visual};
+use crate::model::{Body, CollisionBox, Frame, FrameId, Geometry, JointIndex, JointKind, LinkId, Model, Visual};
 
 /// XML namespace of the project's URDF extension elements.
 pub const RNS_NAMESPACE: &str = "urn:rns-control:urdf";
@@ -159,6 +159,39 @@ fn visual_of(
         },
     };
     Ok(Visual { origin: place * pose_to_isometry(&v.origin), geometry, rgba })
+}
+
+/// The `<collision>` boxes of `link` (frame index `frame`); other shapes are skipped. Sizes must
+/// be finite and > 0, origins finite.
+fn collision_boxes_of(link: &urdf_rs::Link, frame: usize, file: &str) -> Result<Vec<CollisionBox>, ModelError> {
+    let mut out = Vec::new();
+    for c in &link.collision {
+        if !pose_finite(&c.origin) {
+            return Err(ModelError::NonFinite {
+                file: file.to_string(),
+                item: "link",
+                name: link.name.clone(),
+                what: "collision origin",
+            });
+        }
+        if let urdf_rs::Geometry::Box { size } = &c.geometry {
+            let dims = size.0;
+            if dims.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+                return Err(ModelError::InvalidCollisionBox {
+                    file: file.to_string(),
+                    link: link.name.clone(),
+                    size: dims,
+                });
+            }
+            out.push(CollisionBox {
+                link: link.name.clone(),
+                frame: FrameId(frame),
+                origin: pose_to_isometry(&c.origin),
+                size: Vector3::from(dims),
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// Builds the model (see the module docs of [`crate::model`] for the rules).
@@ -448,6 +481,11 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         .map(|(l, link)| Frame { name: link.name.clone(), body: LinkId(link_body[l]), placement: link_place[l] })
         .collect();
 
+    let mut collision_boxes = Vec::new();
+    for (l, link) in robot.links.iter().enumerate() {
+        collision_boxes.extend(collision_boxes_of(link, l, file)?);
+    }
+
     let place_rot = bodies.iter().map(|b| b.joint_placement.rotation).collect();
     let place_trans = bodies.iter().map(|b| b.joint_placement.translation.vector).collect();
     let body_col = bodies.iter().map(|b| b.dof.map_or(0, |d| 6 + d.0)).collect();
@@ -457,6 +495,7 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         source: file.to_string(),
         bodies,
         frames,
+        collision_boxes,
         joint_names,
         limits,
         armature,
