@@ -203,6 +203,20 @@ pub enum ModelError {
         /// Eigenvalues of the tensor, kg·m².
         eigenvalues: [f64; 3],
     },
+    /// A negative `effort` or `velocity` in a joint's `<limit>`.
+    #[error(
+        "{file}: joint `{joint}`: <limit {what}=\"{value}\"> is negative; give a limit > 0 (or leave it out for none)"
+    )]
+    InvalidActuatorLimit {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// `"effort"` or `"velocity"`.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A NaN or infinite number where a finite one is needed.
     #[error("{file}: {what} of {item} `{name}` is not a finite number")]
     NonFinite {

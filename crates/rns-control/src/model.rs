@@ -170,6 +170,10 @@ pub struct Model {
     pub(crate) collision_boxes: Vec<CollisionBox>,
     pub(crate) joint_names: Vec<String>,
     pub(crate) limits: Vec<(f64, f64)>,
+    /// URDF `effort` per DOF, N·m (N for prismatic); `INFINITY` where the URDF gives none.
+    pub(crate) effort_limits: Vec<f64>,
+    /// URDF `velocity` per DOF, rad/s (m/s); `INFINITY` where the URDF gives none.
+    pub(crate) velocity_limits: Vec<f64>,
     pub(crate) armature: Vec<f64>,
     /// DOF index → body index.
     pub(crate) dof_body: Vec<usize>,
@@ -262,6 +266,18 @@ impl Model {
     /// `(lower, upper)` per DOF; `±INFINITY` for continuous joints.
     pub fn joint_limits(&self) -> &[(f64, f64)] {
         &self.limits
+    }
+
+    /// The actuator effort limit `τ_max` per DOF (URDF `<limit effort>`), N·m; `INFINITY` for a
+    /// joint whose URDF gives none (no `<limit>`, or `effort` absent or 0, which urdf-rs reads as 0).
+    pub fn effort_limits(&self) -> &[f64] {
+        &self.effort_limits
+    }
+
+    /// The speed limit `θ̇_max` per DOF (URDF `<limit velocity>`), rad/s; `INFINITY` for a joint
+    /// whose URDF gives none (no `<limit>`, or `velocity` 0).
+    pub fn velocity_limits(&self) -> &[f64] {
+        &self.velocity_limits
     }
 
     /// Unit axis of DOF `j` in its joint frame.

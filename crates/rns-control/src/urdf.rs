@@ -377,6 +377,8 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
     });
     let mut joint_names = Vec::with_capacity(n);
     let mut limits = Vec::with_capacity(n);
+    let mut effort_limits = Vec::with_capacity(n);
+    let mut velocity_limits = Vec::with_capacity(n);
     let mut armature = Vec::with_capacity(n);
     for (d, &k) in movable.iter().enumerate() {
         let j = &robot.joints[k];
@@ -426,6 +428,21 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
             inertia: Matrix3::zeros(),
             visuals: Vec::new(),
         };
+        // urdf-rs reads a missing `effort` (and a `<limit>`-less joint) as 0: no limit given.
+        let has_limit = ex.is_some_and(|e| e.has_limit);
+        let actuator = |v: f64, what: &'static str| {
+            if v.is_nan() {
+                Err(nf(if what == "effort" { "limit effort" } else { "limit velocity" }))
+            } else if v < 0.0 {
+                Err(ModelError::InvalidActuatorLimit { file: f(), joint: j.name.clone(), what, value: v })
+            } else if !has_limit || v == 0.0 {
+                Ok(f64::INFINITY)
+            } else {
+                Ok(v)
+            }
+        };
+        effort_limits.push(actuator(j.limit.effort, "effort")?);
+        velocity_limits.push(actuator(j.limit.velocity, "velocity")?);
         joint_names.push(j.name.clone());
         limits.push(lim);
         armature.push(ex.and_then(|e| e.armature).unwrap_or(0.0));
@@ -498,6 +515,8 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         collision_boxes,
         joint_names,
         limits,
+        effort_limits,
+        velocity_limits,
         armature,
         dof_body: (0..n).map(|d| body_of_dof[d]).collect(),
         gravity: Vector3::new(0.0, 0.0, -9.81),

@@ -60,6 +60,11 @@ pub struct Cli {
     #[arg(long, short = 'q', global = true)]
     pub quiet: bool,
 
+    /// Exit with status 1 when the run's feasibility report says infeasible (after writing every
+    /// output); the same as `--set feasibility.strict=true`.
+    #[arg(long, global = true)]
+    pub strict: bool,
+
     /// Run once, then re-run whenever the config file is saved; a run still going is
     /// cancelled and restarted. Writes summary.json and fig2.png (no CSV, no frames unless
     /// --frames) and prints the summary table with the change from the previous run.
@@ -128,6 +133,13 @@ pub fn main() -> ExitCode {
 /// Run what the command line asks for.
 pub fn execute(cli: &Cli) -> Result<(), SessionError> {
     let path = config_path(cli.config.as_deref());
+    let mut sets = cli.set.clone();
+    if cli.strict {
+        let mut strict = parse_set_arg("feasibility.strict=true")?;
+        strict.flag = "--strict";
+        sets.push(strict);
+    }
+
     let overrides = Overrides { out: cli.out.clone(), no_render: cli.no_render };
     match &cli.command {
         Some(Command::Sweep(args)) => {
@@ -138,7 +150,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
             }
             crate::sweep::sweep(&crate::sweep::SweepOptions {
                 config_path: path,
-                sets: cli.set.clone(),
+                sets,
                 out: cli.out.clone(),
                 vary: args.vary.clone(),
                 jobs: args.jobs.map(|j| j as usize),
@@ -149,7 +161,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
         None if cli.watch => {
             let opts = crate::watch::WatchOptions {
                 config_path: path,
-                sets: cli.set.clone(),
+                sets,
                 overrides,
                 frames: cli.frames,
                 max_runs: cli.watch_max_runs,
@@ -158,7 +170,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
             };
             crate::watch::watch(&opts, &mut std::io::stdout(), scenario::run)
         }
-        None => run_once(&path, &cli.set, &overrides, cli.quiet),
+        None => run_once(&path, &sets, &overrides, cli.quiet),
     }
 }
 
@@ -176,7 +188,14 @@ fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) ->
         write_csv: config.output.csv,
         write_plot: config.output.plot,
     };
-    let summary = scenario::run(&config, &opts, None)?;
+    let summary = match scenario::run(&config, &opts, None) {
+        Ok(s) => s,
+        Err(scenario::RunError::Infeasible { summary }) => {
+            print!("{}", summary.print_table(None));
+            return Err(scenario::RunError::Infeasible { summary }.into());
+        }
+        Err(e) => return Err(e.into()),
+    };
     print!("{}", summary.print_table(None));
     Ok(())
 }

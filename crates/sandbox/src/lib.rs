@@ -5,10 +5,11 @@
 //! watch mode and sweeps around them. Conventions: `docs/conventions.md`.
 //!
 //! Modules follow the data flow: model (`rns-control`) → controller (`rns-control`) →
-//! [`plant`] → [`scenario`] → [`output`] and [`frames`]/[`render`]; [`config`], [`session`],
+//! [`plant`] → [`scenario`] (with the [`feasibility`] report) → [`output`] and [`frames`]/[`render`]; [`config`], [`session`],
 //! [`watch`] and [`sweep`] drive it, and [`cli`] parses the command line on top of them.
 
 // The physics and the run.
+pub mod feasibility;
 pub mod plant;
 pub mod scenario;
 

@@ -14,10 +14,13 @@ use nalgebra::{DVector, Point3, Vector3, Vector6};
 use rns_control::controller::{ControllerError, MeasuredState, RnsController, StepReport};
 use rns_control::{Configuration, Data, Model, ModelError};
 
-use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
+use crate::config::{FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
+use crate::feasibility::{Feasibility, FeasibilityRecorder, FeasibilityRow};
 use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
-use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
-use crate::plant::{Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
+use crate::output::{write_feasibility_png, write_fig2, Channels, Recorder, RunSummary, Sample};
+use crate::plant::{
+    FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel, WallSettings,
+};
 use crate::render::{Camera, RenderSettings};
 
 /// What one run writes and shows, beyond what the config says.
@@ -65,6 +68,13 @@ pub enum RunError {
     /// The simulation diverged; what was logged so far is kept.
     #[error("simulation stopped at t = {t:.3} s: {quantity}. {kept}")]
     Diverged { t: f64, quantity: String, kept: String },
+    /// The run completed but its feasibility report says infeasible, and `feasibility.strict`
+    /// (or `--strict`) asks for a failure. Every output was written.
+    #[error("the run is infeasible (feasibility.strict): {}", summary.infeasible_reasons.join("; "))]
+    Infeasible { summary: Box<RunSummary> },
+    /// The feasibility report could not be set up (a sole without a polygon, ...).
+    #[error("feasibility report: {0}")]
+    Feasibility(String),
 }
 
 fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
@@ -81,6 +91,11 @@ pub struct Setup {
     pub v: DVector<f64>,
     pub floor_z: f64,
     pub wall: WallGeometry,
+    /// The limits the feasibility report judges the run against.
+    pub feasibility: Feasibility,
+    /// The plant settled before t = 0 (`simulation.settle_time`), so the t = 0 sample carries
+    /// a measured foot reaction.
+    pub settled: bool,
 }
 
 /// The initial configuration of a config: base at the world origin (the inertial frame coincides
@@ -111,6 +126,8 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
     let q = initial_configuration(&model, config);
     let v = DVector::zeros(model.nv());
     let w = &config.wall;
+    let feasibility = Feasibility::new(&model, config).map_err(RunError::Feasibility)?;
+    let f = &config.feet;
     let settings = PlantSettings {
         dt: config.simulation.dt,
         substeps: config.simulation.substeps as usize,
@@ -130,10 +147,44 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         feet_fixed: true,
         foot_drift_limit: config.simulation.foot_drift_limit,
         joint_damper_kd: config.controller.k_d,
+        feet: FeetSettings {
+            model: match f.model {
+                FeetModel::Welded => FootModel::Welded,
+                FeetModel::Contact => FootModel::Contact,
+            },
+            friction: f.friction,
+            polygons: Some(feasibility.polygons().clone()),
+            tilt_limit: f.tilt_limit,
+            contact_frequency: f.contact_frequency,
+            contact_damping_ratio: f.contact_damping_ratio,
+        },
+        torque_limits: match config.simulation.torque_limits {
+            TorqueLimits::Monitor => TorqueLimitMode::Monitor,
+            TorqueLimits::Saturate => TorqueLimitMode::Saturate,
+        },
+        effort_limits: feasibility.effort_limits().to_vec(),
     };
-    let plant = build_plant(&model, &q, &settings)?;
+    let mut plant = build_plant(&model, &q, &settings)?;
     let mut data = Data::new(&model);
-    let controller = RnsController::new(&model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let mut controller = RnsController::new(&model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let mut q = q;
+    let mut v = v;
+    let settle_steps = (config.simulation.settle_time / config.simulation.dt).round() as usize;
+    if settle_steps > 0 {
+        // The robot has been standing under its t = 0 holding torque: settle the plant's contact
+        // and constraint forces, then start the task from the settled state.
+        let measured = MeasuredState { q: &q, v: &v, hand_push_force: [plant.hand_push_force(), Vector3::zeros()] };
+        let hold = controller.step(&model, &mut data, 0.0, &measured)?.tau_ref.clone();
+        plant.settle(&hold, settle_steps).map_err(|e| match e {
+            PlantError::Diverged { t, quantity } => RunError::Plant(PlantError::Diverged {
+                t,
+                quantity: format!("while settling before t = 0 (simulation.settle_time): {quantity}"),
+            }),
+            other => RunError::Plant(other),
+        })?;
+        plant.state(&mut q, &mut v);
+        controller = RnsController::new(&model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    }
     let sole = controller.frames()[0];
     let floor_z = data.frame_pose[sole.index()].translation.z;
     let hand0 = data.frame_pose[controller.frames()[2].index()].translation.vector;
@@ -143,7 +194,18 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         center_yz: [hand0.y, hand0.z],
         size: w.size,
     };
-    Ok(Setup { model: Arc::new(model), data, plant, controller, q, v, floor_z, wall })
+    Ok(Setup {
+        model: Arc::new(model),
+        data,
+        plant,
+        controller,
+        q,
+        v,
+        floor_z,
+        wall,
+        feasibility,
+        settled: settle_steps > 0,
+    })
 }
 
 /// The plant of a config: the engine and foot model behind the [`Plant`] interface.
@@ -197,6 +259,12 @@ pub struct StepView<'a> {
     pub foot_drift: f64,
     /// Number of joints beyond their position limit.
     pub joint_limit_violations: u32,
+    /// The feasibility report's values at this step.
+    pub feasibility: FeasibilityRow,
+    /// The foot wrenches are a measurement (every step but the t = 0 one of an unsettled plant).
+    pub has_reaction: bool,
+    /// Steps so far at which the plant clamped a torque to its limit.
+    pub torque_saturated_steps: u64,
 }
 
 /// A consumer of every control step of a run (logs, frames, recordings). A sink that fails stops
@@ -232,7 +300,7 @@ fn simulate(
 ) -> Result<(), Stop> {
     let dt = config.simulation.dt;
     let margin = config.simulation.joint_limit_margin;
-    let Setup { model, data, plant, controller, q, v, .. } = s;
+    let Setup { model, data, plant, controller, q, v, feasibility, settled, .. } = s;
     let model: &Model = model;
     for step in 0..=steps {
         let t = step as f64 * dt;
@@ -250,6 +318,8 @@ fn simulate(
             Err(e) => return Err(Stop::Error(e.into())),
         };
         let (beyond, worst) = joint_limit_excess(model.joint_limits(), q.joints.as_slice(), margin);
+        let foot_wrenches = plant.foot_wrenches();
+        let row = feasibility.evaluate(data, &foot_wrenches, report.tau_ref.as_slice(), &v.as_slice()[6..]);
         let view = StepView {
             step,
             t,
@@ -259,9 +329,12 @@ fn simulate(
             v,
             report,
             hand_push_force: push,
-            foot_wrenches: plant.foot_wrenches(),
+            foot_wrenches,
             foot_drift: plant.foot_drift(),
             joint_limit_violations: beyond,
+            feasibility: row,
+            has_reaction: step > 0 || *settled,
+            torque_saturated_steps: plant.torque_saturated_steps(),
         };
         for sink in sinks.iter_mut() {
             sink.record(&view)?;
@@ -332,9 +405,70 @@ impl StepSink for RecorderSink {
             foot_wrench_left: s.foot_wrenches[1].into(),
             foot_drift: s.foot_drift,
             joint_limit_margin_violations: s.joint_limit_violations,
+            feasibility: s.feasibility,
         };
         self.recorder.push(&sample).map_err(|e| output_err(&self.csv_path, e))
     }
+}
+
+/// The feasibility report of a run (`crate::feasibility`).
+struct FeasibilitySink {
+    recorder: FeasibilityRecorder,
+    saturated_steps: u64,
+}
+
+impl StepSink for FeasibilitySink {
+    fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        self.recorder.push(
+            s.t,
+            &s.feasibility,
+            s.report.tau_ref.as_slice(),
+            &s.v.as_slice()[6..],
+            s.q.joints.as_slice(),
+            [s.report.com.x, s.report.com.y],
+            s.has_reaction,
+        );
+        self.saturated_steps = s.torque_saturated_steps;
+        Ok(())
+    }
+}
+
+impl FeasibilitySink {
+    fn new(setup: &Setup, config: &SandboxConfig) -> Self {
+        let polygons_world = [0, 1].map(|k| {
+            let pose = setup.data.frame_pose[setup.feasibility.sole_frames()[k].index()];
+            setup.feasibility.polygons()[k]
+                .vertices()
+                .iter()
+                .map(|v| {
+                    let p = pose * Point3::new(v.x, v.y, 0.0);
+                    [p.x, p.y]
+                })
+                .collect()
+        });
+        let mut recorder = FeasibilityRecorder::new(
+            &setup.feasibility,
+            setup.model.joint_names(),
+            setup.model.joint_limits(),
+            &config.feasibility,
+            polygons_world,
+        );
+        recorder.reserve_duration(config.simulation.duration);
+        Self { recorder, saturated_steps: 0 }
+    }
+}
+
+/// The names of the run's foot model and torque-limit mode in the summary.
+fn mode_names(config: &SandboxConfig) -> (&'static str, &'static str) {
+    let feet = match config.feet.model {
+        FeetModel::Welded => "welded",
+        FeetModel::Contact => "contact",
+    };
+    let torques = match config.simulation.torque_limits {
+        TorqueLimits::Monitor => "monitor",
+        TorqueLimits::Saturate => "saturate",
+    };
+    (feet, torques)
 }
 
 /// Hands a [`FrameState`] to the render thread every `1/fps` simulated seconds.
@@ -413,9 +547,10 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
+    let mut feasibility = FeasibilitySink::new(&setup, config);
     let result = {
         let mut frames = pipeline.as_ref().map(|p| FrameSink { pipeline: p, frame_every, next_frame: 0 });
-        let mut sinks: Vec<&mut dyn StepSink> = vec![&mut recorder];
+        let mut sinks: Vec<&mut dyn StepSink> = vec![&mut feasibility, &mut recorder];
         if let Some(f) = frames.as_mut() {
             sinks.push(f);
         }
@@ -423,22 +558,50 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     };
     progress.finish_and_clear();
     let frames = pipeline.map(|p| p.finish());
-    match result {
-        Ok(()) => {}
+    let stopped = match result {
+        Ok(()) => None,
         Err(Stop::Error(e)) => return Err(e),
-        Err(Stop::Diverged { t, quantity }) => {
-            let csv = &recorder.csv_path;
-            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
-                format!("The time series up to that instant is kept in {}.", csv.display())
-            } else {
-                "No time series was written.".to_string()
-            };
-            return Err(RunError::Diverged { t, quantity, kept });
-        }
-    }
+        Err(Stop::Diverged { t, quantity }) => Some((t, quantity)),
+    };
     let sim_wall = started.elapsed().as_secs_f64();
+    if let Some((t, quantity)) = &stopped {
+        feasibility.recorder.stopped(*t, quantity);
+    }
+    let report = feasibility.recorder.report(feasibility.saturated_steps);
+    let (feet_name, torque_name) = mode_names(config);
+    if let Some((t, quantity)) = stopped {
+        // Keep what was logged: the CSV up to the stop, the summary and the plots of it.
+        let csv = recorder.csv_path.clone();
+        let RecorderSink { recorder, .. } = recorder;
+        let mut kept = Vec::new();
+        if let Ok(mut record) = recorder.finish(sim_wall) {
+            if opts.write_csv && config.output.csv {
+                kept.push(format!("The time series up to that instant is kept in {}", csv.display()));
+            }
+            record.summary.set_feasibility(&report, feet_name, torque_name);
+            let written = write_outputs(config, opts, &record, &report);
+            kept.extend(written.iter().map(|p| p.display().to_string()));
+        }
+        if let Some(Ok(frames)) = frames {
+            if !frames.keyframes.is_empty() {
+                let path = out.join("contact_sheet.png");
+                if crate::frames::write_contact_sheet(&path, &frames.keyframes).is_ok() {
+                    kept.push(path.display().to_string());
+                }
+            }
+        }
+        let kept = if kept.is_empty() {
+            "No time series was written.".to_string()
+        } else if kept.len() == 1 {
+            format!("{}.", kept[0])
+        } else {
+            format!("{}; the summary and plots of the run so far: {}.", kept[0], kept[1..].join(", "))
+        };
+        return Err(RunError::Diverged { t, quantity, kept });
+    }
     let RecorderSink { recorder, csv_path } = recorder;
-    let record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    let mut record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    record.summary.set_feasibility(&report, feet_name, torque_name);
     if config.output.summary {
         let path = out.join("summary.json");
         record.summary.write_summary_json(&path).map_err(|e| output_err(&path, e))?;
@@ -446,6 +609,8 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     if opts.write_plot && config.output.plot {
         let path = out.join("fig2.png");
         write_fig2(&path, &record.series).map_err(|e| output_err(&path, e))?;
+        let path = out.join("feasibility.png");
+        write_feasibility_png(&path, &report).map_err(|e| output_err(&path, e))?;
     }
     if let Some(frames) = frames {
         let written = frames.map_err(RunError::Render)?;
@@ -455,7 +620,38 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             crate::frames::write_contact_sheet(&path, &written.keyframes).map_err(RunError::Frames)?;
         }
     }
+    if config.feasibility.strict && !record.summary.feasible {
+        return Err(RunError::Infeasible { summary: Box::new(record.summary) });
+    }
     Ok(record.summary)
+}
+
+/// The summary and the plots of a run that stopped early (best effort: what could be written).
+fn write_outputs(
+    config: &SandboxConfig,
+    opts: &RunOptions,
+    record: &crate::output::RunRecord,
+    report: &crate::feasibility::FeasibilityReport,
+) -> Vec<PathBuf> {
+    let out = &opts.out_dir;
+    let mut written = Vec::new();
+    if config.output.summary {
+        let path = out.join("summary.json");
+        if record.summary.write_summary_json(&path).is_ok() {
+            written.push(path);
+        }
+    }
+    if opts.write_plot && config.output.plot {
+        let path = out.join("fig2.png");
+        if write_fig2(&path, &record.series).is_ok() {
+            written.push(path);
+        }
+        let path = out.join("feasibility.png");
+        if write_feasibility_png(&path, report).is_ok() {
+            written.push(path);
+        }
+    }
+    written
 }
 
 /// Collects the [`FrameState`] of the steps nearest to the requested times.

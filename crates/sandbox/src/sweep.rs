@@ -296,7 +296,9 @@ fn sweep_csv(
     let sample = results.iter().find_map(|r| r.as_ref().ok()).and_then(|s| serde_json::to_value(s).ok());
     for &f in fields {
         match sample.as_ref().and_then(|s| s.get(f)) {
-            Some(serde_json::Value::Array(a)) => columns.extend((0..a.len()).map(|i| format!("{f}[{i}]"))),
+            Some(serde_json::Value::Array(a)) if is_vector(a) => {
+                columns.extend((0..a.len()).map(|i| format!("{f}[{i}]")))
+            }
             _ => columns.push(f.to_string()),
         }
     }
@@ -316,7 +318,7 @@ fn sweep_csv(
                 let json = serde_json::to_value(summary).unwrap_or_default();
                 for &f in fields {
                     match json.get(f) {
-                        Some(serde_json::Value::Array(a)) => row.extend(a.iter().map(cell)),
+                        Some(serde_json::Value::Array(a)) if is_vector(a) => row.extend(a.iter().map(cell)),
                         Some(v) => row.push(cell(v)),
                         None => row.push(String::new()),
                     }
@@ -334,10 +336,17 @@ fn sweep_csv(
     out
 }
 
+/// A fixed-length numeric array (a 3-vector), one column per element; other arrays (the
+/// feasibility report's sentences) are one column.
+fn is_vector(a: &[serde_json::Value]) -> bool {
+    a.iter().all(|v| v.is_number() || v.is_null())
+}
+
 fn cell(v: &serde_json::Value) -> String {
     match v {
         serde_json::Value::Null => String::new(),
         serde_json::Value::String(s) => s.clone(),
+        serde_json::Value::Array(a) => a.iter().map(cell).collect::<Vec<_>>().join("; "),
         other => other.to_string(),
     }
 }
@@ -442,7 +451,13 @@ mod tests {
                 serde_json::json!([1.0, 2.0, 3.0])
             } else if f.ends_with("_joint") {
                 serde_json::json!("RARM1")
-            } else if f.starts_with("first_") {
+            } else if f.ends_with("_foot") || f == "feet_model" || f == "torque_limit_mode" {
+                serde_json::json!("RLEGEE")
+            } else if f == "feasible" {
+                serde_json::json!(true)
+            } else if f == "infeasible_reasons" {
+                serde_json::json!([])
+            } else if f.starts_with("first_") || f.starts_with("run_stop") {
                 serde_json::Value::Null
             } else if f == DEFAULT_METRIC {
                 serde_json::json!(c.controller.k_d + c.wall.stiffness / 1000.0)

@@ -13,6 +13,7 @@ mod load;
 mod suggest;
 mod validate;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -42,6 +43,10 @@ pub struct SandboxConfig {
     pub output: OutputConfig,
     /// Headless rendering of frames and the contact sheet.
     pub render: RenderConfig,
+    /// The feet: welded (the paper) or standing on a floor with friction.
+    pub feet: FeetConfig,
+    /// The feasibility report: what counts as physically possible.
+    pub feasibility: FeasibilityConfig,
 }
 
 /// `[robot]`: the model file, the rotor-inertia scale and the initial posture.
@@ -57,6 +62,10 @@ pub struct RobotConfig {
     pub armature_scale: f64,
     /// Joint angles at t = 0.
     pub initial_posture: InitialPosture,
+    /// Effort limits `τ_max` overriding the URDF's `effort`, N·m, by joint name.
+    pub effort_limits: BTreeMap<String, f64>,
+    /// Speed limits overriding the URDF's `velocity`, rad/s, by joint name.
+    pub velocity_limits: BTreeMap<String, f64>,
 }
 
 /// `[robot.initial_posture]`: joint angles at t = 0, rad, in the URDF joint order of each limb.
@@ -119,6 +128,84 @@ pub struct SimulationConfig {
     pub foot_drift_limit: f64,
     /// A run warns when a joint comes closer than this to a limit, rad.
     pub joint_limit_margin: f64,
+    /// What the actuators do with a torque beyond its effort limit.
+    pub torque_limits: TorqueLimits,
+    /// The robot stands under its t = 0 holding torque this long before t = 0, s.
+    pub settle_time: f64,
+}
+
+/// `simulation.torque_limits`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorqueLimits {
+    /// Apply the commanded torque; the feasibility report flags a torque beyond its limit.
+    Monitor,
+    /// Apply `clamp(τ, ±τ_max)` and count the saturated steps.
+    Saturate,
+}
+
+/// `feet.model`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FeetModel {
+    /// Both soles welded to the ground (the paper).
+    Welded,
+    /// Box soles standing on a static floor with friction.
+    Contact,
+}
+
+/// `[feet]`: how the soles meet the ground.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeetConfig {
+    /// Welded or standing on the floor.
+    pub model: FeetModel,
+    /// Coulomb friction coefficient μ between the soles and the floor.
+    pub friction: f64,
+    /// Right sole polygon override, `[x, y]` vertices in the sole frame, m; empty: the URDF's.
+    pub right_sole: Vec<[f64; 2]>,
+    /// Left sole polygon override; empty: the URDF's.
+    pub left_sole: Vec<[f64; 2]>,
+    /// Contact feet: a run stops when a sole turns more than this from its initial orientation, rad.
+    pub tilt_limit: f64,
+    /// Contact feet: natural frequency of Rapier's contact softness against the floor, Hz.
+    pub contact_frequency: f64,
+    /// Contact feet: damping ratio of that softness.
+    pub contact_damping_ratio: f64,
+}
+
+/// `[feasibility]`: the thresholds of the feasibility report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeasibilityConfig {
+    /// An infeasible run exits with status 1 (also `--strict`).
+    pub strict: bool,
+    /// The CoP must stay at least this far inside each sole polygon, m.
+    pub cop_margin: f64,
+    /// Each sole must press on the floor with more than this, N.
+    pub min_normal_force: f64,
+    /// Count the torsional friction use in the verdict.
+    pub torsional_friction: bool,
+}
+
+impl Default for FeetConfig {
+    fn default() -> Self {
+        Self {
+            model: FeetModel::Welded,
+            friction: 0.5,
+            right_sole: Vec::new(),
+            left_sole: Vec::new(),
+            tilt_limit: 0.02,
+            contact_frequency: 200.0,
+            contact_damping_ratio: 1.0,
+        }
+    }
+}
+
+impl Default for FeasibilityConfig {
+    fn default() -> Self {
+        Self { strict: false, cop_margin: 0.0, min_normal_force: 0.0, torsional_friction: true }
+    }
 }
 
 /// `[output]`: which files a run writes.
@@ -174,7 +261,13 @@ pub struct CameraConfig {
 
 impl Default for RobotConfig {
     fn default() -> Self {
-        Self { urdf: PathBuf::from("hoap2.urdf"), armature_scale: 1.0, initial_posture: InitialPosture::default() }
+        Self {
+            urdf: PathBuf::from("hoap2.urdf"),
+            armature_scale: 1.0,
+            initial_posture: InitialPosture::default(),
+            effort_limits: BTreeMap::new(),
+            velocity_limits: BTreeMap::new(),
+        }
     }
 }
 
@@ -226,6 +319,8 @@ impl Default for SimulationConfig {
             gravity: 9.81,
             foot_drift_limit: 0.005,
             joint_limit_margin: 0.02,
+            torque_limits: TorqueLimits::Monitor,
+            settle_time: 0.05,
         }
     }
 }

@@ -156,6 +156,8 @@ impl SandboxConfig {
         in_range("simulation.gravity", s.gravity, 0.0, 100.0, " m/s²")?;
         positive("simulation.foot_drift_limit", s.foot_drift_limit, "the foot drift limit")?;
         in_range("simulation.joint_limit_margin", s.joint_limit_margin, 0.0, 0.5, " rad")?;
+        in_range("simulation.settle_time", s.settle_time, 0.0, 10.0, " s")?;
+        self.validate_feet()?;
 
         let o = &self.output;
         if o.dir.as_os_str().is_empty() {
@@ -218,6 +220,64 @@ impl SandboxConfig {
         self.validate_task()
     }
 
+    /// `[feet]`, `[feasibility]` and the actuator-limit overrides of `[robot]`.
+    fn validate_feet(&self) -> Check {
+        let f = &self.feet;
+        if !(f.friction > 0.0 && f.friction <= 10.0) {
+            return Err(ConfigError::invalid(
+                "feet.friction",
+                f.friction,
+                "is out of range; allowed: 0 < friction ≤ 10",
+            ));
+        }
+        if !(f.tilt_limit > 0.0 && f.tilt_limit <= 1.0) {
+            return Err(ConfigError::invalid(
+                "feet.tilt_limit",
+                f.tilt_limit,
+                "is out of range; allowed: 0 < tilt_limit ≤ 1 rad",
+            ));
+        }
+        if !(f.contact_frequency > 0.0 && f.contact_frequency <= 1e4) {
+            return Err(ConfigError::invalid(
+                "feet.contact_frequency",
+                f.contact_frequency,
+                "is out of range; allowed: 0 < contact_frequency ≤ 10000 Hz",
+            ));
+        }
+        in_range("feet.contact_damping_ratio", f.contact_damping_ratio, 0.0, 1000.0, "")?;
+        for (key, sole) in [("feet.right_sole", &f.right_sole), ("feet.left_sole", &f.left_sole)] {
+            if !sole.is_empty() {
+                rns_control::SolePolygon::from_vertices(sole).map_err(|e| {
+                    ConfigError::invalid(key, format!("{sole:?}"), format!("is not a usable sole polygon: it {e}"))
+                })?;
+            }
+        }
+        let a = &self.feasibility;
+        if !(a.cop_margin >= 0.0 && a.cop_margin < 0.1) {
+            return Err(ConfigError::invalid(
+                "feasibility.cop_margin",
+                a.cop_margin,
+                "is out of range; allowed: 0 ≤ cop_margin < 0.1 m",
+            ));
+        }
+        in_range("feasibility.min_normal_force", a.min_normal_force, 0.0, 1000.0, " N")?;
+        for (table, limits, unit) in [
+            ("robot.effort_limits", &self.robot.effort_limits, "N·m"),
+            ("robot.velocity_limits", &self.robot.velocity_limits, "rad/s"),
+        ] {
+            for (joint, &v) in limits {
+                if v <= 0.0 {
+                    return Err(ConfigError::invalid(
+                        format!("{table}.{joint}"),
+                        v,
+                        format!("is not positive; a limit must be > 0 {unit}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Check the config against the robot model it names: 20 movable joints (the posture's
     /// layout), the task's frame names present, the initial posture inside the joint limits.
     pub fn check_model(&self, model: &rns_control::Model) -> Result<(), ConfigError> {
@@ -251,6 +311,22 @@ impl SandboxConfig {
                     key,
                     format!("\"{name}\""),
                     format!("is not a frame of {urdf}; {hint}frames: {}", known.join(", ")),
+                ));
+            }
+        }
+        for (table, limits) in
+            [("robot.effort_limits", &self.robot.effort_limits), ("robot.velocity_limits", &self.robot.velocity_limits)]
+        {
+            if let Some(joint) = limits.keys().find(|j| model.joint_index(j).is_none()) {
+                let names = model.joint_names();
+                let hint = match super::did_you_mean(joint, names.iter().map(String::as_str)) {
+                    Some(s) => format!("did you mean `{s}`? "),
+                    None => String::new(),
+                };
+                return Err(ConfigError::invalid(
+                    format!("{table}.{joint}"),
+                    limits[joint],
+                    format!("names no joint of {urdf}; {hint}joints: {}", names.join(", ")),
                 ));
             }
         }

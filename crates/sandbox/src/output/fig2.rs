@@ -20,7 +20,7 @@ pub const FIG2_HEIGHT: u32 = 1800;
 
 /// DejaVu Sans 2.37 (Bitstream Vera licence, see `assets/fonts/LICENSE-DejaVu.txt`).
 static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 
 /// Registers the embedded font as plotters' `"sans-serif"` family (all styles). Called by
 /// every plot function here; call it yourself before drawing text with plotters elsewhere.
@@ -38,7 +38,7 @@ pub fn register_fonts() -> io::Result<()> {
 }
 
 /// Tab10-like colours: distinct on white and for the common colour-vision deficiencies.
-const PALETTE: [RGBColor; 6] = [
+pub(super) const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -57,7 +57,7 @@ struct Line {
     markers: bool,
 }
 
-fn plot_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> io::Error + '_ {
+pub(super) fn plot_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> io::Error + '_ {
     move |e| io::Error::other(format!("drawing {}: {e}", path.display()))
 }
 
@@ -76,7 +76,7 @@ fn y_range<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
 }
 
 /// Decimals that tell apart the ~6 labels over a span.
-fn decimals(span: f64) -> usize {
+pub(super) fn decimals(span: f64) -> usize {
     let step = span / 6.0;
     if step.is_nan() || step <= 0.0 {
         return 2;
@@ -86,7 +86,7 @@ fn decimals(span: f64) -> usize {
 
 /// `v` with `decimals` decimals, without the "-0.0" that a tick a rounding error below zero
 /// would get.
-fn tick_label(v: f64, decimals: usize) -> String {
+pub(super) fn tick_label(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
     match s.strip_prefix('-') {
         Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),

@@ -17,10 +17,12 @@
 //! the push force of the right hand on the wall (positive = pressing along +x), so the force
 //! error is `push_des_x − push_x`.
 
+mod feasibility_fig;
 mod fig2;
 mod record;
 mod summary;
 
+pub use feasibility_fig::{write_feasibility_png, FEASIBILITY_HEIGHT, FEASIBILITY_WIDTH};
 pub use fig2::{register_fonts, write_fig2, write_metric_plot, FIG2_HEIGHT, FIG2_WIDTH};
 pub use record::{PlotSeries, Recorder, RunRecord, PLOT_PERIOD_S};
 pub use summary::RunSummary;
@@ -121,6 +123,9 @@ pub struct Sample<'a> {
     pub foot_drift: f64,
     /// Number of joints beyond their position limit at this step.
     pub joint_limit_margin_violations: u32,
+    /// The feasibility report's values at this step (CoP, margins, normal forces, friction use,
+    /// torque and speed ratios; `crate::feasibility`).
+    pub feasibility: crate::feasibility::FeasibilityRow,
 }
 
 #[cfg(test)]

@@ -155,6 +155,7 @@ impl LastSample {
                 foot_wrench_left: [0.0; 6],
                 foot_drift: 0.0,
                 joint_limit_margin_violations: 0,
+                feasibility: crate::feasibility::FeasibilityRow::default(),
             },
             q: vec![0.0; n],
             dq: vec![0.0; n],
@@ -183,6 +184,7 @@ impl LastSample {
             foot_wrench_left: s.foot_wrench_left,
             foot_drift: s.foot_drift,
             joint_limit_margin_violations: s.joint_limit_margin_violations,
+            feasibility: s.feasibility,
         };
         self.q.copy_from_slice(s.joint_positions);
         self.dq.copy_from_slice(s.joint_velocities);
@@ -263,6 +265,15 @@ fn header(joint_names: &[String]) -> Vec<String> {
     }
     h.push("foot_drift_mm".into());
     h.push("joint_limit_violations".into());
+    // The feasibility report (sole frames; NaN where a sole does not press).
+    for foot in ["foot_r", "foot_l"] {
+        for c in ["cop_x_mm", "cop_y_mm", "cop_margin_mm", "normal_force_n", "friction_use", "torsion_use"] {
+            h.push(format!("{foot}_{c}"));
+        }
+    }
+    h.push("torque_ratio_max".into());
+    h.push("speed_ratio_max".into());
+    h.push("torque_over_limit_joints".into());
     h
 }
 
@@ -295,6 +306,22 @@ fn format_row(line: &mut String, num: &mut ryu::Buffer, s: &Sample, e: &Errors) 
     put(s.foot_drift * 1e3);
     // Writing an integer into a String with spare capacity does not allocate.
     let _ = write!(line, ",{}", s.joint_limit_margin_violations);
+    let f = &s.feasibility;
+    let mut put = |v: f64| {
+        line.push(',');
+        line.push_str(num.format(v));
+    };
+    for foot in &f.feet {
+        put(foot.cop[0] * 1e3);
+        put(foot.cop[1] * 1e3);
+        put(foot.cop_margin * 1e3);
+        put(foot.normal_force);
+        put(foot.friction_use);
+        put(foot.torsion_use);
+    }
+    put(f.torque_ratio);
+    put(f.speed_ratio);
+    let _ = write!(line, ",{}", f.torques_over_limit);
     line.push('\n');
 }
 
@@ -341,8 +368,8 @@ impl Recorder {
                 let mut csv = Csv {
                     w: BufWriter::with_capacity(CSV_BUFFER_BYTES, file),
                     path: path.to_path_buf(),
-                    // 25 bytes per number is the longest ryu output, plus separators.
-                    line: String::with_capacity(26 * (60 + 3 * n)),
+                    // 25 bytes per number is the longest ryu output, plus separators (~75 scalar columns).
+                    line: String::with_capacity(26 * (80 + 3 * n)),
                     num: ryu::Buffer::new(),
                     rows: 0,
                 };

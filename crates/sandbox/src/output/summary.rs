@@ -110,7 +110,10 @@ pub struct RunSummary {
     pub max_foot_drift_mm: f64,
     /// Smallest ground normal force (z of the reaction) on either sole over the run after t = 0
     /// (the reaction of a step is known once the plant has taken it), N; a value near or below
-    /// zero means a foot (nearly) lifted or is held by a constraint.
+    /// zero means a foot (nearly) lifted or is held by a constraint. A run's summary holds the
+    /// feasibility report's value (sole-frame normal force over every step with a measured
+    /// reaction, the settled t = 0 one included): the true minimum over the motion, no solver
+    /// start-up transient (`simulation.settle_time`).
     #[serde(with = "f64_or_null")]
     pub min_foot_normal_force_n: f64,
     /// Sum over steps of the number of joints beyond their limits (steps × joints).
@@ -119,6 +122,95 @@ pub struct RunSummary {
     pub non_finite_steps: u64,
     /// Time of the first sample that held a non-finite number, s.
     pub first_non_finite_t_s: Option<f64>,
+
+    // The feasibility report (README "Feasibility report"; `crate::feasibility`), filled by the
+    // runner with [`RunSummary::set_feasibility`]. `min_foot_normal_force_n` above is its
+    // normal-force minimum.
+    /// Smallest signed distance of either sole's CoP to its polygon's edges (positive inside), mm.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub min_cop_margin_mm: f64,
+    /// The sole of `min_cop_margin_mm` (`RLEGEE` / `LLEGEE`).
+    #[serde(default)]
+    pub min_cop_margin_foot: String,
+    /// The time of `min_cop_margin_mm`, s.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub min_cop_margin_t_s: f64,
+    /// Largest friction use `|f_t| / f_n` of either sole.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub max_friction_ratio: f64,
+    /// Its sole.
+    #[serde(default)]
+    pub max_friction_ratio_foot: String,
+    /// Its time, s.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub max_friction_ratio_t_s: f64,
+    /// The friction coefficient μ the friction use is judged against (`feet.friction`).
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub friction_coefficient: f64,
+    /// Largest torsional friction use `|n_z^CoP| / (μ f_n r_max)` of either sole.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub max_torsion_ratio: f64,
+    /// Its sole.
+    #[serde(default)]
+    pub max_torsion_ratio_foot: String,
+    /// The sole of `min_foot_normal_force_n`.
+    #[serde(default)]
+    pub min_foot_normal_force_foot: String,
+    /// The time of `min_foot_normal_force_n`, s.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub min_foot_normal_force_t_s: f64,
+    /// Largest `|τ_j| / τ_max,j` over the joints and the run (`τ` as commanded).
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub peak_torque_ratio: f64,
+    /// Its joint.
+    #[serde(default)]
+    pub peak_torque_joint: String,
+    /// Its time, s.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub peak_torque_t_s: f64,
+    /// Largest `|θ̇_j| / θ̇_max,j`.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub peak_speed_ratio: f64,
+    /// Its joint.
+    #[serde(default)]
+    pub peak_speed_joint: String,
+    /// Its time, s.
+    #[serde(with = "f64_or_null", default = "nan")]
+    pub peak_speed_t_s: f64,
+    /// Steps at which some commanded `|τ_j|` exceeded `τ_max,j`.
+    #[serde(default)]
+    pub torque_over_limit_steps: u64,
+    /// Steps at which the plant clamped a torque to its limit (`simulation.torque_limits =
+    /// "saturate"`; 0 when monitoring).
+    #[serde(default)]
+    pub torque_saturated_steps: u64,
+    /// `feet.model` of the run (`welded` / `contact`).
+    #[serde(default)]
+    pub feet_model: String,
+    /// `simulation.torque_limits` of the run (`monitor` / `saturate`).
+    #[serde(default)]
+    pub torque_limit_mode: String,
+    /// No limit of the feasibility report was violated and the run did not stop early.
+    #[serde(default = "yes")]
+    pub feasible: bool,
+    /// One sentence per violated limit, naming the quantity, the sole or joint, the time and the
+    /// value, in the order they were first violated (a stopped run's stop last).
+    #[serde(default)]
+    pub infeasible_reasons: Vec<String>,
+    /// When the run stopped early (a fall, a slide, a divergence), s.
+    #[serde(default)]
+    pub run_stopped_t_s: Option<f64>,
+    /// Why it stopped.
+    #[serde(default)]
+    pub run_stop_reason: Option<String>,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// Running statistics, updated with every sample without allocating (the last-second window
@@ -395,6 +487,32 @@ impl Stats {
             joint_limit_violations: self.violations,
             non_finite_steps: self.non_finite_steps,
             first_non_finite_t_s: self.first_non_finite_t,
+            // Not evaluated by the recorder: see `RunSummary::set_feasibility`.
+            min_cop_margin_mm: f64::NAN,
+            min_cop_margin_foot: String::new(),
+            min_cop_margin_t_s: f64::NAN,
+            max_friction_ratio: f64::NAN,
+            max_friction_ratio_foot: String::new(),
+            max_friction_ratio_t_s: f64::NAN,
+            friction_coefficient: f64::NAN,
+            max_torsion_ratio: f64::NAN,
+            max_torsion_ratio_foot: String::new(),
+            min_foot_normal_force_foot: String::new(),
+            min_foot_normal_force_t_s: f64::NAN,
+            peak_torque_ratio: f64::NAN,
+            peak_torque_joint: String::new(),
+            peak_torque_t_s: f64::NAN,
+            peak_speed_ratio: f64::NAN,
+            peak_speed_joint: String::new(),
+            peak_speed_t_s: f64::NAN,
+            torque_over_limit_steps: 0,
+            torque_saturated_steps: 0,
+            feet_model: String::new(),
+            torque_limit_mode: String::new(),
+            feasible: true,
+            infeasible_reasons: Vec::new(),
+            run_stopped_t_s: None,
+            run_stop_reason: None,
         })
     }
 }
@@ -408,6 +526,69 @@ enum Sense {
 }
 
 impl RunSummary {
+    /// Takes the feasibility report's keys (the normal-force minimum included: the report's is
+    /// taken over every step that carries a measured reaction, the settled t = 0 one too), and
+    /// the run's foot model and torque-limit mode.
+    pub fn set_feasibility(
+        &mut self,
+        r: &crate::feasibility::FeasibilityReport,
+        feet_model: &str,
+        torque_limit_mode: &str,
+    ) {
+        self.min_cop_margin_mm = r.min_cop_margin_mm;
+        self.min_cop_margin_foot = r.min_cop_margin_foot.clone();
+        self.min_cop_margin_t_s = r.min_cop_margin_t_s;
+        self.max_friction_ratio = r.max_friction_ratio;
+        self.max_friction_ratio_foot = r.max_friction_ratio_foot.clone();
+        self.max_friction_ratio_t_s = r.max_friction_ratio_t_s;
+        self.friction_coefficient = r.friction_coefficient;
+        self.max_torsion_ratio = r.max_torsion_ratio;
+        self.max_torsion_ratio_foot = r.max_torsion_ratio_foot.clone();
+        self.min_foot_normal_force_n = r.min_foot_normal_force_n;
+        self.min_foot_normal_force_foot = r.min_foot_normal_force_foot.clone();
+        self.min_foot_normal_force_t_s = r.min_foot_normal_force_t_s;
+        self.peak_torque_ratio = r.peak_torque_ratio;
+        self.peak_torque_joint = r.peak_torque_joint.clone();
+        self.peak_torque_t_s = r.peak_torque_t_s;
+        self.peak_speed_ratio = r.peak_speed_ratio;
+        self.peak_speed_joint = r.peak_speed_joint.clone();
+        self.peak_speed_t_s = r.peak_speed_t_s;
+        self.torque_over_limit_steps = r.torque_over_limit_steps;
+        self.torque_saturated_steps = r.torque_saturated_steps;
+        self.feet_model = feet_model.to_string();
+        self.torque_limit_mode = torque_limit_mode.to_string();
+        self.feasible = r.feasible;
+        self.infeasible_reasons = r.infeasible_reasons.clone();
+        self.run_stopped_t_s = r.run_stopped_t_s;
+        self.run_stop_reason = r.run_stop_reason.clone();
+    }
+
+    /// The feasibility verdict for the console: one line, plus one indented line per reason.
+    /// Empty when the report was not evaluated.
+    pub fn verdict(&self) -> String {
+        if self.feet_model.is_empty() {
+            return String::new();
+        }
+        let mut out = String::new();
+        let margin = |v: f64, at: &str| if v.is_nan() { "-".to_string() } else { format!("{v:.2} mm ({at})") };
+        let _ = writeln!(
+            out,
+            "feasibility ({} feet, torques {}): {}; min CoP margin {}, max friction use {:.3} (mu = {}), peak |tau|/tau_max {:.3} ({})",
+            self.feet_model,
+            self.torque_limit_mode,
+            if self.feasible { "FEASIBLE" } else { "INFEASIBLE" },
+            margin(self.min_cop_margin_mm, &self.min_cop_margin_foot),
+            self.max_friction_ratio,
+            self.friction_coefficient,
+            self.peak_torque_ratio,
+            self.peak_torque_joint
+        );
+        for r in &self.infeasible_reasons {
+            let _ = writeln!(out, "  - {r}");
+        }
+        out
+    }
+
     /// Writes the summary as pretty JSON (one trailing newline).
     pub fn write_summary_json(&self, path: &Path) -> io::Result<()> {
         let mut text = serde_json::to_string_pretty(self).map_err(io::Error::other)?;
@@ -452,6 +633,11 @@ impl RunSummary {
             ("min foot normal force [N]", self.min_foot_normal_force_n, Neutral),
             ("joint-limit violations", self.joint_limit_violations as f64, LowerIsBetter),
             ("non-finite steps", self.non_finite_steps as f64, LowerIsBetter),
+            ("min CoP margin [mm]", self.min_cop_margin_mm, HigherIsBetter),
+            ("max friction use", self.max_friction_ratio, LowerIsBetter),
+            ("peak |tau|/tau_max", self.peak_torque_ratio, LowerIsBetter),
+            ("peak |dq|/dq_max", self.peak_speed_ratio, LowerIsBetter),
+            ("torque-saturated steps", self.torque_saturated_steps as f64, LowerIsBetter),
         ]
     }
 
@@ -504,12 +690,13 @@ impl RunSummary {
         if let Some(t) = self.first_non_finite_t_s {
             let _ = writeln!(out, "WARNING: first non-finite value at t = {t:.4} s");
         }
+        out.push_str(&self.verdict());
         out
     }
 }
 
 /// Table rows that are counts, printed as integers.
-const COUNTS: [&str; 3] = ["steps", "joint-limit violations", "non-finite steps"];
+const COUNTS: [&str; 4] = ["steps", "joint-limit violations", "non-finite steps", "torque-saturated steps"];
 
 fn fmt_num(v: f64, count: bool) -> String {
     if !v.is_finite() {

@@ -5,14 +5,16 @@
 //! behind that interface; [`RapierPlant`] is HOAP-2 as one Rapier multibody (module [`rapier`]).
 //! The wall the right hand wipes ([`WallSettings`], [`spring_push`]) is shared by every plant.
 
+mod actuator;
 pub mod rapier;
 mod wall;
 
+pub use actuator::{TorqueLimitMode, TorqueLimiter};
 pub use rapier::RapierPlant;
 pub use wall::{spring_push, WallModel, WallSettings, HAND_RADIUS};
 
 use nalgebra::{DVector, Vector3, Vector6};
-use rns_control::Configuration;
+use rns_control::{Configuration, SolePolygon};
 
 /// What the runner needs of a simulated robot. Every method but [`step`](Plant::step) reads
 /// the state the last step left; none allocates.
@@ -47,12 +49,77 @@ pub trait Plant {
     /// A `tau` of the wrong length or with a non-finite entry; [`PlantError::Diverged`] when
     /// the state blows up or a sole leaves its place.
     fn step(&mut self, tau: &DVector<f64>) -> Result<(), PlantError>;
+
+    /// Settles the plant before t = 0: the robot has been standing under the holding torque
+    /// `tau` for `steps` steps, so the contact and constraint forces of the first step are the
+    /// static ones rather than a solver's start-up transient. Afterwards the velocities are
+    /// zero, the time is 0 again, the sole poses of [`foot_drift`](Plant::foot_drift) are the
+    /// settled ones and no step counts as saturated. The default does nothing: a plant whose
+    /// constraint forces are exact from the first step (no warm-up) has nothing to settle.
+    ///
+    /// # Errors
+    /// As [`step`](Plant::step).
+    fn settle(&mut self, tau: &DVector<f64>, steps: usize) -> Result<(), PlantError> {
+        let _ = (tau, steps);
+        Ok(())
+    }
+
+    /// Steps since t = 0 at which the actuator limits clamped at least one joint
+    /// ([`TorqueLimitMode::Saturate`]; always 0 when monitoring). Plants pass every commanded
+    /// torque through a [`TorqueLimiter`] built from [`PlantSettings::torque_limits`] and
+    /// [`PlantSettings::effort_limits`].
+    fn torque_saturated_steps(&self) -> u64;
 }
 
 /// Name of the right-hand frame the wall acts on.
 pub const HAND_FRAME: &str = "RARMEE";
 /// Names of the sole frames welded to the ground: `[right, left]`.
 pub const SOLE_FRAMES: [&str; 2] = ["RLEGEE", "LLEGEE"];
+
+/// How the soles meet the ground (`feet.model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FootModel {
+    /// Both soles welded to the ground at their t = 0 pose (the paper's Lagrange multipliers).
+    #[default]
+    Welded,
+    /// Each sole is a box collider standing on a static floor with Coulomb friction, no weld:
+    /// the robot can tip, slide or lift a foot.
+    Contact,
+}
+
+/// The feet and the floor.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeetSettings {
+    /// Welded or standing on the floor.
+    pub model: FootModel,
+    /// Coulomb friction coefficient μ between the soles and the floor (contact model).
+    pub friction: f64,
+    /// Support polygon of each sole in its sole frame `[right, left]` (the sole collider's
+    /// footprint, 10 mm thick); `None`: the model's sole collision boxes
+    /// ([`rns_control::Model::sole_polygon`]).
+    pub polygons: Option<[SolePolygon; 2]>,
+    /// Contact model: [`Plant::step`] fails once a sole has turned farther than this from its
+    /// settled orientation, rad (a tipping foot).
+    pub tilt_limit: f64,
+    /// Contact model: Rapier's contact softness against the floor
+    /// (`IntegrationParameters::static_contact_softness`): natural frequency, Hz.
+    pub contact_frequency: f64,
+    /// Contact model: damping ratio of that softness.
+    pub contact_damping_ratio: f64,
+}
+
+impl Default for FeetSettings {
+    fn default() -> Self {
+        Self {
+            model: FootModel::Welded,
+            friction: 0.5,
+            polygons: None,
+            tilt_limit: 0.05,
+            contact_frequency: 200.0,
+            contact_damping_ratio: 1.0,
+        }
+    }
+}
 
 /// Solver and scenario settings of the plant.
 #[derive(Clone, Debug, PartialEq)]
@@ -75,6 +142,13 @@ pub struct PlantSettings {
     /// The controller's joint damper `K_d` (eq. 12, an acceleration gain, 1/s) checked against
     /// [`Plant::max_stable_joint_damper`] at construction; 0 skips the check.
     pub joint_damper_kd: f64,
+    /// The feet (used when `feet_fixed`).
+    pub feet: FeetSettings,
+    /// What the actuators do with a torque beyond its effort limit.
+    pub torque_limits: TorqueLimitMode,
+    /// Effort limit `τ_max` per joint, N·m (`INFINITY` = none); empty: the model's URDF
+    /// `effort` ([`rns_control::Model::effort_limits`]).
+    pub effort_limits: Vec<f64>,
 }
 
 impl Default for PlantSettings {
@@ -88,6 +162,9 @@ impl Default for PlantSettings {
             feet_fixed: true,
             foot_drift_limit: 0.005,
             joint_damper_kd: 0.0,
+            feet: FeetSettings::default(),
+            torque_limits: TorqueLimitMode::Monitor,
+            effort_limits: Vec::new(),
         }
     }
 }
@@ -146,6 +223,9 @@ pub enum PlantError {
         /// The step, s.
         dt: f64,
     },
+    /// A sole's support polygon could not be had from the model.
+    #[error("{0}")]
+    SolePolygon(String),
     /// Rapier refused to build the articulation (internal error).
     #[error("rapier refused {0}")]
     Rapier(String),

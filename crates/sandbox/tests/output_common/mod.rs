@@ -69,6 +69,7 @@ impl Frame {
             foot_wrench_left: self.foot_l,
             foot_drift: self.drift,
             joint_limit_margin_violations: self.violations,
+            feasibility: Default::default(),
         }
     }
 }

@@ -5,7 +5,9 @@ use rapier3d_f64::glamx::DVec3;
 use rapier3d_f64::prelude::*;
 use rns_control::{Configuration, Data, JointKind, Model};
 
-use super::super::{PlantError, PlantSettings, WallModel, HAND_FRAME, HAND_RADIUS, SOLE_FRAMES};
+use super::super::{
+    FootModel, PlantError, PlantSettings, TorqueLimiter, WallModel, HAND_FRAME, HAND_RADIUS, SOLE_FRAMES,
+};
 use super::convert::{pose_from_r, pose_to_r, rot_to_r, vec_to_r};
 use super::{RapierPlant, Sole, Wall};
 
@@ -32,6 +34,19 @@ fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
     }
     if !(s.joint_damper_kd.is_finite() && s.joint_damper_kd >= 0.0) {
         return bad("controller.k_d", s.joint_damper_kd, "a finite gain ≥ 0 1/s");
+    }
+    let f = &s.feet;
+    if !(f.friction.is_finite() && f.friction >= 0.0) {
+        return bad("feet.friction", f.friction, "a finite friction coefficient ≥ 0");
+    }
+    if !(f.tilt_limit.is_finite() && f.tilt_limit > 0.0) {
+        return bad("feet.tilt_limit", f.tilt_limit, "a finite angle > 0 rad");
+    }
+    if !(f.contact_frequency.is_finite() && f.contact_frequency > 0.0) {
+        return bad("feet.contact_frequency", f.contact_frequency, "a finite frequency > 0 Hz");
+    }
+    if !(f.contact_damping_ratio.is_finite() && f.contact_damping_ratio >= 0.0) {
+        return bad("feet.contact_damping_ratio", f.contact_damping_ratio, "a finite damping ratio ≥ 0");
     }
     let w = &s.wall;
     if w.enabled {
@@ -218,20 +233,29 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         }
     }
 
-    // Ground, floor (cosmetic: the feet are welded, nothing collides with it) and the soles.
+    // Ground and floor. With welded feet the floor is cosmetic (nothing collides with it); with
+    // contact feet it is the static floor the sole boxes stand on, its top face the sole plane.
+    let contact_feet = settings.feet_fixed && settings.feet.model == FootModel::Contact;
+    let mu = settings.feet.friction;
     let ground = bodies.insert(RigidBodyBuilder::fixed());
     let sole_pose0 = [data.frame_pose[sole_frames[0].index()], data.frame_pose[sole_frames[1].index()]];
     let floor_z = sole_pose0[0].translation.z.min(sole_pose0[1].translation.z);
-    colliders.insert_with_parent(
-        ColliderBuilder::cuboid(1.0, 1.0, 0.01).translation(DVec3::new(0.0, 0.0, floor_z - 0.01)).friction(0.0),
+    let floor = colliders.insert_with_parent(
+        ColliderBuilder::cuboid(FLOOR_HALF_SIZE, FLOOR_HALF_SIZE, FLOOR_HALF_THICKNESS)
+            .translation(DVec3::new(0.0, 0.0, floor_z - FLOOR_HALF_THICKNESS))
+            .friction(if contact_feet { mu } else { 0.0 })
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .restitution(0.0)
+            .restitution_combine_rule(CoefficientCombineRule::Min),
         ground,
         &mut bodies,
     );
+    let polygons = if contact_feet { Some(sole_polygons(model, settings, &sole_frames)?) } else { None };
     let mut soles = Vec::with_capacity(2);
     for (i, f) in sole_frames.iter().enumerate() {
         let frame = model.frame(*f);
         let body = frame.body.index();
-        let joint = if settings.feet_fixed {
+        let joint = if settings.feet_fixed && !contact_feet {
             let j = FixedJointBuilder::new()
                 .local_frame1(pose_to_r(&sole_pose0[i]))
                 .local_frame2(pose_to_r(&frame.placement))
@@ -240,7 +264,21 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         } else {
             None
         };
-        soles.push(Sole { body, placement: frame.placement, pose0: sole_pose0[i], joint });
+        let collider = match &polygons {
+            Some(p) => {
+                let c = sole_collider(&p[i], &frame.placement)?.friction(mu);
+                Some(colliders.insert_with_parent(c, handles[body], &mut bodies))
+            }
+            None => None,
+        };
+        soles.push(Sole {
+            body,
+            placement: frame.placement,
+            pose0: sole_pose0[i],
+            anchor: sole_pose0[i],
+            joint,
+            collider,
+        });
     }
     let soles: [Sole; 2] = soles.try_into().expect("two soles");
 
@@ -284,12 +322,27 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         mb.update_rigid_bodies(&mut bodies, true);
     }
 
-    let params = IntegrationParameters {
+    let mut params = IntegrationParameters {
         dt: settings.dt,
         num_solver_iterations: settings.substeps,
         num_internal_pgs_iterations: settings.solver_iterations,
         ..IntegrationParameters::default()
     };
+    if contact_feet {
+        contact_parameters(&mut params, settings);
+    }
+    let effort = if settings.effort_limits.is_empty() {
+        model.effort_limits().to_vec()
+    } else if settings.effort_limits.len() == n {
+        settings.effort_limits.clone()
+    } else {
+        return Err(PlantError::Configuration(format!(
+            "{} effort limits given, model {} has {n} joints",
+            settings.effort_limits.len(),
+            model.source()
+        )));
+    };
+    let limiter = TorqueLimiter::new(settings.torque_limits, effort)?;
 
     let damper_limits = damper_limits(model, &data, settings, &sole_frames);
     if settings.joint_damper_kd > 0.0 {
@@ -337,9 +390,11 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         hand_body: hand.body.index(),
         hand_placement: hand.placement,
         soles,
+        floor,
         wall,
         push: 0.0,
         damper_limits,
+        limiter,
     };
     if plant.settings.wall.model == WallModel::Spring {
         plant.push = plant.spring_force_now();
@@ -381,3 +436,70 @@ fn damper_limits(model: &Model, data: &Data, settings: &PlantSettings, soles: &[
         })
         .collect()
 }
+
+/// Half size of the floor's top face, m (the robot stands at its centre).
+const FLOOR_HALF_SIZE: f64 = 2.0;
+/// Half thickness of the floor slab, m.
+const FLOOR_HALF_THICKNESS: f64 = 0.05;
+/// Thickness of a sole collider above the sole plane, m (the reference foot box).
+const SOLE_THICKNESS: f64 = 0.01;
+
+/// The sole polygons of the contact feet: the configured ones, else the model's.
+fn sole_polygons(
+    model: &Model,
+    settings: &PlantSettings,
+    frames: &[rns_control::FrameId; 2],
+) -> Result<[rns_control::SolePolygon; 2], PlantError> {
+    if let Some(p) = &settings.feet.polygons {
+        return Ok(p.clone());
+    }
+    let get = |f: rns_control::FrameId| model.sole_polygon(f).map_err(|e| PlantError::SolePolygon(e.to_string()));
+    Ok([get(frames[0])?, get(frames[1])?])
+}
+
+/// The collider of a contact sole, in its body frame: the polygon's prism from the sole plane up
+/// [`SOLE_THICKNESS`], a cuboid when the polygon is an axis-aligned rectangle (box-box manifolds
+/// are exact and cheap), else a convex hull. Massless (the model carries the masses),
+/// restitution 0, friction combined with the floor's by `Min` (both are μ).
+fn sole_collider(
+    polygon: &rns_control::SolePolygon,
+    placement: &Isometry3<f64>,
+) -> Result<ColliderBuilder, PlantError> {
+    let v = polygon.vertices();
+    let (mut lo, mut hi) = (v[0], v[0]);
+    for p in v {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let rectangle = v.len() == 4 && v.iter().all(|p| (p.x == lo.x || p.x == hi.x) && (p.y == lo.y || p.y == hi.y));
+    let builder = if rectangle {
+        let c = (lo + hi) * 0.5;
+        let h = (hi - lo) * 0.5;
+        let at = placement * Translation3::new(c.x, c.y, 0.5 * SOLE_THICKNESS);
+        ColliderBuilder::cuboid(h.x, h.y, 0.5 * SOLE_THICKNESS).position(pose_to_r(&at))
+    } else {
+        let points: Vec<DVec3> =
+            v.iter().flat_map(|p| [DVec3::new(p.x, p.y, 0.0), DVec3::new(p.x, p.y, SOLE_THICKNESS)]).collect();
+        ColliderBuilder::convex_hull(&points)
+            .ok_or_else(|| PlantError::SolePolygon("the sole polygon gives no convex hull".into()))?
+            .position(pose_to_r(placement))
+    };
+    Ok(builder
+        .density(0.0)
+        .friction_combine_rule(CoefficientCombineRule::Min)
+        .restitution(0.0)
+        .restitution_combine_rule(CoefficientCombineRule::Min))
+}
+
+/// Rapier's contact settings for the feet on the floor (see the plant's module docs, "Contact
+/// feet").
+fn contact_parameters(params: &mut IntegrationParameters, settings: &PlantSettings) {
+    params.static_contact_softness =
+        SpringCoefficients::new(settings.feet.contact_frequency, settings.feet.contact_damping_ratio);
+    params.normalized_contact_recycle_distance = CONTACT_RECYCLE_DISTANCE / params.length_unit;
+}
+
+/// Contact feet: a sole's contact points are recomputed once it has moved this far (m, rotation
+/// arc included) since they were; until then Rapier keeps them and their lever arms (its default,
+/// 5 cm, would let a tipping foot push through arms a millimetre off).
+const CONTACT_RECYCLE_DISTANCE: f64 = 1e-4;

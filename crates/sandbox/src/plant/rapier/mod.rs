@@ -48,17 +48,20 @@ use rns_control::{Configuration, JointIndex};
 
 use convert::{pose_from_r, vec_to_r};
 
-use super::{spring_push, Plant, PlantError, PlantSettings, WallModel, SOLE_FRAMES};
+use super::{spring_push, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel, SOLE_FRAMES};
 
-/// A sole welded to the ground.
+/// A sole: welded to the ground (`joint`), standing on the floor (`collider`), or free.
 #[derive(Clone, Debug)]
 struct Sole {
     body: usize,
     /// Sole frame in its body frame.
     placement: Isometry3<f64>,
-    /// Sole frame in the world at t = 0.
+    /// Sole frame in the world at t = 0 (after settling).
     pose0: Isometry3<f64>,
+    /// The weld's ground frame (the sole frame as built, before settling).
+    anchor: Isometry3<f64>,
     joint: Option<ImpulseJointHandle>,
+    collider: Option<ColliderHandle>,
 }
 
 /// The wall as built.
@@ -108,11 +111,15 @@ pub struct RapierPlant {
     hand_body: usize,
     hand_placement: Isometry3<f64>,
     soles: [Sole; 2],
+    /// The floor's collider (the contact feet stand on it).
+    floor: ColliderHandle,
     wall: Option<Wall>,
     /// Current push force of the hand on the wall, N (+x).
     push: f64,
     /// Per-joint explicit-damper limits, 1/s.
     damper_limits: Vec<f64>,
+    /// The actuators' effort limits (`simulation.torque_limits`).
+    limiter: TorqueLimiter,
 }
 
 impl RapierPlant {
@@ -266,6 +273,7 @@ impl RapierPlant {
             rb.reset_forces(false);
             rb.reset_torques(false);
         }
+        let tau = self.limiter.apply(tau);
         for k in 0..n {
             let child = self.handles[self.dof_child[k]];
             let parent = self.handles[self.dof_parent[k]];
@@ -315,7 +323,7 @@ impl RapierPlant {
             return Err(PlantError::Diverged { t: self.t, quantity: "non-finite base pose".into() });
         }
         for (sole, name) in self.soles.iter().zip(SOLE_FRAMES) {
-            if sole.joint.is_none() {
+            if sole.joint.is_none() && sole.collider.is_none() {
                 continue;
             }
             let d = self.sole_drift(sole);
@@ -329,6 +337,27 @@ impl RapierPlant {
                     ),
                 });
             }
+            if sole.collider.is_some() {
+                let tilt = self.sole_tilt(sole);
+                if tilt > self.settings.feet.tilt_limit {
+                    return Err(PlantError::Diverged {
+                        t: self.t,
+                        quantity: format!(
+                            "sole `{name}` tilted {:.2}° from its initial orientation (feet.tilt_limit = {:.2}°): the foot tips",
+                            tilt.to_degrees(),
+                            self.settings.feet.tilt_limit.to_degrees()
+                        ),
+                    });
+                }
+                if self.contact_wrench(sole)[2] <= 0.0 {
+                    return Err(PlantError::Diverged {
+                        t: self.t,
+                        quantity: format!(
+                            "sole `{name}` lost contact with the floor (normal force 0 N): the foot lifts"
+                        ),
+                    });
+                }
+            }
         }
         Ok(())
     }
@@ -340,9 +369,45 @@ impl RapierPlant {
         }
     }
 
+    fn sole_pose(&self, sole: &Sole) -> Isometry3<f64> {
+        self.body_pose(sole.body) * sole.placement
+    }
+
     fn sole_drift(&self, sole: &Sole) -> f64 {
-        let p = self.body_pose(sole.body) * sole.placement;
-        (p.translation.vector - sole.pose0.translation.vector).norm()
+        (self.sole_pose(sole).translation.vector - sole.pose0.translation.vector).norm()
+    }
+
+    /// Angle between a sole's orientation and its initial one, rad.
+    fn sole_tilt(&self, sole: &Sole) -> f64 {
+        sole.pose0.rotation.angle_to(&self.sole_pose(sole).rotation)
+    }
+
+    /// The floor's wrench on a contact sole over the last step, `[f; n]`, world axes, moment
+    /// about the sole frame origin (see [`foot_wrenches`](Self::foot_wrenches)).
+    fn contact_wrench(&self, sole: &Sole) -> Vector6<f64> {
+        let Some(collider) = sole.collider else { return Vector6::zeros() };
+        let Some(pair) = self.narrow_phase.contact_pair(self.floor, collider) else { return Vector6::zeros() };
+        let foot_is_second = pair.collider2 == collider;
+        let origin = vec_to_r(&self.sole_pose(sole).translation.vector);
+        let com = self.bodies[self.handles[sole.body]].center_of_mass();
+        let (mut f, mut n) = (DVec3::ZERO, DVec3::ZERO);
+        for m in pair.solver_manifolds() {
+            // The solver pushes collider 1 along −normal and collider 2 along +normal; the
+            // friction impulse acts on collider 1 along the tangent basis (t1, −normal × t1).
+            let dir1 = -m.data.normal;
+            for c in &m.data.solver_contacts {
+                let d = &m.points[c.contact_indices()[0] as usize].data;
+                let on_first = dir1 * d.impulse + tangent_impulse_world(d, dir1);
+                let (on_foot, arm) = if foot_is_second { (-on_first, d.solver_dp2) } else { (on_first, d.solver_dp1) };
+                // The solver applies the impulse at the body's CoM plus its (frozen) lever arm.
+                let point = com + arm;
+                f += on_foot;
+                n += (point - origin).cross(on_foot);
+            }
+        }
+        // `impulse` and `tangent_impulse` are the totals over the step's substeps.
+        let h = self.settings.dt;
+        Vector6::new(f.x / h, f.y / h, f.z / h, n.x / h, n.y / h, n.z / h)
     }
 
     /// Largest translation of either sole frame from its t = 0 pose, m.
@@ -351,9 +416,15 @@ impl RapierPlant {
     }
 
     /// The ground's reaction wrench on each sole `[right, left]`, `[f; n]` in world axes, the
-    /// moment about the current sole frame origin (N, N·m), averaged over the last substep
-    /// (Rapier keeps the last substep's impulses: wrench = impulse / (dt / substeps)). Zero with
-    /// `feet_fixed = false`.
+    /// moment about the current sole frame origin (N, N·m). Zero with `feet_fixed = false`.
+    ///
+    /// Contact feet: the sum over the sole's solver contact points of the normal and friction
+    /// impulses of the last step (Rapier stores each point's total over the substeps), each
+    /// applied where the solver applied it (the foot body's CoM plus the point's lever arm), the
+    /// moment taken about the sole origin, divided by `dt`.
+    ///
+    /// Welded feet: the weld impulses, averaged over the last substep (Rapier keeps the last
+    /// substep's joint impulses: wrench = impulse / (dt / substeps)).
     ///
     /// Decoding of the `FixedJoint` impulses (Rapier 0.36 `JointConstraintHelper`): the three
     /// linear rows push along the axes of the joint's first frame (the sole's t = 0 frame, as the
@@ -364,10 +435,14 @@ impl RapierPlant {
         let h = self.substep_dt();
         let mut out = [Vector6::zeros(); 2];
         for (o, sole) in out.iter_mut().zip(&self.soles) {
+            if sole.collider.is_some() {
+                *o = self.contact_wrench(sole);
+                continue;
+            }
             let Some(jh) = sole.joint else { continue };
             let Some(joint) = self.impulse_joints.get(jh) else { continue };
             let lam = joint.impulses;
-            let q1 = convert::rot_to_r(&sole.pose0.rotation);
+            let q1 = convert::rot_to_r(&sole.anchor.rotation);
             let q2 = convert::rot_to_r(&(self.body_pose(sole.body) * sole.placement).rotation);
             let basis = DMat3::from_quat(q1);
             // The stored impulses are those of the rows' direction as seen from body 1 (the
@@ -454,6 +529,42 @@ impl RapierPlant {
         (self.joint_ids[worst.0], worst.1)
     }
 
+    /// See [`Plant::settle`]: `steps` steps under `tau`, then velocities zeroed (every link's
+    /// rigid body too), the clock back to 0, the sole poses and the saturation count reset. The
+    /// welds keep their anchors (their tiny settled error is what carries the load).
+    ///
+    /// # Errors
+    /// As [`step`](Self::step): a bad `tau` or a settling robot that diverges.
+    pub fn settle(&mut self, tau: &DVector<f64>, steps: usize) -> Result<(), PlantError> {
+        for _ in 0..steps {
+            self.step(tau)?;
+        }
+        {
+            let mb = self.multibody_joints.get_multibody_mut(self.mb).expect("multibody");
+            mb.generalized_velocity_mut().fill(0.0);
+        }
+        for &h in &self.handles {
+            let rb = &mut self.bodies[h];
+            rb.set_linvel(DVec3::ZERO, false);
+            rb.set_angvel(DVec3::ZERO, false);
+        }
+        self.t = 0.0;
+        for k in 0..2 {
+            self.soles[k].pose0 = self.sole_pose(&self.soles[k]);
+        }
+        self.limiter.reset_count();
+        self.push = match (&self.wall, self.settings.wall.model) {
+            (Some(_), WallModel::Spring) => self.spring_force_now(),
+            _ => self.push,
+        };
+        Ok(())
+    }
+
+    /// The actuator limits the plant applies (`simulation.torque_limits`, the effort limits).
+    pub fn torque_limiter(&self) -> &TorqueLimiter {
+        &self.limiter
+    }
+
     /// Name of the model the plant was built from.
     pub fn model_name(&self) -> &str {
         &self.model_name
@@ -488,6 +599,38 @@ impl Plant for RapierPlant {
     fn step(&mut self, tau: &DVector<f64>) -> Result<(), PlantError> {
         RapierPlant::step(self, tau)
     }
+
+    fn settle(&mut self, tau: &DVector<f64>, steps: usize) -> Result<(), PlantError> {
+        RapierPlant::settle(self, tau, steps)
+    }
+
+    fn torque_saturated_steps(&self) -> u64 {
+        self.limiter.saturated_steps()
+    }
+}
+
+/// The total friction impulse of a contact point over the step, world axes, on the pair's first
+/// collider. Rapier stores it as two coordinates in the tangent basis `(t₁, d × t₁)` of the
+/// step (`d` = the force direction on collider 1), a basis it does not keep; the last
+/// substep's impulse is also kept as a world vector `w` with the same two coordinates `(a, b)`
+/// in that basis, which gives it back: `t₁ = (a w − b d × w) / (a² + b²)`. With one substep
+/// the total is that last impulse.
+fn tangent_impulse_world(d: &ContactData, dir1: DVec3) -> DVec3 {
+    let w = d.warmstart_tangent_world;
+    let (a, b) = (d.warmstart_tangent_impulse.x, d.warmstart_tangent_impulse.y);
+    let total = d.tangent_impulse;
+    let norm2 = a * a + b * b;
+    if norm2 == 0.0 {
+        // No friction at the last substep: the world basis is lost; the total is then the
+        // earlier substeps' alone (0 with one substep).
+        return DVec3::ZERO;
+    }
+    if total.x == a && total.y == b {
+        return w;
+    }
+    let t1 = (w * a - dir1.cross(w) * b) / norm2;
+    let t2 = dir1.cross(t1);
+    t1 * total.x + t2 * total.y
 }
 
 /// `[a]×`.
