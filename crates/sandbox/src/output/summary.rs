@@ -124,32 +124,32 @@ pub struct RunSummary {
     pub first_non_finite_t_s: Option<f64>,
 
     // The feasibility report (README "Feasibility report"; `crate::feasibility`), filled by the
-    // runner with [`RunSummary::set_feasibility`]. `min_foot_normal_force_n` above is its
-    // normal-force minimum.
+    // runner with [`RunSummary::set_feasibility`]; `null` (None) where not evaluated or
+    // undefined. `min_foot_normal_force_n` above is its normal-force minimum.
     /// Smallest signed distance of either sole's CoP to its polygon's edges (positive inside), mm.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub min_cop_margin_mm: f64,
+    #[serde(default)]
+    pub min_cop_margin_mm: Option<f64>,
     /// The sole of `min_cop_margin_mm` (`RLEGEE` / `LLEGEE`).
     #[serde(default)]
     pub min_cop_margin_foot: String,
     /// The time of `min_cop_margin_mm`, s.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub min_cop_margin_t_s: f64,
+    #[serde(default)]
+    pub min_cop_margin_t_s: Option<f64>,
     /// Largest friction use `|f_t| / f_n` of either sole.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub max_friction_ratio: f64,
+    #[serde(default)]
+    pub max_friction_ratio: Option<f64>,
     /// Its sole.
     #[serde(default)]
     pub max_friction_ratio_foot: String,
     /// Its time, s.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub max_friction_ratio_t_s: f64,
+    #[serde(default)]
+    pub max_friction_ratio_t_s: Option<f64>,
     /// The friction coefficient μ the friction use is judged against (`feet.friction`).
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub friction_coefficient: f64,
+    #[serde(default)]
+    pub friction_coefficient: Option<f64>,
     /// Largest torsional friction use `|n_z^CoP| / (μ f_n r_max)` of either sole.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub max_torsion_ratio: f64,
+    #[serde(default)]
+    pub max_torsion_ratio: Option<f64>,
     /// Its sole.
     #[serde(default)]
     pub max_torsion_ratio_foot: String,
@@ -157,26 +157,26 @@ pub struct RunSummary {
     #[serde(default)]
     pub min_foot_normal_force_foot: String,
     /// The time of `min_foot_normal_force_n`, s.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub min_foot_normal_force_t_s: f64,
+    #[serde(default)]
+    pub min_foot_normal_force_t_s: Option<f64>,
     /// Largest `|τ_j| / τ_max,j` over the joints and the run (`τ` as commanded).
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub peak_torque_ratio: f64,
+    #[serde(default)]
+    pub peak_torque_ratio: Option<f64>,
     /// Its joint.
     #[serde(default)]
     pub peak_torque_joint: String,
     /// Its time, s.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub peak_torque_t_s: f64,
+    #[serde(default)]
+    pub peak_torque_t_s: Option<f64>,
     /// Largest `|θ̇_j| / θ̇_max,j`.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub peak_speed_ratio: f64,
+    #[serde(default)]
+    pub peak_speed_ratio: Option<f64>,
     /// Its joint.
     #[serde(default)]
     pub peak_speed_joint: String,
     /// Its time, s.
-    #[serde(with = "f64_or_null", default = "nan")]
-    pub peak_speed_t_s: f64,
+    #[serde(default)]
+    pub peak_speed_t_s: Option<f64>,
     /// Steps at which some commanded `|τ_j|` exceeded `τ_max,j`.
     #[serde(default)]
     pub torque_over_limit_steps: u64,
@@ -203,10 +203,6 @@ pub struct RunSummary {
     /// Why it stopped.
     #[serde(default)]
     pub run_stop_reason: Option<String>,
-}
-
-fn nan() -> f64 {
-    f64::NAN
 }
 
 fn yes() -> bool {
@@ -488,23 +484,23 @@ impl Stats {
             non_finite_steps: self.non_finite_steps,
             first_non_finite_t_s: self.first_non_finite_t,
             // Not evaluated by the recorder: see `RunSummary::set_feasibility`.
-            min_cop_margin_mm: f64::NAN,
+            min_cop_margin_mm: None,
             min_cop_margin_foot: String::new(),
-            min_cop_margin_t_s: f64::NAN,
-            max_friction_ratio: f64::NAN,
+            min_cop_margin_t_s: None,
+            max_friction_ratio: None,
             max_friction_ratio_foot: String::new(),
-            max_friction_ratio_t_s: f64::NAN,
-            friction_coefficient: f64::NAN,
-            max_torsion_ratio: f64::NAN,
+            max_friction_ratio_t_s: None,
+            friction_coefficient: None,
+            max_torsion_ratio: None,
             max_torsion_ratio_foot: String::new(),
             min_foot_normal_force_foot: String::new(),
-            min_foot_normal_force_t_s: f64::NAN,
-            peak_torque_ratio: f64::NAN,
+            min_foot_normal_force_t_s: None,
+            peak_torque_ratio: None,
             peak_torque_joint: String::new(),
-            peak_torque_t_s: f64::NAN,
-            peak_speed_ratio: f64::NAN,
+            peak_torque_t_s: None,
+            peak_speed_ratio: None,
             peak_speed_joint: String::new(),
-            peak_speed_t_s: f64::NAN,
+            peak_speed_t_s: None,
             torque_over_limit_steps: 0,
             torque_saturated_steps: 0,
             feet_model: String::new(),
@@ -515,6 +511,11 @@ impl Stats {
             run_stop_reason: None,
         })
     }
+}
+
+/// `Some(v)` for a finite `v`.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 /// Whether a smaller value of a table row is better (errors) or the row is neutral.
@@ -535,24 +536,24 @@ impl RunSummary {
         feet_model: &str,
         torque_limit_mode: &str,
     ) {
-        self.min_cop_margin_mm = r.min_cop_margin_mm;
+        self.min_cop_margin_mm = finite(r.min_cop_margin_mm);
         self.min_cop_margin_foot = r.min_cop_margin_foot.clone();
-        self.min_cop_margin_t_s = r.min_cop_margin_t_s;
-        self.max_friction_ratio = r.max_friction_ratio;
+        self.min_cop_margin_t_s = finite(r.min_cop_margin_t_s);
+        self.max_friction_ratio = finite(r.max_friction_ratio);
         self.max_friction_ratio_foot = r.max_friction_ratio_foot.clone();
-        self.max_friction_ratio_t_s = r.max_friction_ratio_t_s;
-        self.friction_coefficient = r.friction_coefficient;
-        self.max_torsion_ratio = r.max_torsion_ratio;
+        self.max_friction_ratio_t_s = finite(r.max_friction_ratio_t_s);
+        self.friction_coefficient = finite(r.friction_coefficient);
+        self.max_torsion_ratio = finite(r.max_torsion_ratio);
         self.max_torsion_ratio_foot = r.max_torsion_ratio_foot.clone();
         self.min_foot_normal_force_n = r.min_foot_normal_force_n;
         self.min_foot_normal_force_foot = r.min_foot_normal_force_foot.clone();
-        self.min_foot_normal_force_t_s = r.min_foot_normal_force_t_s;
-        self.peak_torque_ratio = r.peak_torque_ratio;
+        self.min_foot_normal_force_t_s = finite(r.min_foot_normal_force_t_s);
+        self.peak_torque_ratio = finite(r.peak_torque_ratio);
         self.peak_torque_joint = r.peak_torque_joint.clone();
-        self.peak_torque_t_s = r.peak_torque_t_s;
-        self.peak_speed_ratio = r.peak_speed_ratio;
+        self.peak_torque_t_s = finite(r.peak_torque_t_s);
+        self.peak_speed_ratio = finite(r.peak_speed_ratio);
         self.peak_speed_joint = r.peak_speed_joint.clone();
-        self.peak_speed_t_s = r.peak_speed_t_s;
+        self.peak_speed_t_s = finite(r.peak_speed_t_s);
         self.torque_over_limit_steps = r.torque_over_limit_steps;
         self.torque_saturated_steps = r.torque_saturated_steps;
         self.feet_model = feet_model.to_string();
@@ -570,7 +571,8 @@ impl RunSummary {
             return String::new();
         }
         let mut out = String::new();
-        let margin = |v: f64, at: &str| if v.is_nan() { "-".to_string() } else { format!("{v:.2} mm ({at})") };
+        let nan = f64::NAN;
+        let margin = |v: Option<f64>, at: &str| v.map_or("-".to_string(), |v| format!("{v:.2} mm ({at})"));
         let _ = writeln!(
             out,
             "feasibility ({} feet, torques {}): {}; min CoP margin {}, max friction use {:.3} (mu = {}), peak |tau|/tau_max {:.3} ({})",
@@ -578,9 +580,9 @@ impl RunSummary {
             self.torque_limit_mode,
             if self.feasible { "FEASIBLE" } else { "INFEASIBLE" },
             margin(self.min_cop_margin_mm, &self.min_cop_margin_foot),
-            self.max_friction_ratio,
-            self.friction_coefficient,
-            self.peak_torque_ratio,
+            self.max_friction_ratio.unwrap_or(nan),
+            self.friction_coefficient.unwrap_or(nan),
+            self.peak_torque_ratio.unwrap_or(nan),
             self.peak_torque_joint
         );
         for r in &self.infeasible_reasons {
@@ -633,10 +635,10 @@ impl RunSummary {
             ("min foot normal force [N]", self.min_foot_normal_force_n, Neutral),
             ("joint-limit violations", self.joint_limit_violations as f64, LowerIsBetter),
             ("non-finite steps", self.non_finite_steps as f64, LowerIsBetter),
-            ("min CoP margin [mm]", self.min_cop_margin_mm, HigherIsBetter),
-            ("max friction use", self.max_friction_ratio, LowerIsBetter),
-            ("peak |tau|/tau_max", self.peak_torque_ratio, LowerIsBetter),
-            ("peak |dq|/dq_max", self.peak_speed_ratio, LowerIsBetter),
+            ("min CoP margin [mm]", self.min_cop_margin_mm.unwrap_or(f64::NAN), HigherIsBetter),
+            ("max friction use", self.max_friction_ratio.unwrap_or(f64::NAN), LowerIsBetter),
+            ("peak |tau|/tau_max", self.peak_torque_ratio.unwrap_or(f64::NAN), LowerIsBetter),
+            ("peak |dq|/dq_max", self.peak_speed_ratio.unwrap_or(f64::NAN), LowerIsBetter),
             ("torque-saturated steps", self.torque_saturated_steps as f64, LowerIsBetter),
         ]
     }
