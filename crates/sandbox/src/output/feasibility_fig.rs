@@ -77,7 +77,7 @@ fn y_range(curves: &[Curve], limits: &[Limit], floor: Option<f64>, clip: Option<
     if let Some(f) = floor {
         take(f);
     }
-    if !(hi > lo) {
+    if hi.is_nan() || lo.is_nan() || hi <= lo {
         let c = if lo.is_finite() { lo } else { 0.0 };
         return c - 1.0..c + 1.0;
     }
@@ -86,17 +86,19 @@ fn y_range(curves: &[Curve], limits: &[Limit], floor: Option<f64>, clip: Option<
 }
 
 /// A panel of curves against time with dashed limit lines.
-fn time_panel(
-    area: &Area<'_>,
-    path: &Path,
-    title: &str,
-    y_desc: &str,
-    x: Range<f64>,
-    curves: &[Curve],
-    limits: &[Limit],
+struct TimePanel<'a> {
+    title: &'a str,
+    y_desc: &'a str,
+    curves: &'a [Curve],
+    limits: &'a [Limit],
+    /// A value the y range must include (0 for ratios).
     floor: Option<f64>,
+    /// Values are clipped to this range for the y range (a ratio that runs to infinity).
     clip: Option<(f64, f64)>,
-) -> io::Result<()> {
+}
+
+fn time_panel(area: &Area<'_>, path: &Path, x: Range<f64>, panel: &TimePanel<'_>) -> io::Result<()> {
+    let &TimePanel { title, y_desc, curves, limits, floor, clip } = panel;
     let err = plot_err(path);
     let y = y_range(curves, limits, floor, clip);
     let mut chart = ChartBuilder::on(area)
@@ -340,35 +342,41 @@ pub fn write_feasibility_png(path: &Path, r: &FeasibilityReport) -> io::Result<(
     time_panel(
         &panels[1],
         path,
-        "(b) CoP margin to the sole's edge (> 0 inside)",
-        "margin [mm]",
         x.clone(),
-        &per_foot(&s.cop_margin_mm),
-        &[Limit { label: "edge".into(), y: 0.0 }],
-        None,
-        None,
+        &TimePanel {
+            title: "(b) CoP margin to the sole's edge (> 0 inside)",
+            y_desc: "margin [mm]",
+            curves: &per_foot(&s.cop_margin_mm),
+            limits: &[Limit { label: "edge".into(), y: 0.0 }],
+            floor: None,
+            clip: None,
+        },
     )?;
     time_panel(
         &panels[2],
         path,
-        "(c) Normal force on each sole",
-        "normal force [N]",
         x.clone(),
-        &per_foot(&s.normal_force_n),
-        &[Limit { label: "lift-off (0 N)".into(), y: 0.0 }],
-        None,
-        None,
+        &TimePanel {
+            title: "(c) Normal force on each sole",
+            y_desc: "normal force [N]",
+            curves: &per_foot(&s.normal_force_n),
+            limits: &[Limit { label: "lift-off (0 N)".into(), y: 0.0 }],
+            floor: None,
+            clip: None,
+        },
     )?;
     time_panel(
         &panels[3],
         path,
-        "(d) Friction use |f_t| / f_n",
-        "friction use",
         x.clone(),
-        &per_foot(&s.friction_use),
-        &[Limit { label: format!("μ = {}", s.friction), y: s.friction }],
-        Some(0.0),
-        Some((0.0, 4.0 * s.friction.max(1e-3))),
+        &TimePanel {
+            title: "(d) Friction use |f_t| / f_n",
+            y_desc: "friction use",
+            curves: &per_foot(&s.friction_use),
+            limits: &[Limit { label: format!("μ = {}", s.friction), y: s.friction }],
+            floor: Some(0.0),
+            clip: Some((0.0, 4.0 * s.friction.max(1e-3))),
+        },
     )?;
     for (panel, title, prefixes) in [
         (&panels[4], "(e) Leg joints |τ| / τ_max", ["RLEG", "LLEG"]),
@@ -395,13 +403,15 @@ pub fn write_feasibility_png(path: &Path, r: &FeasibilityReport) -> io::Result<(
         time_panel(
             panel,
             path,
-            title,
-            "|τ| / τ_max",
             x.clone(),
-            &curves,
-            &[Limit { label: "limit".into(), y: 1.0 }],
-            Some(0.0),
-            None,
+            &TimePanel {
+                title,
+                y_desc: "|τ| / τ_max",
+                curves: &curves,
+                limits: &[Limit { label: "limit".into(), y: 1.0 }],
+                floor: Some(0.0),
+                clip: None,
+            },
         )?;
     }
     root.present().map_err(&err)?;

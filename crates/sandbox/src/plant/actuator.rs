@@ -35,7 +35,7 @@ impl TorqueLimiter {
     /// # Errors
     /// A limit that is NaN or not > 0 ([`PlantError::Setting`] on `robot.effort_limits`).
     pub fn new(mode: TorqueLimitMode, limits: Vec<f64>) -> Result<Self, PlantError> {
-        if let Some(&bad) = limits.iter().find(|l| !(**l > 0.0)) {
+        if let Some(&bad) = limits.iter().find(|l| l.is_nan() || **l <= 0.0) {
             return Err(PlantError::Setting {
                 key: "robot.effort_limits",
                 value: bad,
