@@ -59,23 +59,30 @@ fn closed_loop_steps(s: &mut Setup, dt: f64, steps: u64) {
     }
 }
 
+// Each `count_*` function differs from its twin by a marker, so that the compiler cannot merge
+// the identical bodies into one symbol (it did: callgrind then saw the welded name only).
+
 #[inline(never)]
 fn count_welded_plant_steps(s: &mut Setup, tau: &DVector<f64>, steps: u64) {
+    black_box(1u8);
     plant_steps(s, tau, steps);
 }
 
 #[inline(never)]
 fn count_contact_plant_steps(s: &mut Setup, tau: &DVector<f64>, steps: u64) {
+    black_box(2u8);
     plant_steps(s, tau, steps);
 }
 
 #[inline(never)]
 fn count_welded_closed_loop_steps(s: &mut Setup, dt: f64, steps: u64) {
+    black_box(3u8);
     closed_loop_steps(s, dt, steps);
 }
 
 #[inline(never)]
 fn count_contact_closed_loop_steps(s: &mut Setup, dt: f64, steps: u64) {
+    black_box(4u8);
     closed_loop_steps(s, dt, steps);
 }
 

@@ -49,7 +49,7 @@ fn shipped_scenario_welded_is_feasible_unsaturated_and_its_minimum_normal_force_
     assert_eq!(s.feet_model, "welded");
     // The URDF's 10 N·m and 6 rad/s are never reached: peak 1.7 N·m at RLEG4.
     let peak = s.peak_torque_ratio.unwrap();
-    assert!(peak > 0.1 && peak < 0.25, "peak |τ|/τ_max {peak}");
+    assert!((peak - 0.1715).abs() < 0.001, "peak |τ|/τ_max {peak}");
     assert_eq!(s.peak_torque_joint, "RLEG4");
     assert_eq!(s.torque_over_limit_steps, 0);
     assert_eq!(s.torque_saturated_steps, 0);
@@ -65,6 +65,8 @@ fn shipped_scenario_welded_is_feasible_unsaturated_and_its_minimum_normal_force_
     assert!((s.min_cop_margin_mm.unwrap() - 11.2).abs() < 0.05, "{:?}", s.min_cop_margin_mm);
     assert_eq!(s.min_cop_margin_foot, "RLEGEE");
     assert!((s.max_friction_ratio.unwrap() - 0.089).abs() < 0.001, "{:?}", s.max_friction_ratio);
+    // Settled: the welds' drift over the run is the motion's, 2.1e-4 mm (README's outcome table).
+    assert!((s.max_foot_drift_mm - 2.1e-4).abs() < 0.2e-4, "{}", s.max_foot_drift_mm);
     assert!(dir.join("feasibility.png").is_file());
     // The CSV carries the report's columns.
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
@@ -89,7 +91,8 @@ fn contact_feet_meet_the_papers_outcome_and_the_soles_stay_put() {
     assert!(s.max_joint_speed_last_second_rad_s < 1e-2, "{}", s.max_joint_speed_last_second_rad_s);
     // Each sole moves < 0.5 mm over the run (measured 2.4 µm with the shipped contact settings).
     assert!(s.max_foot_drift_mm < 0.5, "{}", s.max_foot_drift_mm);
-    assert!(s.max_foot_drift_mm < 0.01, "the shipped contact settings hold to µm: {}", s.max_foot_drift_mm);
+    // README: 2.4 µm.
+    assert!(s.max_foot_drift_mm < 0.003, "the shipped contact settings hold to µm: {}", s.max_foot_drift_mm);
     assert!(s.feasible, "{}", reasons(&s));
     // The contact forces, decoded point by point, equal the welds' reactions of the same motion:
     // the feet do not move, so the floor must carry what the welds carried (29.52 N minimum).
@@ -109,9 +112,11 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
     let text = reasons(&s);
     let right =
         s.infeasible_reasons.iter().find(|r| r.starts_with("CoP of sole RLEGEE leaves its polygon")).expect(&text);
-    assert!(s.infeasible_reasons.iter().any(|r| r.starts_with("CoP of sole LLEGEE leaves its polygon")), "{text}");
-    // README: -9.45 mm (RLEGEE, 5.27 s), first outside at 3.34 s.
+    let left =
+        s.infeasible_reasons.iter().find(|r| r.starts_with("CoP of sole LLEGEE leaves its polygon")).expect(&text);
+    // README: -9.45 mm (RLEGEE, 5.27 s), first outside at 3.34 s; LLEGEE -6.69 mm, from 3.58 s.
     assert!((s.min_cop_margin_mm.unwrap() + 9.45).abs() < 0.05, "{:?}", s.min_cop_margin_mm);
+    assert!(left.contains("margin -6.69 mm") && (first_time(left) - 3.58).abs() < 0.01, "{left}");
     assert_eq!(s.min_cop_margin_foot, "RLEGEE");
     let predicted = first_time(right);
     assert!((predicted - 3.34).abs() < 0.01, "{right}");
@@ -127,6 +132,8 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
         Err(RunError::Diverged { t, quantity, kept }) => {
             assert!(quantity.contains("sole `RLEGEE` tilted") && quantity.contains("the foot tips"), "{quantity}");
             assert!(t > predicted && t < predicted + 0.5, "stopped at {t} s, predicted {predicted} s");
+            // README: 3.55 s.
+            assert!((t - 3.554).abs() < 0.01, "{t}");
             assert!(kept.contains("summary.json") && kept.contains("feasibility.png"), "{kept}");
         }
         other => panic!("the contact run must stop with the sole tipping: {other:?}"),
@@ -151,7 +158,9 @@ fn without_the_joint_damper_the_report_flags_torque_and_the_joint_limit_before_t
     let dir = out_dir("kd0");
     let t_stop = match run(&c, &opts(&dir), None) {
         Err(RunError::Diverged { t, quantity, .. }) => {
-            assert!(quantity.contains("beyond its limit"), "{quantity}");
+            // README ("Tweaking gains"): LARM4, 6.65 s.
+            assert!(quantity.contains("joint LARM4 is") && quantity.contains("beyond its limit"), "{quantity}");
+            assert!((t - 6.649).abs() < 0.01, "{t}");
             t
         }
         other => panic!("k_d = 0 must stop at a joint limit: {other:?}"),
@@ -164,6 +173,11 @@ fn without_the_joint_damper_the_report_flags_torque_and_the_joint_limit_before_t
     assert!(first_time(torque) < t_stop, "{torque} (stop at {t_stop} s)");
     assert!(first_time(range) < t_stop, "{range} (stop at {t_stop} s)");
     assert!(s.infeasible_reasons.last().unwrap().starts_with("the run stopped at t = "), "{text}");
+    // README: 190 N·m at LARM4, over its 10 N·m from 4.53 s.
+    assert!(
+        torque.starts_with("torque of joint LARM4 reaches 189.") && (first_time(torque) - 4.53).abs() < 0.01,
+        "{torque}"
+    );
     assert!(s.peak_torque_ratio.unwrap() > 1.0);
 }
 
