@@ -13,6 +13,25 @@
 //! - Both soles are welded to a fixed ground body at their t = 0 pose by impulse `FixedJoint`s
 //!   (a multibody cannot close a loop); this is the paper's Lagrange-multiplier foot constraint.
 //!   [`RapierPlant::foot_wrenches`] decodes the joint impulses into the ground's wrench on each sole.
+//! - Or, with [`FootModel::Contact`](super::FootModel::Contact), no welds: each sole is a 10 mm
+//!   box collider (the prism of its support polygon) on its foot link, standing on a static floor
+//!   slab whose top face is the sole plane, with Coulomb friction μ (Rapier's multibody contacts
+//!   use a friction cone per contact point) and no restitution. [`RapierPlant::foot_wrenches`]
+//!   sums the contact impulses; [`Plant::step`] fails when a sole slides (`foot_drift_limit`),
+//!   tips (`feet.tilt_limit`) or lifts (no normal force).
+//!
+//! # Contact feet: Rapier's settings
+//! Rapier's contacts are soft: each point is a spring–damper on its effective mass `r` with
+//! natural frequency `f` and damping ratio `ζ`, solved as an implicit velocity constraint with the
+//! error reduction `erp = dt ω / (dt ω + 2ζ)` per step (`ω = 2πf`) and a matching CFM; the
+//! static sink is `F / (r ω²)` and an overdamped spring creeps to it at `≈ ω / 2ζ`. Contacts
+//! touching a fixed body use `static_contact_softness`, set from `feet.contact_frequency` and
+//! `feet.contact_damping_ratio` (shipped 200 Hz, ζ = 1: critically damped, 0.8 ms, µm of sink;
+//! Rapier's 60 Hz, ζ = 10 creeps for 53 ms and lets the soles move 0.05 mm; README "Feet on the
+//! floor" has the measurements). Contact recycling (Rapier keeps a pair's points and world lever
+//! arms until the pair moved `normalized_contact_recycle_distance`, 5 cm by default) refreshes
+//! after 0.1 mm, so a tipping sole's lever arms follow its corners. Substeps and PGS iterations
+//! are the scenario's; no contact skin; Rapier's 2 cm prediction distance.
 //! - Gravity along −z. Sleeping, self contacts and joint contacts are off.
 //! - The wall (see [`WallSettings`]): a kinematic cuboid whose face is at the hand's x at t = 0
 //!   plus an offset, with either a virtual spring on the hand point or a real Rapier contact.
@@ -49,6 +68,8 @@ use rns_control::{Configuration, JointIndex};
 use convert::{pose_from_r, vec_to_r};
 
 use super::{spring_push, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel, SOLE_FRAMES};
+#[cfg(doc)]
+use super::FootModel;
 
 /// A sole: welded to the ground (`joint`), standing on the floor (`collider`), or free.
 #[derive(Clone, Debug)]
@@ -656,6 +677,26 @@ fn quat_error_basis(q1: DQuat, q2: DQuat) -> DMat3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_friction_impulse_world_vector_comes_back_from_its_coordinates() {
+        // A force direction and a tangent basis as Rapier builds them (t2 = d × t1).
+        let d = DVec3::new(0.1, -0.2, 1.0).normalize();
+        let t1 = d.cross(DVec3::new(1.0, 0.3, -0.2)).normalize();
+        let t2 = d.cross(t1);
+        let mut c = ContactData::default();
+        // Last substep (a, b) = (0.3, -0.7), kept also as a world vector; total over the step (1.1, 0.4).
+        c.warmstart_tangent_impulse = nalgebra::Vector2::new(0.3, -0.7);
+        c.warmstart_tangent_world = t1 * 0.3 + t2 * -0.7;
+        c.tangent_impulse = nalgebra::Vector2::new(1.1, 0.4);
+        let w = tangent_impulse_world(&c, d);
+        assert!((w - (t1 * 1.1 + t2 * 0.4)).length() < 1e-14, "{w:?}");
+        // One substep: the total is the last impulse itself.
+        c.tangent_impulse = c.warmstart_tangent_impulse;
+        assert_eq!(tangent_impulse_world(&c, d), c.warmstart_tangent_world);
+        // No friction at all.
+        assert_eq!(tangent_impulse_world(&ContactData::default(), d), DVec3::ZERO);
+    }
 
     #[test]
     fn quat_error_basis_is_half_rotation_at_zero_error() {
