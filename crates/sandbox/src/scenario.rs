@@ -406,6 +406,7 @@ impl StepSink for RecorderSink {
             foot_drift: s.foot_drift,
             joint_limit_margin_violations: s.joint_limit_violations,
             feasibility: s.feasibility,
+            qp: r.qp,
         };
         self.recorder.push(&sample).map_err(|e| output_err(&self.csv_path, e))
     }

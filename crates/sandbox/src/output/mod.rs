@@ -126,6 +126,8 @@ pub struct Sample<'a> {
     /// The feasibility report's values at this step (CoP, margins, normal forces, friction use,
     /// torque and speed ratios; `crate::feasibility`).
     pub feasibility: crate::feasibility::FeasibilityRow,
+    /// What the contact QP did at this step (default with the pseudo-inverse distribution).
+    pub qp: rns_control::controller::QpStepReport,
 }
 
 #[cfg(test)]

@@ -156,6 +156,7 @@ impl LastSample {
                 foot_drift: 0.0,
                 joint_limit_margin_violations: 0,
                 feasibility: crate::feasibility::FeasibilityRow::default(),
+                qp: Default::default(),
             },
             q: vec![0.0; n],
             dq: vec![0.0; n],
@@ -185,6 +186,7 @@ impl LastSample {
             foot_drift: s.foot_drift,
             joint_limit_margin_violations: s.joint_limit_margin_violations,
             feasibility: s.feasibility,
+            qp: s.qp,
         };
         self.q.copy_from_slice(s.joint_positions);
         self.dq.copy_from_slice(s.joint_velocities);
@@ -274,6 +276,11 @@ fn header(joint_names: &[String]) -> Vec<String> {
     h.push("torque_ratio_max".into());
     h.push("speed_ratio_max".into());
     h.push("torque_over_limit_joints".into());
+    // The contact QP: which constraint it relaxed, as a number in the relaxation order (0 none,
+    // 1 cop_margin, 2 momentum_rate, 3 solver_failed; numeric like every column), and its
+    // interior-point iterations (0: the paper's wrenches were feasible, no solve).
+    h.push("qp_relaxed".into());
+    h.push("qp_iterations".into());
     h
 }
 
@@ -322,6 +329,7 @@ fn format_row(line: &mut String, num: &mut ryu::Buffer, s: &Sample, e: &Errors) 
     put(f.torque_ratio);
     put(f.speed_ratio);
     let _ = write!(line, ",{}", f.torques_over_limit);
+    let _ = write!(line, ",{},{}", s.qp.relaxed.code(), s.qp.iterations);
     line.push('\n');
 }
 

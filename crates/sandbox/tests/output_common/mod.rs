@@ -70,6 +70,7 @@ impl Frame {
             foot_drift: self.drift,
             joint_limit_margin_violations: self.violations,
             feasibility: Default::default(),
+            qp: Default::default(),
         }
     }
 }
