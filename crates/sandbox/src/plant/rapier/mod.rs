@@ -67,9 +67,9 @@ use rns_control::{Configuration, JointIndex};
 
 use convert::{pose_from_r, vec_to_r};
 
-use super::{spring_push, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel, SOLE_FRAMES};
 #[cfg(doc)]
 use super::FootModel;
+use super::{spring_push, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel, SOLE_FRAMES};
 
 /// A sole: welded to the ground (`joint`), standing on the floor (`collider`), or free.
 #[derive(Clone, Debug)]
