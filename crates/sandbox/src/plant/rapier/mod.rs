@@ -684,11 +684,13 @@ mod tests {
         let d = DVec3::new(0.1, -0.2, 1.0).normalize();
         let t1 = d.cross(DVec3::new(1.0, 0.3, -0.2)).normalize();
         let t2 = d.cross(t1);
-        let mut c = ContactData::default();
         // Last substep (a, b) = (0.3, -0.7), kept also as a world vector; total over the step (1.1, 0.4).
-        c.warmstart_tangent_impulse = nalgebra::Vector2::new(0.3, -0.7);
-        c.warmstart_tangent_world = t1 * 0.3 + t2 * -0.7;
-        c.tangent_impulse = nalgebra::Vector2::new(1.1, 0.4);
+        let mut c = ContactData {
+            warmstart_tangent_impulse: nalgebra::Vector2::new(0.3, -0.7),
+            warmstart_tangent_world: t1 * 0.3 + t2 * -0.7,
+            tangent_impulse: nalgebra::Vector2::new(1.1, 0.4),
+            ..ContactData::default()
+        };
         let w = tangent_impulse_world(&c, d);
         assert!((w - (t1 * 1.1 + t2 * 0.4)).length() < 1e-14, "{w:?}");
         // One substep: the total is the last impulse itself.
