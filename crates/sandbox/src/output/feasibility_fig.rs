@@ -61,6 +61,14 @@ fn pieces(points: &[(f64, f64)]) -> Vec<&[(f64, f64)]> {
     out
 }
 
+/// A thick polyline as separate segments: plotters joins the segments of a wide `LineSeries`
+/// with mitres, which shoot far out of the chart where a curve zigzags (a CoP jumping back and
+/// forth); separate segments have no joins.
+fn segments(points: impl Iterator<Item = (f64, f64)>, style: ShapeStyle) -> Vec<PathElement<(f64, f64)>> {
+    let points: Vec<(f64, f64)> = points.collect();
+    points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)).collect()
+}
+
 /// A y range holding the finite curve values (clipped to `clip`), the limits and `floor`,
 /// padded 6 %.
 fn y_range(curves: &[Curve], limits: &[Limit], floor: Option<f64>, clip: Option<(f64, f64)>) -> Range<f64> {
@@ -131,9 +139,8 @@ fn time_panel(area: &Area<'_>, path: &Path, x: Range<f64>, panel: &TimePanel<'_>
         let color = c.color;
         let mut first = true;
         for piece in pieces(&c.points) {
-            let s = chart
-                .draw_series(LineSeries::new(piece.iter().copied().map(clamp), color.stroke_width(2)))
-                .map_err(&err)?;
+            let s =
+                chart.draw_series(segments(piece.iter().copied().map(clamp), color.stroke_width(2))).map_err(&err)?;
             if first {
                 s.label(c.label.as_str())
                     .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], color.stroke_width(3)));
@@ -225,8 +232,7 @@ fn top_view(area: &Area<'_>, path: &Path, s: &FeasibilitySeries, r: &Feasibility
         let trace: Vec<(f64, f64)> = s.cop_world[k].iter().map(page).collect();
         let mut first = true;
         for piece in pieces(&trace) {
-            let series =
-                chart.draw_series(LineSeries::new(piece.iter().copied(), color.stroke_width(3))).map_err(&err)?;
+            let series = chart.draw_series(segments(piece.iter().copied(), color.stroke_width(3))).map_err(&err)?;
             if first {
                 series
                     .label(format!("CoP {}", s.foot_names[k]))

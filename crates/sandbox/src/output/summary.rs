@@ -672,10 +672,7 @@ impl RunSummary {
             ("joint-limit violations", self.joint_limit_violations as f64, LowerIsBetter),
             ("non-finite steps", self.non_finite_steps as f64, LowerIsBetter),
             ("min CoP margin [mm]", self.min_cop_margin_mm.unwrap_or(f64::NAN), HigherIsBetter),
-            ("max friction use", self.max_friction_ratio.unwrap_or(f64::NAN), LowerIsBetter),
             ("peak |tau|/tau_max", self.peak_torque_ratio.unwrap_or(f64::NAN), LowerIsBetter),
-            ("peak |dq|/dq_max", self.peak_speed_ratio.unwrap_or(f64::NAN), LowerIsBetter),
-            ("torque-saturated steps", self.torque_saturated_steps as f64, LowerIsBetter),
             ("qp solved steps", self.qp_solved_steps as f64, Neutral),
             ("qp relaxed steps", self.qp_relaxed_steps as f64, LowerIsBetter),
         ]
@@ -736,14 +733,8 @@ impl RunSummary {
 }
 
 /// Table rows that are counts, printed as integers.
-const COUNTS: [&str; 6] = [
-    "steps",
-    "joint-limit violations",
-    "non-finite steps",
-    "torque-saturated steps",
-    "qp solved steps",
-    "qp relaxed steps",
-];
+const COUNTS: [&str; 5] =
+    ["steps", "joint-limit violations", "non-finite steps", "qp solved steps", "qp relaxed steps"];
 
 fn fmt_num(v: f64, count: bool) -> String {
     if !v.is_finite() {
