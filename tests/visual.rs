@@ -24,7 +24,7 @@ use image::RgbaImage;
 use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
 use sandbox::config::{load_config, SandboxConfig};
-use sandbox::frames::{build_scene, stripe_point, FrameState, WallGeometry, WIPING_FORCE_N};
+use sandbox::frames::{build_scene, stripe_point, FrameState, Stripe, WallGeometry};
 use sandbox::render::compare::{compare, diff_image, Comparison, Tolerance};
 use sandbox::render::{Arrow, Camera, Instance, RenderError, RenderSettings, Renderer, Scene, Shape};
 use sandbox::scenario::{poses_at, setup};
@@ -32,7 +32,7 @@ use sandbox::scenario::{poses_at, setup};
 /// Size of the compared frames: small enough for llvmpipe in CI, large enough that a 3°
 /// shoulder change moves the arm by a few pixels.
 const SETTINGS: RenderSettings =
-    RenderSettings { width: 160, height: 120, msaa: 4, shadows: true, shadow_map_size: 1024 };
+    RenderSettings { width: 160, height: 120, msaa: 4, fxaa: false, shadows: true, shadow_map_size: 1024 };
 
 /// DOF index of RARM1 (right shoulder pitch).
 const RARM1: usize = 12;
@@ -126,16 +126,18 @@ impl Fixture {
             push_force: if overlays { 4.0 } else { 0.0 },
             com: Vector3::new(0.01, 0.0, 0.0),
         };
-        let stripe: Vec<Point3<f32>> = if overlays {
-            (0..=40)
-                .map(|i| {
-                    let t = i as f64 / 40.0;
-                    let p = self.hand0 + Vector3::new(0.0, 0.03 * (t * std::f64::consts::TAU).sin(), -0.05 * t);
-                    stripe_point(&self.wall, &p)
-                })
-                .collect()
+        let stripe = if overlays {
+            Stripe::from_points(
+                (0..=40)
+                    .map(|i| {
+                        let t = i as f64 / 40.0;
+                        let p = self.hand0 + Vector3::new(0.0, 0.03 * (t * std::f64::consts::TAU).sin(), -0.05 * t);
+                        stripe_point(&self.wall, &p)
+                    })
+                    .collect(),
+            )
         } else {
-            Vec::new()
+            Stripe::default()
         };
         let mut scene = Scene::default();
         build_scene(&self.model, &self.wall, self.floor_z, &state, &stripe, &mut scene);
@@ -158,11 +160,7 @@ impl Fixture {
             poses_at(&self.config, &times).unwrap_or_else(|e| panic!("closed loop: {e}"))
         });
         let k = (t * FPS).round() as usize;
-        let stripe: Vec<Point3<f32>> = states[..=k]
-            .iter()
-            .filter(|s| s.push_force > WIPING_FORCE_N)
-            .map(|s| stripe_point(&self.wall, &s.hand))
-            .collect();
+        let stripe = Stripe::of(&self.wall, &states[..=k]);
         let mut scene = Scene::default();
         build_scene(&self.model, &self.wall, self.floor_z, &states[k], &stripe, &mut scene);
         scene
@@ -471,5 +469,158 @@ fn closed_loop_frames_2_5_s_apart_fail_against_each_other() {
         let c = score(&a, &b);
         eprintln!("{} vs frame at {} s: {:.4} % bad pixels", names[i], times[i + 1], 100.0 * c.fraction);
         assert!(!c.passes(), "{} does not tell t = {} s apart: {c:?}", names[i], times[i + 1]);
+    }
+}
+
+/// Not a check: the antialiasing comparison of the README. Renders the shipped view of the
+/// closed-loop frame at t = 5 s at 640×480 with 4× MSAA (the old default), without
+/// antialiasing, and with the shipped settings, and tiles three crops of each, enlarged 3×
+/// (nearest neighbour, so the pixels are seen), into `target/visual-preview/aa_crops.png`;
+/// with `UPDATE_README_IMAGES=1` also into `docs/img/aa_crops.png`
+/// (`cargo test -p sandbox --test visual -- --ignored antialiasing_crops`).
+#[test]
+#[ignore]
+fn antialiasing_crops() {
+    let f = fixture();
+    let (shipped, camera) = sandbox::scenario::render_settings(&f.config);
+    let scene = f.closed_loop(5.0);
+    let variants = [
+        ("4x MSAA (old default)", RenderSettings { msaa: 4, fxaa: false, ..shipped }),
+        ("no antialiasing", RenderSettings { msaa: 1, fxaa: false, ..shipped }),
+        (if shipped.fxaa { "FXAA (new default)" } else { "shipped settings" }, shipped),
+    ];
+    // Crops (x, y, w, h) of the 640×480 frame: the hand on the wall, the feet and the CoM
+    // marker, the wall's edge against the floor.
+    let crops = [(330, 70, 110, 90), (215, 320, 110, 90), (470, 250, 110, 90)];
+    const K: u32 = 3;
+    const LABEL_H: u32 = 22;
+    let (cw, ch) = (110 * K, 90 * K);
+    let mut sheet = RgbaImage::from_pixel(
+        crops.len() as u32 * (cw + 4) + 4,
+        variants.len() as u32 * (ch + LABEL_H + 4) + 4,
+        image::Rgba([255, 255, 255, 255]),
+    );
+    for (row, (label, settings)) in variants.iter().enumerate() {
+        let mut r = Renderer::new(settings).unwrap_or_else(|e| panic!("{e}"));
+        let img = r.render(&scene, &camera).unwrap_or_else(|e| panic!("{e}"));
+        let y0 = 4 + row as u32 * (ch + LABEL_H + 4);
+        sandbox::render::draw_text(&mut sheet, 6, i64::from(y0 + 4), label, 2, image::Rgba([0, 0, 0, 255]));
+        for (col, &(x, y, w, h)) in crops.iter().enumerate() {
+            let crop = image::imageops::crop_imm(&img, x, y, w, h).to_image();
+            let big = image::imageops::resize(&crop, w * K, h * K, image::imageops::FilterType::Nearest);
+            let x0 = 4 + col as u32 * (cw + 4);
+            image::imageops::replace(&mut sheet, &big, i64::from(x0), i64::from(y0 + LABEL_H));
+        }
+    }
+    let dir = failure_dir().with_file_name("visual-preview");
+    std::fs::create_dir_all(&dir).unwrap();
+    sheet.save(dir.join("aa_crops.png")).unwrap();
+    if std::env::var_os("UPDATE_README_IMAGES").is_some() {
+        let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/img/aa_crops.png"));
+        sheet.save(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        eprintln!("wrote {}", p.display());
+    }
+    eprintln!("wrote {}", dir.join("aa_crops.png").display());
+}
+
+/// Pixels of `a` and `b` (same size) that differ by more than 40/255 in some channel.
+fn changed_pixels(a: &RgbaImage, b: &RgbaImage) -> usize {
+    a.pixels().zip(b.pixels()).filter(|(p, q)| (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > 40)).count()
+}
+
+/// One 640×480 renderer with the shipped settings (the annotation tests look at what a user
+/// sees, through the shipped camera).
+fn render_shipped(scene: &Scene) -> RgbaImage {
+    static R: OnceLock<Mutex<(Renderer, Camera)>> = OnceLock::new();
+    let r = R.get_or_init(|| {
+        let (settings, camera) = sandbox::scenario::render_settings(&fixture().config);
+        Mutex::new((Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}")), camera))
+    });
+    let mut r = r.lock().unwrap_or_else(|p| p.into_inner());
+    let camera = r.1;
+    r.0.render(scene, &camera).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The CoM marker lies between the feet, where the legs hide it from every camera behind the
+/// robot: it must still show (drawn through the legs), at the test size and at the shipped one.
+#[test]
+fn com_marker_shows_in_every_closed_loop_frame() {
+    let f = fixture();
+    for t in [0.0, 2.5, 5.0, 7.5, 10.0] {
+        let scene = f.closed_loop(t);
+        let mut bare = scene.clone();
+        bare.floor_markers.clear();
+        let small = changed_pixels(&render(&scene, &test_camera()), &render(&bare, &test_camera()));
+        let big = changed_pixels(&render_shipped(&scene), &render_shipped(&bare));
+        eprintln!("t = {t} s: CoM marker changes {small} px at 160×120, {big} px at 640×480");
+        assert!(small >= 5 && big >= 120, "CoM marker hardly visible at t = {t} s: {small} / {big} px");
+    }
+}
+
+/// The reaction arrow shows whenever |f| > 0.2 N (not hidden by the hand or the forearm).
+#[test]
+fn reaction_arrow_shows_from_0_2_newtons() {
+    let f = fixture();
+    let poses = f.body_poses(&f.standing_q);
+    let scene_with = |push: f64| {
+        let state =
+            FrameState { t: 0.0, body_poses: poses.clone(), hand: f.hand0, push_force: push, com: Vector3::zeros() };
+        let mut s = Scene::default();
+        build_scene(&f.model, &f.wall, f.floor_z, &state, &Stripe::default(), &mut s);
+        s
+    };
+    let none = render_shipped(&scene_with(0.0));
+    let mut last = 0;
+    for push in [0.2, 0.5, 1.0, 2.0, 3.0] {
+        let n = changed_pixels(&render_shipped(&scene_with(push)), &none);
+        eprintln!("arrow at {push} N: {n} px changed at 640×480");
+        assert!(n >= 40, "arrow at {push} N: only {n} px");
+        assert!(n > last, "a longer arrow must show more: {n} px at {push} N after {last}");
+        last = n;
+    }
+}
+
+/// The wiped stripe shows from the first frame of the wipe (through the hand that covers it).
+#[test]
+fn stripe_shows_from_the_start_of_the_wipe() {
+    let f = fixture();
+    let states = f.closed_loop.get_or_init(|| {
+        let times: Vec<f64> = (0..=(10.0 * FPS) as usize).map(|k| k as f64 / FPS).collect();
+        poses_at(&f.config, &times).unwrap_or_else(|e| panic!("closed loop: {e}"))
+    });
+    let first = states.iter().position(|s| s.push_force > sandbox::frames::WIPING_FORCE_N).expect("the hand presses");
+    for k in [first, first + 1] {
+        let scene = f.closed_loop(k as f64 / FPS);
+        assert!(!scene.polylines.is_empty(), "frame {k}: no stripe");
+        let mut bare = scene.clone();
+        bare.polylines.clear();
+        let n = changed_pixels(&render_shipped(&scene), &render_shipped(&bare));
+        eprintln!("stripe at frame {k} (t = {:.3} s): {n} px changed at 640×480", k as f64 / FPS);
+        assert!(n >= 20, "stripe at frame {k}: only {n} px");
+    }
+}
+
+/// The shipped antialiasing (1 sample + FXAA) against the previous default, 4× MSAA, at the
+/// shipped size and view: the frames must be the same by the goldens' metric. (Without any
+/// antialiasing is reported for comparison.)
+#[test]
+fn shipped_antialiasing_looks_like_4x_msaa_at_640x480() {
+    let f = fixture();
+    let (shipped, camera) = sandbox::scenario::render_settings(&f.config);
+    let mut msaa = Renderer::new(&RenderSettings { msaa: 4, fxaa: false, ..shipped }).unwrap_or_else(|e| panic!("{e}"));
+    let mut none = Renderer::new(&RenderSettings { msaa: 1, fxaa: false, ..shipped }).unwrap_or_else(|e| panic!("{e}"));
+    for t in [0.0, 5.0, 10.0] {
+        let scene = f.closed_loop(t);
+        let reference = msaa.render(&scene, &camera).unwrap();
+        let c = score(&reference, &render_shipped(&scene));
+        let n = score(&reference, &none.render(&scene, &camera).unwrap());
+        eprintln!(
+            "t = {t} s vs 4x MSAA: shipped {:.3} % bad (max delta {}), no AA {:.3} % bad (max delta {}), limit 0.2 %",
+            100.0 * c.fraction,
+            c.max_delta,
+            100.0 * n.fraction,
+            n.max_delta
+        );
+        assert!(c.passes(), "t = {t} s, shipped vs 4x MSAA: {c:?}");
     }
 }

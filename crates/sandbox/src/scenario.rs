@@ -16,8 +16,8 @@ use rns_control::{Configuration, Data, Model, ModelError};
 
 use crate::config::{FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
 use crate::feasibility::{Feasibility, FeasibilityRecorder, FeasibilityRow};
-use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
-use crate::output::{write_feasibility_png, write_fig2, Channels, Recorder, RunSummary, Sample};
+use crate::frames::{FramePipeline, FrameState, WallGeometry};
+use crate::output::{write_feasibility_png, write_fig2, Channels, PlotSeries, Recorder, RunSummary, Sample};
 use crate::plant::{
     FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel, WallSettings,
 };
@@ -75,6 +75,13 @@ pub enum RunError {
     /// The feasibility report could not be set up (a sole without a polygon, ...).
     #[error("feasibility report: {0}")]
     Feasibility(String),
+    /// An output failed during the run (the cause names the file and the OS error); what was
+    /// logged up to `t` is kept.
+    #[error("{cause}; the run stopped at t = {t:.3} s. {kept}")]
+    Stopped { t: f64, cause: Box<RunError>, kept: String },
+    /// The output folder cannot take the run (in use by another run, a file, not writable).
+    #[error("{0}")]
+    Folder(#[from] crate::outdir::FolderError),
 }
 
 fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
@@ -220,8 +227,9 @@ pub fn render_settings(config: &SandboxConfig) -> (RenderSettings, Camera) {
         width: r.width,
         height: r.height,
         msaa: r.msaa,
+        fxaa: r.fxaa,
         shadows: r.shadows,
-        ..RenderSettings::default()
+        shadow_map_size: r.shadow_map_size,
     };
     let c = &r.camera;
     let camera = Camera {
@@ -278,7 +286,10 @@ pub trait StepSink {
 enum Stop {
     /// The simulation diverged (non-finite state, joint far past a limit, sole torn off).
     Diverged { t: f64, quantity: String },
-    /// Anything else (a sink failed, the controller refused, cancelled).
+    /// An output of the run failed at `t` (a frame or the CSV could not be written, ...): what
+    /// was logged so far is kept.
+    Sink { t: f64, error: RunError },
+    /// Anything else (the controller refused, cancelled).
     Error(RunError),
 }
 
@@ -337,7 +348,7 @@ fn simulate(
             torque_saturated_steps: plant.torque_saturated_steps(),
         };
         for sink in sinks.iter_mut() {
-            sink.record(&view)?;
+            sink.record(&view).map_err(|error| Stop::Sink { t, error })?;
         }
         if let Some((j, excess)) = worst {
             let name = &model.joint_names()[j];
@@ -482,6 +493,11 @@ struct FrameSink<'p> {
 
 impl StepSink for FrameSink<'_> {
     fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        // A failed pipeline thread (a frame that cannot be written, ...) stops the run now,
+        // not at the next frame.
+        if let Some(e) = self.pipeline.failure() {
+            return Err(RunError::Frames(format!("frames: {e}")));
+        }
         if (s.step as f64) < self.next_frame as f64 * self.frame_every - 1e-9 {
             return Ok(());
         }
@@ -494,14 +510,55 @@ impl StepSink for FrameSink<'_> {
             push_force: s.hand_push_force.x,
             com: s.report.com,
         };
-        self.pipeline.send(state).map_err(RunError::Render)
+        self.pipeline.send(state).map_err(|e| RunError::Frames(format!("frames: {e}")))
     }
 }
 
 /// Runs the scenario of `config`, writing into `opts.out_dir`: `timeseries.csv`, `summary.json`,
 /// `fig2.png`, `config_used.toml`, and with frames `frames/frame_NNNNN.png` and
 /// `contact_sheet.png`. `cancel` is checked every control step.
+///
+/// The folder is begun as a run folder first ([`crate::outdir::RunFolder`]: locked against a
+/// second run, the previous run's files removed). A run that fails after that still writes
+/// `summary.json`, with `"status": "failed"`, the reason, the time and the metrics so far.
 pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool>) -> Result<RunSummary, RunError> {
+    let folder = crate::outdir::RunFolder::begin(&opts.out_dir)?;
+    let mut partial = PartialRun::default();
+    let result = run_in_folder(config, opts, cancel, &mut partial);
+    if let Err(e) = &result {
+        partial.write_failed_summary(config, &opts.out_dir, e);
+    }
+    drop(folder);
+    result
+}
+
+/// What a run knew when it stopped, for the `summary.json` of a failed run.
+#[derive(Default)]
+struct PartialRun {
+    /// The metrics of the samples so far (`None` before the first step).
+    summary: Option<RunSummary>,
+    /// The simulated time the simulation stopped at, if it diverged.
+    stopped_at_t_s: Option<f64>,
+}
+
+impl PartialRun {
+    fn write_failed_summary(&self, config: &SandboxConfig, out: &Path, e: &RunError) {
+        if !config.output.summary {
+            return;
+        }
+        let t = self.stopped_at_t_s.or(self.summary.as_ref().map(|s| s.sim_time_s));
+        let outcome = crate::output::RunOutcome::failed(crate::console::error_text(&e.to_string()), t);
+        // Best effort: the run's own error is the one to report.
+        let _ = crate::output::write_outcome_json(&out.join("summary.json"), &outcome, self.summary.as_ref());
+    }
+}
+
+fn run_in_folder(
+    config: &SandboxConfig,
+    opts: &RunOptions,
+    cancel: Option<&AtomicBool>,
+    partial: &mut PartialRun,
+) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     let out = &opts.out_dir;
     std::fs::create_dir_all(out).map_err(|e| output_err(out, e))?;
@@ -524,23 +581,14 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     let fps = config.render.fps as f64;
     let frame_every = (1.0 / (fps * config.simulation.dt)).max(1.0);
     let pipeline = if opts.render_frames {
-        let (render, camera) = render_settings(config);
-        let settings = FramePipelineSettings {
-            render,
-            camera,
-            frames_dir: out.join("frames"),
-            wall: setup.wall,
-            floor_z: setup.floor_z,
-            keyframes: crate::frames::keyframe_indices(
-                &config.render.contact_sheet_times,
-                fps,
-                (steps as f64 / frame_every + 1e-9).floor() as usize + 1,
-            ),
-        };
+        let frames = (steps as f64 / frame_every + 1e-9).floor() as usize + 1;
+        let settings = crate::frames::pipeline_settings(config, out, setup.wall, setup.floor_z, frames, opts.progress)
+            .map_err(RunError::Frames)?;
         Some(FramePipeline::start(Arc::clone(&setup.model), settings).map_err(RunError::Render)?)
     } else {
         None
     };
+    let render_info = pipeline.as_ref().map(FramePipeline::render_info);
 
     let progress = if opts.progress { ProgressBar::new(steps as u64) } else { ProgressBar::hidden() };
     progress.set_style(
@@ -558,50 +606,59 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         simulate(&mut setup, config, steps, cancel, &progress, &mut sinks)
     };
     progress.finish_and_clear();
-    let frames = pipeline.map(|p| p.finish());
-    let stopped = match result {
-        Ok(()) => None,
-        Err(Stop::Error(e)) => return Err(e),
-        Err(Stop::Diverged { t, quantity }) => Some((t, quantity)),
-    };
-    let sim_wall = started.elapsed().as_secs_f64();
-    if let Some((t, quantity)) = &stopped {
-        feasibility.recorder.stopped(*t, quantity);
+    // The feasibility report of the run so far; a stop (a fall, a slide, a divergence, a sink
+    // that failed) is one of its reasons.
+    match &result {
+        Err(Stop::Diverged { t, quantity }) => feasibility.recorder.stopped(*t, quantity),
+        Err(Stop::Sink { t, error }) => feasibility.recorder.stopped(*t, &error.to_string()),
+        _ => {}
     }
     let report = feasibility.recorder.report(feasibility.saturated_steps);
     let (feet_name, torque_name) = mode_names(config);
-    if let Some((t, quantity)) = stopped {
-        // Keep what was logged: the CSV up to the stop, the summary and the plots of it.
-        let csv = recorder.csv_path.clone();
-        let RecorderSink { recorder, .. } = recorder;
-        let mut kept = Vec::new();
-        if let Ok(mut record) = recorder.finish(sim_wall) {
-            if opts.write_csv && config.output.csv {
-                kept.push(format!("The time series up to that instant is kept in {}", csv.display()));
-            }
-            record.summary.set_feasibility(&report, feet_name, torque_name);
-            let written = write_outputs(config, opts, &record, &report);
-            kept.extend(written.iter().map(|p| p.display().to_string()));
-        }
-        if let Some(Ok(frames)) = frames {
-            if !frames.keyframes.is_empty() {
-                let path = out.join("contact_sheet.png");
-                if crate::frames::write_contact_sheet(&path, &frames.keyframes).is_ok() {
-                    kept.push(path.display().to_string());
-                }
-            }
-        }
-        let kept = if kept.is_empty() {
-            "No time series was written.".to_string()
-        } else if kept.len() == 1 {
-            format!("{}.", kept[0])
-        } else {
-            format!("{}; the summary and plots of the run so far: {}.", kept[0], kept[1..].join(", "))
-        };
-        return Err(RunError::Diverged { t, quantity, kept });
+    partial.summary = recorder.recorder.summary(started.elapsed().as_secs_f64()).map(|mut s| {
+        s.set_feasibility(&report, feet_name, torque_name);
+        s
+    });
+    if let Err(Stop::Diverged { t, .. } | Stop::Sink { t, .. }) = &result {
+        partial.stopped_at_t_s = Some(*t);
     }
+    let frames = pipeline.map(|p| p.finish());
+    match result {
+        Ok(()) => {}
+        Err(Stop::Error(e)) => return Err(e),
+        Err(Stop::Diverged { t, quantity }) => {
+            let csv = &recorder.csv_path;
+            let mut kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+                format!("The time series up to that instant is kept in {}.", csv.display())
+            } else {
+                "No time series was written.".to_string()
+            };
+            // `run` writes summary.json (status "failed", the feasibility report so far); the
+            // plots and the contact sheet of the run so far are written here.
+            let mut written = partial_plots(config, opts, recorder.recorder.series(), &report, frames);
+            if config.output.summary {
+                written.insert(0, out.join("summary.json"));
+            }
+            if !written.is_empty() {
+                let list: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+                kept.push_str(&format!(" The summary and plots of the run so far: {}.", list.join(", ")));
+            }
+            return Err(RunError::Diverged { t, quantity, kept });
+        }
+        Err(Stop::Sink { t, error }) => {
+            let csv = &recorder.csv_path;
+            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+                format!("The time series up to t = {t:.3} s is kept in {}.", csv.display())
+            } else {
+                "No time series was kept.".to_string()
+            };
+            return Err(RunError::Stopped { t, cause: Box::new(error), kept });
+        }
+    }
+    let sim_wall = started.elapsed().as_secs_f64();
     let RecorderSink { recorder, csv_path } = recorder;
     let mut record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    record.summary.render = render_info;
     record.summary.set_feasibility(&report, feet_name, torque_name);
     if config.output.summary {
         let path = out.join("summary.json");
@@ -622,34 +679,40 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         }
     }
     if config.feasibility.strict && !record.summary.feasible {
+        // `run` then writes summary.json with status "failed" and these metrics.
+        partial.summary = Some(record.summary.clone());
         return Err(RunError::Infeasible { summary: Box::new(record.summary) });
     }
     Ok(record.summary)
 }
 
-/// The summary and the plots of a run that stopped early (best effort: what could be written).
-fn write_outputs(
+/// The plots (and the contact sheet) of a run that stopped early: best effort, the files that
+/// could be written.
+fn partial_plots(
     config: &SandboxConfig,
     opts: &RunOptions,
-    record: &crate::output::RunRecord,
+    series: &PlotSeries,
     report: &crate::feasibility::FeasibilityReport,
+    frames: Option<Result<crate::frames::FramesWritten, String>>,
 ) -> Vec<PathBuf> {
     let out = &opts.out_dir;
     let mut written = Vec::new();
-    if config.output.summary {
-        let path = out.join("summary.json");
-        if record.summary.write_summary_json(&path).is_ok() {
-            written.push(path);
-        }
-    }
     if opts.write_plot && config.output.plot {
         let path = out.join("fig2.png");
-        if write_fig2(&path, &record.series).is_ok() {
+        if !series.is_empty() && write_fig2(&path, series).is_ok() {
             written.push(path);
         }
         let path = out.join("feasibility.png");
         if write_feasibility_png(&path, report).is_ok() {
             written.push(path);
+        }
+    }
+    if let Some(Ok(frames)) = frames {
+        if !frames.keyframes.is_empty() {
+            let path = out.join("contact_sheet.png");
+            if crate::frames::write_contact_sheet(&path, &frames.keyframes).is_ok() {
+                written.push(path);
+            }
         }
     }
     written
@@ -689,7 +752,7 @@ pub fn poses_at(config: &SandboxConfig, times: &[f64]) -> Result<Vec<FrameState>
     let mut poses = PoseSink { times, dt, out: Vec::with_capacity(times.len()) };
     match simulate(&mut setup, config, steps, None, &ProgressBar::hidden(), &mut [&mut poses]) {
         Ok(()) => Ok(poses.out),
-        Err(Stop::Error(e)) => Err(e),
+        Err(Stop::Error(e) | Stop::Sink { error: e, .. }) => Err(e),
         Err(Stop::Diverged { t, quantity }) => Err(RunError::Diverged { t, quantity, kept: String::new() }),
     }
 }

@@ -154,7 +154,7 @@ fn contact_sheet_time_outside_the_run() {
     config_case(
         "sheet",
         "[simulation]\nduration = 6.0\n",
-        &["render.contact_sheet_times[4] = 8", "0 ..= 6 s (simulation.duration)"],
+        &["render.contact_sheet_times[5] = 7.5", "0 ..= 6 s (simulation.duration)"],
     );
 }
 
@@ -280,8 +280,9 @@ fn set_out_of_range_and_unparsable() {
     let dir = scratch("set_value");
     let out = run(&dir, &["--set", "simulation.dt=-1"]);
     expect(&out, &dir, 1, &["in `--set simulation.dt=-1`: simulation.dt = -1", "1e-5 ≤ dt ≤ 0.01"]);
+    // A value that is not TOML is a malformed argument, like a missing `=`: status 2.
     let out = run(&dir, &["--set", "controller.k_pv=[1,"]);
-    expect(&out, &dir, 1, &["--set controller.k_pv=[1,", "is not a TOML value"]);
+    expect(&out, &dir, 2, &["bad --set argument `controller.k_pv=[1,`", "is not a TOML value"]);
     let out = run(&dir, &["--set", "simulation.substeps=2.5"]);
     expect(
         &out,

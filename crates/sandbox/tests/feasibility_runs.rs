@@ -140,7 +140,10 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
     }
     let s = RunSummary::read_summary_json(&dir.join("summary.json")).unwrap();
     assert!(!s.feasible);
-    assert!(s.run_stopped_t_s.is_some() && s.run_stop_reason.as_deref().unwrap().contains("RLEGEE"));
+    let last = s.infeasible_reasons.last().unwrap();
+    assert!(last.starts_with("the run stopped at t = 3.554 s") && last.contains("RLEGEE"), "{last}");
+    let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(json.contains("\"status\": \"failed\"") && json.contains("\"stopped_at_t_s\": 3.55"), "{json}");
     // The CoP of a floor contact cannot leave the sole: it reaches the edge (within the solver's
     // 0.1 mm lever-arm tolerance) and the sole tips about it.
     let m = s.min_cop_margin_mm.unwrap();

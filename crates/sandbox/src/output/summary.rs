@@ -194,15 +194,10 @@ pub struct RunSummary {
     #[serde(default = "yes")]
     pub feasible: bool,
     /// One sentence per violated limit, naming the quantity, the sole or joint, the time and the
-    /// value, in the order they were first violated (a stopped run's stop last).
+    /// value, in the order they were first violated (a stopped run's stop last, which
+    /// `summary.json` also gives as `status`, `error` and `stopped_at_t_s`).
     #[serde(default)]
     pub infeasible_reasons: Vec<String>,
-    /// When the run stopped early (a fall, a slide, a divergence), s.
-    #[serde(default)]
-    pub run_stopped_t_s: Option<f64>,
-    /// Why it stopped.
-    #[serde(default)]
-    pub run_stop_reason: Option<String>,
     /// Steps at which the contact QP ran its solver (the paper's foot wrenches violated a
     /// contact constraint); 0 with the pseudo-inverse distribution.
     #[serde(default)]
@@ -223,6 +218,11 @@ pub struct RunSummary {
     /// the reference impressed wrench, N or N·m; 0 when the momentum rate was never softened.
     #[serde(default, with = "f64_or_null")]
     pub qp_max_momentum_residual: f64,
+    /// What drew the frames (adapter, backend, MSAA samples, FXAA, shadows, size); absent in
+    /// a run without frames. Written, not read back: it describes the run, it is not a metric
+    /// (so `sweep`, whose variants never render, does not list it).
+    #[serde(skip_serializing_if = "Option::is_none", skip_deserializing)]
+    pub render: Option<crate::render::RenderInfo>,
 }
 
 fn yes() -> bool {
@@ -537,14 +537,13 @@ impl Stats {
             torque_limit_mode: String::new(),
             feasible: true,
             infeasible_reasons: Vec::new(),
-            run_stopped_t_s: None,
-            run_stop_reason: None,
             qp_solved_steps: self.qp_solved,
             qp_relaxed_steps: self.qp_relaxed[1..].iter().sum(),
             qp_relaxed_cop_margin_steps: self.qp_relaxed[1],
             qp_relaxed_momentum_rate_steps: self.qp_relaxed[2],
             qp_solver_failed_steps: self.qp_relaxed[3],
             qp_max_momentum_residual: self.qp_max_residual,
+            render: None,
         })
     }
 }
@@ -560,6 +559,56 @@ enum Sense {
     LowerIsBetter,
     HigherIsBetter,
     Neutral,
+}
+
+/// How a run ended, the first keys of `summary.json`: `"status": "ok"` for a completed run;
+/// `"status": "failed"` with `"error"` (the reason, as printed) and `"stopped_at_t_s"` (the
+/// simulated time it stopped at; `null` when it stopped before the first step) for a failed
+/// one, whose metrics are those of the samples up to that instant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunOutcome {
+    /// `ok` or `failed`.
+    pub status: String,
+    /// Why the run failed.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub error: Option<String>,
+    /// Simulated time of the stop, s.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub stopped_at_t_s: Option<f64>,
+}
+
+impl RunOutcome {
+    /// A completed run.
+    pub fn ok() -> Self {
+        Self { status: "ok".into(), error: None, stopped_at_t_s: None }
+    }
+
+    /// A failed run: why, and when (simulated time; `None` before the first step).
+    pub fn failed(error: impl Into<String>, stopped_at_t_s: Option<f64>) -> Self {
+        Self {
+            status: "failed".into(),
+            error: Some(error.into()),
+            stopped_at_t_s: stopped_at_t_s.filter(|t| t.is_finite()),
+        }
+    }
+}
+
+/// `summary.json`: the outcome, then the metrics (none when the run failed before its first
+/// step).
+#[derive(Serialize)]
+struct SummaryFile<'a> {
+    #[serde(flatten)]
+    outcome: &'a RunOutcome,
+    #[serde(flatten)]
+    summary: Option<&'a RunSummary>,
+}
+
+/// Writes `summary.json` for `outcome` with the metrics so far, if any (pretty JSON, one
+/// trailing newline).
+pub fn write_outcome_json(path: &Path, outcome: &RunOutcome, summary: Option<&RunSummary>) -> io::Result<()> {
+    let mut text = serde_json::to_string_pretty(&SummaryFile { outcome, summary }).map_err(io::Error::other)?;
+    text.push('\n');
+    std::fs::write(path, text).map_err(|e| io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display())))
 }
 
 impl RunSummary {
@@ -596,8 +645,6 @@ impl RunSummary {
         self.torque_limit_mode = torque_limit_mode.to_string();
         self.feasible = r.feasible;
         self.infeasible_reasons = r.infeasible_reasons.clone();
-        self.run_stopped_t_s = r.run_stopped_t_s;
-        self.run_stop_reason = r.run_stop_reason.clone();
     }
 
     /// The feasibility verdict for the console: one line, plus one indented line per reason.
@@ -627,12 +674,10 @@ impl RunSummary {
         out
     }
 
-    /// Writes the summary as pretty JSON (one trailing newline).
+    /// Writes the summary of a completed run as pretty JSON (one trailing newline), after
+    /// `"status": "ok"` (see [`RunOutcome`]).
     pub fn write_summary_json(&self, path: &Path) -> io::Result<()> {
-        let mut text = serde_json::to_string_pretty(self).map_err(io::Error::other)?;
-        text.push('\n');
-        std::fs::write(path, text)
-            .map_err(|e| io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display())))
+        write_outcome_json(path, &RunOutcome::ok(), Some(self))
     }
 
     /// Reads a summary written by [`RunSummary::write_summary_json`] (e.g. the previous run
