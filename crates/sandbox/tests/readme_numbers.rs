@@ -38,6 +38,13 @@ const RUNS: &[(&str, &[&str])] = &[
     ("khp1000", &["controller.right_hand.k_hp=[1000,400,400]", "controller.right_hand.k_hv=[40,40,40]"]),
     ("foot", &["controller.k_pv=[1e9,1e9,1e9]"]),
     ("com05", &["task.com.y=[{start=0.0,end=5.0,to=0.5}]"]),
+    // The feasibility report, the contact feet and the edge scenario (README "Feasibility").
+    ("nosettle", &["simulation.settle_time=0"]),
+    ("contact", &["feet.model=contact"]),
+    ("contact60", &["feet.model=contact", "feet.contact_frequency=60", "feet.contact_damping_ratio=10"]),
+    ("contact1000", &["feet.model=contact", "feet.contact_frequency=1000"]),
+    ("edge", &["task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]"]),
+    ("edgecontact", &["task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]", "feet.model=contact"]),
 ];
 
 struct RunResult {
