@@ -5,7 +5,7 @@
 //! watch mode and sweeps around them. Conventions: `docs/conventions.md`.
 //!
 //! Modules follow the data flow: model (`rns-control`) → controller (`rns-control`) →
-//! [`plant`] → [`scenario`] → [`output`] and [`frames`]/[`render`]; [`config`], [`session`],
+//! [`plant`] → [`scenario`] (with the [`feasibility`] report) → [`output`] and [`frames`]/[`render`]; [`config`], [`session`],
 //! [`watch`] and [`sweep`] drive it, and [`cli`] parses the command line on top of them.
 
 // Printing never panics: `println!`, `print!`, `eprintln!` and `eprint!` panic when the stream
@@ -30,6 +30,7 @@ macro_rules! eprint {
 }
 
 // The physics and the run.
+pub mod feasibility;
 pub mod perturb;
 pub mod plant;
 pub mod scenario;

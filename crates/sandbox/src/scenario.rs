@@ -14,11 +14,14 @@ use nalgebra::{DVector, Point3, Vector3, Vector6};
 use rns_control::controller::{ControllerError, MeasuredState, RnsController, StepReport};
 use rns_control::{Configuration, Data, Model, ModelError};
 
-use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
+use crate::config::{FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
+use crate::feasibility::{Feasibility, FeasibilityRecorder, FeasibilityRow};
 use crate::frames::{FramePipeline, FrameState, WallGeometry};
-use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
+use crate::output::{write_feasibility_png, write_fig2, Channels, PlotSeries, Recorder, RunSummary, Sample};
 use crate::perturb::{Perturbation, TaskTruth};
-use crate::plant::{Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
+use crate::plant::{
+    FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel, WallSettings,
+};
 use crate::render::{Camera, RenderSettings};
 
 /// What one run writes and shows, beyond what the config says.
@@ -66,6 +69,13 @@ pub enum RunError {
     /// The simulation diverged; what was logged so far is kept.
     #[error("simulation stopped at t = {t:.3} s: {quantity}. {kept}")]
     Diverged { t: f64, quantity: String, kept: String },
+    /// The run completed but its feasibility report says infeasible, and `feasibility.strict`
+    /// (or `--strict`) asks for a failure. Every output was written.
+    #[error("the run is infeasible (feasibility.strict): {}", summary.infeasible_reasons.join("; "))]
+    Infeasible { summary: Box<RunSummary> },
+    /// The feasibility report could not be set up (a sole without a polygon, ...).
+    #[error("feasibility report: {0}")]
+    Feasibility(String),
     /// An output failed during the run (the cause names the file and the OS error); what was
     /// logged up to `t` is kept.
     #[error("{cause}; the run stopped at t = {t:.3} s. {kept}")]
@@ -92,6 +102,11 @@ pub struct Setup {
     /// The sensor/actuator layer between plant and controller (`[perturbation]`); `data` and
     /// `controller` are on its controller model.
     pub perturbation: Perturbation,
+    /// The limits the feasibility report judges the run against.
+    pub feasibility: Feasibility,
+    /// The plant settled before t = 0 (`simulation.settle_time`), so the t = 0 sample carries
+    /// a measured foot reaction.
+    pub settled: bool,
 }
 
 /// The initial configuration of a config: base at the world origin (the inertial frame coincides
@@ -122,6 +137,8 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
     let q = initial_configuration(&model, config);
     let v = DVector::zeros(model.nv());
     let w = &config.wall;
+    let feasibility = Feasibility::new(&model, config).map_err(RunError::Feasibility)?;
+    let f = &config.feet;
     let settings = PlantSettings {
         dt: config.simulation.dt,
         substeps: config.simulation.substeps as usize,
@@ -142,12 +159,47 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         foot_drift_limit: config.simulation.foot_drift_limit,
         joint_damper_kd: config.controller.k_d,
         joint_friction: crate::perturb::joint_friction(&config.perturbation.friction, model.n_joints()),
+        feet: FeetSettings {
+            model: match f.model {
+                FeetModel::Welded => FootModel::Welded,
+                FeetModel::Contact => FootModel::Contact,
+            },
+            friction: f.friction,
+            polygons: Some(feasibility.polygons().clone()),
+            tilt_limit: f.tilt_limit,
+            contact_frequency: f.contact_frequency,
+            contact_damping_ratio: f.contact_damping_ratio,
+        },
+        torque_limits: match config.simulation.torque_limits {
+            TorqueLimits::Monitor => TorqueLimitMode::Monitor,
+            TorqueLimits::Saturate => TorqueLimitMode::Saturate,
+        },
+        effort_limits: feasibility.effort_limits().to_vec(),
     };
-    let plant = build_plant(&model, &q, &settings)?;
+    let mut plant = build_plant(&model, &q, &settings)?;
     let believed = crate::perturb::shared_controller_model(&model, &config.perturbation)?;
     let controller_model = believed.as_deref().unwrap_or(&model);
     let mut data = Data::new(controller_model);
-    let controller = RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let mut controller =
+        RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let mut q = q;
+    let mut v = v;
+    let settle_steps = (config.simulation.settle_time / config.simulation.dt).round() as usize;
+    if settle_steps > 0 {
+        // The robot has been standing under its t = 0 holding torque: settle the plant's contact
+        // and constraint forces, then start the task from the settled state.
+        let measured = MeasuredState { q: &q, v: &v, hand_push_force: [plant.hand_push_force(), Vector3::zeros()] };
+        let hold = controller.step(controller_model, &mut data, 0.0, &measured)?.tau_ref.clone();
+        plant.settle(&hold, settle_steps).map_err(|e| match e {
+            PlantError::Diverged { t, quantity } => RunError::Plant(PlantError::Diverged {
+                t,
+                quantity: format!("while settling before t = 0 (simulation.settle_time): {quantity}"),
+            }),
+            other => RunError::Plant(other),
+        })?;
+        plant.state(&mut q, &mut v);
+        controller = RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    }
     let hands = [controller.frames()[2], controller.frames()[3]];
     let perturbation = Perturbation::new(&config.perturbation, config.simulation.dt, &model, believed, &q, &v, hands);
     let sole = controller.frames()[0];
@@ -159,7 +211,19 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         center_yz: [hand0.y, hand0.z],
         size: w.size,
     };
-    Ok(Setup { model: Arc::new(model), data, plant, controller, q, v, floor_z, wall, perturbation })
+    Ok(Setup {
+        model: Arc::new(model),
+        data,
+        plant,
+        controller,
+        q,
+        v,
+        floor_z,
+        wall,
+        perturbation,
+        feasibility,
+        settled: settle_steps > 0,
+    })
 }
 
 /// The plant of a config: the engine and foot model behind the [`Plant`] interface.
@@ -227,6 +291,12 @@ pub struct StepView<'a> {
     /// The joint torques the plant applies this step (`τ^ref`, or that of `k'` steps ago with an
     /// actuator delay), N·m.
     pub applied_torque: &'a DVector<f64>,
+    /// The feasibility report's values at this step.
+    pub feasibility: FeasibilityRow,
+    /// The foot wrenches are a measurement (every step but the t = 0 one of an unsettled plant).
+    pub has_reaction: bool,
+    /// Steps so far at which the plant clamped a torque to its limit.
+    pub torque_saturated_steps: u64,
 }
 
 /// A consumer of every control step of a run (logs, frames, recordings). A sink that fails stops
@@ -265,7 +335,7 @@ fn simulate(
 ) -> Result<(), Stop> {
     let dt = config.simulation.dt;
     let margin = config.simulation.joint_limit_margin;
-    let Setup { model, data, plant, controller, q, v, perturbation, .. } = s;
+    let Setup { model, data, plant, controller, q, v, perturbation, feasibility, settled, .. } = s;
     let model: &Model = model;
     let believed = perturbation.controller_model().cloned();
     let controller_model: &Model = believed.as_deref().unwrap_or(model);
@@ -305,6 +375,9 @@ fn simulate(
             None => data,
         };
         let applied = actuator.apply(&report.tau_ref);
+        let foot_wrenches = plant.foot_wrenches();
+        // Judged on the truth: the sole poses of the plant's state, the torques the plant applies.
+        let row = feasibility.evaluate(true_data, &foot_wrenches, applied.as_slice(), &v.as_slice()[6..]);
         let view = StepView {
             step,
             t,
@@ -314,7 +387,7 @@ fn simulate(
             v,
             report,
             hand_push_force: push,
-            foot_wrenches: plant.foot_wrenches(),
+            foot_wrenches,
             foot_drift: plant.foot_drift(),
             joint_limit_violations: beyond,
             truth: &task_truth,
@@ -322,6 +395,9 @@ fn simulate(
             measured_v: mv,
             measured_push_force: mpush,
             applied_torque: applied,
+            feasibility: row,
+            has_reaction: step > 0 || *settled,
+            torque_saturated_steps: plant.torque_saturated_steps(),
         };
         for sink in sinks.iter_mut() {
             sink.record(&view).map_err(|error| Stop::Sink { t, error })?;
@@ -395,10 +471,71 @@ impl StepSink for RecorderSink {
             foot_wrench_left: s.foot_wrenches[1].into(),
             foot_drift: s.foot_drift,
             joint_limit_margin_violations: s.joint_limit_violations,
+            feasibility: s.feasibility,
             qp: r.qp,
         };
         self.recorder.push(&sample).map_err(|e| output_err(&self.csv_path, e))
     }
+}
+
+/// The feasibility report of a run (`crate::feasibility`).
+struct FeasibilitySink {
+    recorder: FeasibilityRecorder,
+    saturated_steps: u64,
+}
+
+impl StepSink for FeasibilitySink {
+    fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        self.recorder.push(
+            s.t,
+            &s.feasibility,
+            s.report.tau_ref.as_slice(),
+            &s.v.as_slice()[6..],
+            s.q.joints.as_slice(),
+            [s.report.com.x, s.report.com.y],
+            s.has_reaction,
+        );
+        self.saturated_steps = s.torque_saturated_steps;
+        Ok(())
+    }
+}
+
+impl FeasibilitySink {
+    fn new(setup: &Setup, config: &SandboxConfig) -> Self {
+        let polygons_world = [0, 1].map(|k| {
+            let pose = setup.data.frame_pose[setup.feasibility.sole_frames()[k].index()];
+            setup.feasibility.polygons()[k]
+                .vertices()
+                .iter()
+                .map(|v| {
+                    let p = pose * Point3::new(v.x, v.y, 0.0);
+                    [p.x, p.y]
+                })
+                .collect()
+        });
+        let mut recorder = FeasibilityRecorder::new(
+            &setup.feasibility,
+            setup.model.joint_names(),
+            setup.model.joint_limits(),
+            &config.feasibility,
+            polygons_world,
+        );
+        recorder.reserve_duration(config.simulation.duration);
+        Self { recorder, saturated_steps: 0 }
+    }
+}
+
+/// The names of the run's foot model and torque-limit mode in the summary.
+fn mode_names(config: &SandboxConfig) -> (&'static str, &'static str) {
+    let feet = match config.feet.model {
+        FeetModel::Welded => "welded",
+        FeetModel::Contact => "contact",
+    };
+    let torques = match config.simulation.torque_limits {
+        TorqueLimits::Monitor => "monitor",
+        TorqueLimits::Saturate => "saturate",
+    };
+    (feet, torques)
 }
 
 /// Hands a [`FrameState`] to the render thread every `1/fps` simulated seconds.
@@ -514,16 +651,29 @@ fn run_in_folder(
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
+    let mut feasibility = FeasibilitySink::new(&setup, config);
     let result = {
         let mut frames = pipeline.as_ref().map(|p| FrameSink { pipeline: p, frame_every, next_frame: 0 });
-        let mut sinks: Vec<&mut dyn StepSink> = vec![&mut recorder];
+        let mut sinks: Vec<&mut dyn StepSink> = vec![&mut feasibility, &mut recorder];
         if let Some(f) = frames.as_mut() {
             sinks.push(f);
         }
         simulate(&mut setup, config, steps, cancel, &progress, &mut sinks)
     };
     progress.finish_and_clear();
-    partial.summary = recorder.recorder.summary(started.elapsed().as_secs_f64());
+    // The feasibility report of the run so far; a stop (a fall, a slide, a divergence, a sink
+    // that failed) is one of its reasons.
+    match &result {
+        Err(Stop::Diverged { t, quantity }) => feasibility.recorder.stopped(*t, quantity),
+        Err(Stop::Sink { t, error }) => feasibility.recorder.stopped(*t, &error.to_string()),
+        _ => {}
+    }
+    let report = feasibility.recorder.report(feasibility.saturated_steps);
+    let (feet_name, torque_name) = mode_names(config);
+    partial.summary = recorder.recorder.summary(started.elapsed().as_secs_f64()).map(|mut s| {
+        s.set_feasibility(&report, feet_name, torque_name);
+        s
+    });
     if let Err(Stop::Diverged { t, .. } | Stop::Sink { t, .. }) = &result {
         partial.stopped_at_t_s = Some(*t);
     }
@@ -533,11 +683,21 @@ fn run_in_folder(
         Err(Stop::Error(e)) => return Err(e),
         Err(Stop::Diverged { t, quantity }) => {
             let csv = &recorder.csv_path;
-            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+            let mut kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
                 format!("The time series up to that instant is kept in {}.", csv.display())
             } else {
                 "No time series was written.".to_string()
             };
+            // `run` writes summary.json (status "failed", the feasibility report so far); the
+            // plots and the contact sheet of the run so far are written here.
+            let mut written = partial_plots(config, opts, recorder.recorder.series(), &report, frames);
+            if config.output.summary {
+                written.insert(0, out.join("summary.json"));
+            }
+            if !written.is_empty() {
+                let list: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+                kept.push_str(&format!(" The summary and plots of the run so far: {}.", list.join(", ")));
+            }
             return Err(RunError::Diverged { t, quantity, kept });
         }
         Err(Stop::Sink { t, error }) => {
@@ -554,6 +714,7 @@ fn run_in_folder(
     let RecorderSink { recorder, csv_path } = recorder;
     let mut record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
     record.summary.render = render_info;
+    record.summary.set_feasibility(&report, feet_name, torque_name);
     if config.output.summary {
         let path = out.join("summary.json");
         record.summary.write_summary_json(&path).map_err(|e| output_err(&path, e))?;
@@ -561,6 +722,8 @@ fn run_in_folder(
     if opts.write_plot && config.output.plot {
         let path = out.join("fig2.png");
         write_fig2(&path, &record.series).map_err(|e| output_err(&path, e))?;
+        let path = out.join("feasibility.png");
+        write_feasibility_png(&path, &report).map_err(|e| output_err(&path, e))?;
     }
     if let Some(frames) = frames {
         let written = frames.map_err(RunError::Render)?;
@@ -570,7 +733,44 @@ fn run_in_folder(
             crate::frames::write_contact_sheet(&path, &written.keyframes).map_err(RunError::Frames)?;
         }
     }
+    if config.feasibility.strict && !record.summary.feasible {
+        // `run` then writes summary.json with status "failed" and these metrics.
+        partial.summary = Some(record.summary.clone());
+        return Err(RunError::Infeasible { summary: Box::new(record.summary) });
+    }
     Ok(record.summary)
+}
+
+/// The plots (and the contact sheet) of a run that stopped early: best effort, the files that
+/// could be written.
+fn partial_plots(
+    config: &SandboxConfig,
+    opts: &RunOptions,
+    series: &PlotSeries,
+    report: &crate::feasibility::FeasibilityReport,
+    frames: Option<Result<crate::frames::FramesWritten, String>>,
+) -> Vec<PathBuf> {
+    let out = &opts.out_dir;
+    let mut written = Vec::new();
+    if opts.write_plot && config.output.plot {
+        let path = out.join("fig2.png");
+        if !series.is_empty() && write_fig2(&path, series).is_ok() {
+            written.push(path);
+        }
+        let path = out.join("feasibility.png");
+        if write_feasibility_png(&path, report).is_ok() {
+            written.push(path);
+        }
+    }
+    if let Some(Ok(frames)) = frames {
+        if !frames.keyframes.is_empty() {
+            let path = out.join("contact_sheet.png");
+            if crate::frames::write_contact_sheet(&path, &frames.keyframes).is_ok() {
+                written.push(path);
+            }
+        }
+    }
+    written
 }
 
 /// Collects the [`FrameState`] of the steps nearest to the requested times.

@@ -212,6 +212,7 @@ pub fn probe_summary() -> RunSummary {
         foot_drift: 0.0,
         joint_limit_margin_violations: 0,
         qp: Default::default(),
+        feasibility: Default::default(),
     };
     rec.push(&sample).expect("a valid sample");
     rec.summary(1.0).expect("one sample pushed")
@@ -714,6 +715,12 @@ mod tests {
                 serde_json::json!([1.0, 2.0, 3.0])
             } else if f.ends_with("_joint") {
                 serde_json::json!("RARM1")
+            } else if f.ends_with("_foot") || f == "feet_model" || f == "torque_limit_mode" {
+                serde_json::json!("RLEGEE")
+            } else if f == "feasible" {
+                serde_json::json!(true)
+            } else if f == "infeasible_reasons" {
+                serde_json::json!([])
             } else if f.starts_with("first_") {
                 serde_json::Value::Null
             } else if f == DEFAULT_METRIC {

@@ -176,6 +176,7 @@ fn a_folder_holds_only_its_last_run() {
             ".sandbox-run.toml",
             ".sandbox.lock",
             "config_used.toml",
+            "feasibility.png",
             "fig2.png",
             "notes.txt",
             "summary.json",

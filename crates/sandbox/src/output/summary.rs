@@ -110,7 +110,10 @@ pub struct RunSummary {
     pub max_foot_drift_mm: f64,
     /// Smallest ground normal force (z of the reaction) on either sole over the run after t = 0
     /// (the reaction of a step is known once the plant has taken it), N; a value near or below
-    /// zero means a foot (nearly) lifted or is held by a constraint.
+    /// zero means a foot (nearly) lifted or is held by a constraint. A run's summary holds the
+    /// feasibility report's value (sole-frame normal force over every step with a measured
+    /// reaction, the settled t = 0 one included): the true minimum over the motion, no solver
+    /// start-up transient (`simulation.settle_time`).
     #[serde(with = "f64_or_null")]
     pub min_foot_normal_force_n: f64,
     /// Sum over steps of the number of joints beyond their limits (steps × joints).
@@ -120,6 +123,81 @@ pub struct RunSummary {
     /// Time of the first sample that held a non-finite number, s.
     pub first_non_finite_t_s: Option<f64>,
 
+    // The feasibility report (README "Feasibility report"; `crate::feasibility`), filled by the
+    // runner with [`RunSummary::set_feasibility`]; `null` (None) where not evaluated or
+    // undefined. `min_foot_normal_force_n` above is its normal-force minimum.
+    /// Smallest signed distance of either sole's CoP to its polygon's edges (positive inside), mm.
+    #[serde(default)]
+    pub min_cop_margin_mm: Option<f64>,
+    /// The sole of `min_cop_margin_mm` (`RLEGEE` / `LLEGEE`).
+    #[serde(default)]
+    pub min_cop_margin_foot: String,
+    /// The time of `min_cop_margin_mm`, s.
+    #[serde(default)]
+    pub min_cop_margin_t_s: Option<f64>,
+    /// Largest friction use `|f_t| / f_n` of either sole.
+    #[serde(default)]
+    pub max_friction_ratio: Option<f64>,
+    /// Its sole.
+    #[serde(default)]
+    pub max_friction_ratio_foot: String,
+    /// Its time, s.
+    #[serde(default)]
+    pub max_friction_ratio_t_s: Option<f64>,
+    /// The friction coefficient μ the friction use is judged against (`feet.friction`).
+    #[serde(default)]
+    pub friction_coefficient: Option<f64>,
+    /// Largest torsional friction use `|n_z^CoP| / (μ f_n r_max)` of either sole.
+    #[serde(default)]
+    pub max_torsion_ratio: Option<f64>,
+    /// Its sole.
+    #[serde(default)]
+    pub max_torsion_ratio_foot: String,
+    /// The sole of `min_foot_normal_force_n`.
+    #[serde(default)]
+    pub min_foot_normal_force_foot: String,
+    /// The time of `min_foot_normal_force_n`, s.
+    #[serde(default)]
+    pub min_foot_normal_force_t_s: Option<f64>,
+    /// Largest `|τ_j| / τ_max,j` over the joints and the run (`τ` as commanded).
+    #[serde(default)]
+    pub peak_torque_ratio: Option<f64>,
+    /// Its joint.
+    #[serde(default)]
+    pub peak_torque_joint: String,
+    /// Its time, s.
+    #[serde(default)]
+    pub peak_torque_t_s: Option<f64>,
+    /// Largest `|θ̇_j| / θ̇_max,j`.
+    #[serde(default)]
+    pub peak_speed_ratio: Option<f64>,
+    /// Its joint.
+    #[serde(default)]
+    pub peak_speed_joint: String,
+    /// Its time, s.
+    #[serde(default)]
+    pub peak_speed_t_s: Option<f64>,
+    /// Steps at which some commanded `|τ_j|` exceeded `τ_max,j`.
+    #[serde(default)]
+    pub torque_over_limit_steps: u64,
+    /// Steps at which the plant clamped a torque to its limit (`simulation.torque_limits =
+    /// "saturate"`; 0 when monitoring).
+    #[serde(default)]
+    pub torque_saturated_steps: u64,
+    /// `feet.model` of the run (`welded` / `contact`).
+    #[serde(default)]
+    pub feet_model: String,
+    /// `simulation.torque_limits` of the run (`monitor` / `saturate`).
+    #[serde(default)]
+    pub torque_limit_mode: String,
+    /// No limit of the feasibility report was violated and the run did not stop early.
+    #[serde(default = "yes")]
+    pub feasible: bool,
+    /// One sentence per violated limit, naming the quantity, the sole or joint, the time and the
+    /// value, in the order they were first violated (a stopped run's stop last, which
+    /// `summary.json` also gives as `status`, `error` and `stopped_at_t_s`).
+    #[serde(default)]
+    pub infeasible_reasons: Vec<String>,
     /// Steps at which the contact QP ran its solver (the paper's foot wrenches violated a
     /// contact constraint); 0 with the pseudo-inverse distribution.
     #[serde(default)]
@@ -145,6 +223,10 @@ pub struct RunSummary {
     /// (so `sweep`, whose variants never render, does not list it).
     #[serde(skip_serializing_if = "Option::is_none", skip_deserializing)]
     pub render: Option<crate::render::RenderInfo>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// Running statistics, updated with every sample without allocating (the last-second window
@@ -431,6 +513,30 @@ impl Stats {
             joint_limit_violations: self.violations,
             non_finite_steps: self.non_finite_steps,
             first_non_finite_t_s: self.first_non_finite_t,
+            // Not evaluated by the recorder: see `RunSummary::set_feasibility`.
+            min_cop_margin_mm: None,
+            min_cop_margin_foot: String::new(),
+            min_cop_margin_t_s: None,
+            max_friction_ratio: None,
+            max_friction_ratio_foot: String::new(),
+            max_friction_ratio_t_s: None,
+            friction_coefficient: None,
+            max_torsion_ratio: None,
+            max_torsion_ratio_foot: String::new(),
+            min_foot_normal_force_foot: String::new(),
+            min_foot_normal_force_t_s: None,
+            peak_torque_ratio: None,
+            peak_torque_joint: String::new(),
+            peak_torque_t_s: None,
+            peak_speed_ratio: None,
+            peak_speed_joint: String::new(),
+            peak_speed_t_s: None,
+            torque_over_limit_steps: 0,
+            torque_saturated_steps: 0,
+            feet_model: String::new(),
+            torque_limit_mode: String::new(),
+            feasible: true,
+            infeasible_reasons: Vec::new(),
             qp_solved_steps: self.qp_solved,
             qp_relaxed_steps: self.qp_relaxed[1..].iter().sum(),
             qp_relaxed_cop_margin_steps: self.qp_relaxed[1],
@@ -440,6 +546,11 @@ impl Stats {
             render: None,
         })
     }
+}
+
+/// `Some(v)` for a finite `v`.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 /// Whether a smaller value of a table row is better (errors) or the row is neutral.
@@ -501,6 +612,68 @@ pub fn write_outcome_json(path: &Path, outcome: &RunOutcome, summary: Option<&Ru
 }
 
 impl RunSummary {
+    /// Takes the feasibility report's keys (the normal-force minimum included: the report's is
+    /// taken over every step that carries a measured reaction, the settled t = 0 one too), and
+    /// the run's foot model and torque-limit mode.
+    pub fn set_feasibility(
+        &mut self,
+        r: &crate::feasibility::FeasibilityReport,
+        feet_model: &str,
+        torque_limit_mode: &str,
+    ) {
+        self.min_cop_margin_mm = finite(r.min_cop_margin_mm);
+        self.min_cop_margin_foot = r.min_cop_margin_foot.clone();
+        self.min_cop_margin_t_s = finite(r.min_cop_margin_t_s);
+        self.max_friction_ratio = finite(r.max_friction_ratio);
+        self.max_friction_ratio_foot = r.max_friction_ratio_foot.clone();
+        self.max_friction_ratio_t_s = finite(r.max_friction_ratio_t_s);
+        self.friction_coefficient = finite(r.friction_coefficient);
+        self.max_torsion_ratio = finite(r.max_torsion_ratio);
+        self.max_torsion_ratio_foot = r.max_torsion_ratio_foot.clone();
+        self.min_foot_normal_force_n = r.min_foot_normal_force_n;
+        self.min_foot_normal_force_foot = r.min_foot_normal_force_foot.clone();
+        self.min_foot_normal_force_t_s = finite(r.min_foot_normal_force_t_s);
+        self.peak_torque_ratio = finite(r.peak_torque_ratio);
+        self.peak_torque_joint = r.peak_torque_joint.clone();
+        self.peak_torque_t_s = finite(r.peak_torque_t_s);
+        self.peak_speed_ratio = finite(r.peak_speed_ratio);
+        self.peak_speed_joint = r.peak_speed_joint.clone();
+        self.peak_speed_t_s = finite(r.peak_speed_t_s);
+        self.torque_over_limit_steps = r.torque_over_limit_steps;
+        self.torque_saturated_steps = r.torque_saturated_steps;
+        self.feet_model = feet_model.to_string();
+        self.torque_limit_mode = torque_limit_mode.to_string();
+        self.feasible = r.feasible;
+        self.infeasible_reasons = r.infeasible_reasons.clone();
+    }
+
+    /// The feasibility verdict for the console: one line, plus one indented line per reason.
+    /// Empty when the report was not evaluated.
+    pub fn verdict(&self) -> String {
+        if self.feet_model.is_empty() {
+            return String::new();
+        }
+        let mut out = String::new();
+        let nan = f64::NAN;
+        let margin = |v: Option<f64>, at: &str| v.map_or("-".to_string(), |v| format!("{v:.2} mm ({at})"));
+        let _ = writeln!(
+            out,
+            "feasibility ({} feet, torques {}): {}; min CoP margin {}, max friction use {:.3} (mu = {}), peak |tau|/tau_max {:.3} ({})",
+            self.feet_model,
+            self.torque_limit_mode,
+            if self.feasible { "FEASIBLE" } else { "INFEASIBLE" },
+            margin(self.min_cop_margin_mm, &self.min_cop_margin_foot),
+            self.max_friction_ratio.unwrap_or(nan),
+            self.friction_coefficient.unwrap_or(nan),
+            self.peak_torque_ratio.unwrap_or(nan),
+            self.peak_torque_joint
+        );
+        for r in &self.infeasible_reasons {
+            let _ = writeln!(out, "  - {r}");
+        }
+        out
+    }
+
     /// Writes the summary of a completed run as pretty JSON (one trailing newline), after
     /// `"status": "ok"` (see [`RunOutcome`]).
     pub fn write_summary_json(&self, path: &Path) -> io::Result<()> {
@@ -543,6 +716,8 @@ impl RunSummary {
             ("min foot normal force [N]", self.min_foot_normal_force_n, Neutral),
             ("joint-limit violations", self.joint_limit_violations as f64, LowerIsBetter),
             ("non-finite steps", self.non_finite_steps as f64, LowerIsBetter),
+            ("min CoP margin [mm]", self.min_cop_margin_mm.unwrap_or(f64::NAN), HigherIsBetter),
+            ("peak |tau|/tau_max", self.peak_torque_ratio.unwrap_or(f64::NAN), LowerIsBetter),
             ("qp solved steps", self.qp_solved_steps as f64, Neutral),
             ("qp relaxed steps", self.qp_relaxed_steps as f64, LowerIsBetter),
         ]
@@ -597,6 +772,7 @@ impl RunSummary {
         if let Some(t) = self.first_non_finite_t_s {
             let _ = writeln!(out, "WARNING: first non-finite value at t = {t:.4} s");
         }
+        out.push_str(&self.verdict());
         out
     }
 }

@@ -41,7 +41,7 @@ impl Columns {
                 continue;
             }
             match json.get(f) {
-                Some(serde_json::Value::Array(a)) => {
+                Some(serde_json::Value::Array(a)) if is_vector(a) => {
                     names.extend((0..a.len()).map(|i| format!("{f}[{i}]")));
                     fields.push((f, a.len()));
                 }
@@ -79,7 +79,7 @@ impl Columns {
                 let json = serde_json::to_value(summary).unwrap_or_default();
                 for &(f, width) in &self.fields {
                     match json.get(f) {
-                        Some(serde_json::Value::Array(a)) => {
+                        Some(serde_json::Value::Array(a)) if is_vector(a) => {
                             row.extend((0..width).map(|i| a.get(i).map_or(String::new(), cell)))
                         }
                         Some(v) => row.push(cell(v)),
@@ -119,10 +119,17 @@ pub fn timing_row(index: usize, result: &Result<RunSummary, String>) -> String {
     }
 }
 
+/// A fixed-length numeric array (a 3-vector), one column per element; other arrays (the
+/// feasibility report's sentences) are one column.
+fn is_vector(a: &[serde_json::Value]) -> bool {
+    a.iter().all(|v| v.is_number() || v.is_null())
+}
+
 fn cell(v: &serde_json::Value) -> String {
     match v {
         serde_json::Value::Null => String::new(),
         serde_json::Value::String(s) => s.clone(),
+        serde_json::Value::Array(a) => a.iter().map(cell).collect::<Vec<_>>().join("; "),
         other => other.to_string(),
     }
 }
