@@ -14,10 +14,10 @@ use nalgebra::{DVector, Point3, Vector3};
 use rns_control::controller::{ControllerError, MeasuredState, RnsController};
 use rns_control::{Configuration, Data, Model, ModelError};
 
-use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
+use crate::config::{Engine, SandboxConfig, WallModel as ConfigWallModel};
 use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
 use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
-use crate::plant::{Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
+use crate::plant::{ExactPlant, Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
 use crate::render::{Camera, RenderSettings};
 
 /// What one run writes and shows, beyond what the config says.
@@ -131,7 +131,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         foot_drift_limit: config.simulation.foot_drift_limit,
         joint_damper_kd: config.controller.k_d,
     };
-    let plant = build_plant(&model, &q, &settings)?;
+    let plant = build_plant(config.simulation.engine, &model, &q, &settings)?;
     let mut data = Data::new(&model);
     let controller = RnsController::new(&model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
     let sole = controller.frames()[0];
@@ -147,8 +147,16 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
 }
 
 /// The plant of a config: the engine and foot model behind the [`Plant`] interface.
-fn build_plant(model: &Model, q: &Configuration, settings: &PlantSettings) -> Result<Box<dyn Plant + Send>, RunError> {
-    Ok(Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?))
+fn build_plant(
+    engine: Engine,
+    model: &Model,
+    q: &Configuration,
+    settings: &PlantSettings,
+) -> Result<Box<dyn Plant + Send>, RunError> {
+    Ok(match engine {
+        Engine::Rapier => Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?),
+        Engine::Exact => Box::new(ExactPlant::new(model, q, settings).map_err(RunError::Plant)?),
+    })
 }
 
 /// The render settings and camera of a config.

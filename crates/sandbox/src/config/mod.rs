@@ -83,6 +83,18 @@ pub enum WallModel {
     RapierContact,
 }
 
+/// Which plant simulates the robot (`simulation.engine`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Engine {
+    /// One Rapier multibody, soles welded by impulse joints (`plant::RapierPlant`).
+    #[default]
+    Rapier,
+    /// `rns-control`'s own dynamics with ideal welds, no physics engine (`plant::ExactPlant`):
+    /// fast, for sweeps and Monte Carlo; welded feet and the spring wall only.
+    Exact,
+}
+
 /// `[wall]`: the wall plane `x = x_hand(0) + offset` in front of the robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -119,6 +131,8 @@ pub struct SimulationConfig {
     pub foot_drift_limit: f64,
     /// A run warns when a joint comes closer than this to a limit, rad.
     pub joint_limit_margin: f64,
+    /// The plant: `rapier` or `exact`.
+    pub engine: Engine,
 }
 
 /// `[output]`: which files a run writes.
@@ -226,6 +240,7 @@ impl Default for SimulationConfig {
             gravity: 9.81,
             foot_drift_limit: 0.005,
             joint_limit_margin: 0.02,
+            engine: Engine::Rapier,
         }
     }
 }

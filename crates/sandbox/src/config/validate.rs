@@ -1,6 +1,6 @@
 //! Range checks of a [`SandboxConfig`]: every error names the key, the value and what is allowed.
 
-use super::{ConfigError, SandboxConfig, N_JOINTS};
+use super::{ConfigError, Engine, SandboxConfig, WallModel, N_JOINTS};
 use rns_control::controller::HandGains;
 
 type Check = Result<(), ConfigError>;
@@ -156,6 +156,7 @@ impl SandboxConfig {
         in_range("simulation.gravity", s.gravity, 0.0, 100.0, " m/s²")?;
         positive("simulation.foot_drift_limit", s.foot_drift_limit, "the foot drift limit")?;
         in_range("simulation.joint_limit_margin", s.joint_limit_margin, 0.0, 0.5, " rad")?;
+        self.validate_engine()?;
 
         let o = &self.output;
         if o.dir.as_os_str().is_empty() {
@@ -269,6 +270,24 @@ impl SandboxConfig {
         Ok(())
     }
 
+    /// What the chosen plant can simulate (`simulation.engine`). The exact plant has ideal
+    /// welds at both soles and the virtual spring wall, and no collision engine.
+    fn validate_engine(&self) -> Check {
+        if self.simulation.engine == Engine::Exact {
+            if self.wall.model != WallModel::Spring {
+                return Err(ConfigError::invalid(
+                    "wall.model",
+                    "\"rapier-contact\"",
+                    "is not supported by simulation.engine = \"exact\" (it has no collision engine); \
+                     allowed with it: \"spring\", or use simulation.engine = \"rapier\"",
+                ));
+            }
+            // Foot models: the exact plant welds both soles. A foot model other than the weld
+            // (e.g. a contact) is refused here, naming its key, with the same wording.
+        }
+        Ok(())
+    }
+
     /// The task timelines (contiguous segments from 0 s, positive durations, distinct frame
     /// names), checked by the same code the controller builds them with.
     fn validate_task(&self) -> Check {
@@ -344,6 +363,14 @@ mod tests {
         reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
         reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
         reject(|c| c.robot.initial_posture.left_arm[0] = 4.0, "robot.initial_posture.left_arm[0]", &["rad"]);
+        reject(
+            |c| {
+                c.simulation.engine = Engine::Exact;
+                c.wall.model = WallModel::RapierContact;
+            },
+            "wall.model",
+            &["wall.model = \"rapier-contact\" is not supported by simulation.engine = \"exact\"", "\"spring\""],
+        );
         reject(
             |c| c.task.right_hand.position.z[0].start = 0.5,
             "task.right_hand.position.z[0]",

@@ -2,12 +2,16 @@
 //!
 //! The runner only ever talks to a `dyn Plant`: it reads the measured state and the contact
 //! wrenches, hands it the joint torques and steps it. Engines and foot models are plant options
-//! behind that interface; [`RapierPlant`] is HOAP-2 as one Rapier multibody (module [`rapier`]).
+//! behind that interface; [`RapierPlant`] is HOAP-2 as one Rapier multibody (module [`rapier`]),
+//! [`ExactPlant`] the same robot on `rns-control`'s own dynamics with ideal welds (module
+//! [`exact`]).
 //! The wall the right hand wipes ([`WallSettings`], [`spring_push`]) is shared by every plant.
 
+pub mod exact;
 pub mod rapier;
 mod wall;
 
+pub use exact::ExactPlant;
 pub use rapier::RapierPlant;
 pub use wall::{spring_push, WallModel, WallSettings, HAND_RADIUS};
 
@@ -145,6 +149,18 @@ pub enum PlantError {
         limit: f64,
         /// The step, s.
         dt: f64,
+    },
+    /// An option this plant cannot simulate.
+    #[error("{key} = {value} is not supported by the {engine} plant; allowed: {allowed}")]
+    Unsupported {
+        /// The plant (`simulation.engine`).
+        engine: &'static str,
+        /// Config key of the option.
+        key: &'static str,
+        /// The value given.
+        value: String,
+        /// What this plant supports.
+        allowed: &'static str,
     },
     /// Rapier refused to build the articulation (internal error).
     #[error("rapier refused {0}")]

@@ -1,0 +1,722 @@
+//! The exact plant: HOAP-2 on `rns-control`'s own verified dynamics, with no physics engine.
+//!
+//! # What is simulated
+//! The same robot, wall and welds as the Rapier plant ([`super::RapierPlant`]), from the same
+//! [`Model`] (the plant keeps its own copy and its own [`Data`]: it shares nothing with the
+//! controller), with the equation of motion (paper eq. 1) written directly:
+//!
+//! `M(q) ν̇ + C(q, ν) + G(q) = [0; τ] + J_Fᵀ λ + J_Hᵀ [−push e_x; 0]`
+//!
+//! `M` by CRBA, `C` and `G` by RNEA ([`rns_control::mass_matrix`], [`rns_control::bias_terms`]),
+//! `J_F` the two sole frame Jacobians, `J_H` the hand frame Jacobian
+//! ([`rns_control::frame_jacobian`]). Each is checked against finite differences and the
+//! equation-of-motion identities in `rns-control`'s tests.
+//!
+//! # One step, and how it matches Rapier 0.36
+//! Rapier's TGS-soft step for a multibody with impulse joints (read from `rapier3d-f64` 0.36.1,
+//! `staged_island_solver/worker.rs`, `helpers.rs`, `multibody.rs`,
+//! `generic_joint_constraint*.rs`), per substep of length `h = dt / substeps`:
+//! 1. free velocity `ν_free = ν + h M⁻¹ (τ_gen − C − G)` with the forces held over the step (joint
+//!    torques, gravity, the wall push at the hand point);
+//! 2. the weld rows, solved with bias: `J_F ν_b = −β e` (`e` the pose error of each sole from its
+//!    t = 0 pose, `β` from Rapier's joint softness, [`weld_bias_rate`]);
+//! 3. positions integrated with `ν_b` (root frame at the waist CoM: `r_c += v_c h`,
+//!    `R ← exp(ω h) R`; joints `θ += θ̇ h`);
+//! 4. the weld rows again without bias (the "relax" pass): `J_F ν⁺ = 0`, Jacobians of step 2.
+//!
+//! The exact plant does exactly these four things, with the weld rows solved **exactly**
+//! (a Schur complement on `M`, below) where Rapier runs `solver_iterations` Gauss–Seidel sweeps
+//! from zero impulse (joint warm starting is off in Rapier by default). With one factorisation,
+//! `Λ = −A⁻¹ J_F ν_free` is the whole impulse of the step (bias and relax passes together, what
+//! Rapier writes back), `Λ₁ = Λ − A⁻¹ β e` the biased one, and
+//! `ν_b = ν_free + M⁻¹ J_Fᵀ Λ₁`, `ν⁺ = ν_free + M⁻¹ J_Fᵀ Λ`. The foot wrenches are `Λ / h`
+//! (world `[f; n]` at each sole origin: `J_F`'s rows are `[v; ω]` of the sole origin).
+//!
+//! What differs from Rapier, on purpose or because Rapier is not exact:
+//! - **Exact weld rows**: Rapier's 4 Gauss–Seidel sweeps over the 12 coupled rows do not fully
+//!   converge; the remainder shows as a sole drift of ~1e-7 m that its position bias removes the
+//!   next step. Here the rows hold to rounding.
+//! - **Explicit velocity-product terms**: Rapier integrates the Coriolis and gyroscopic terms
+//!   semi-implicitly (its free velocity solves with `M + h ∂(Cν)/∂ν`, and falls back to
+//!   explicit when that injects energy); here `C(q, ν)` is evaluated at the start of the step.
+//!   The two differ by `O(h² |ν| |ν̇_free|)` per step.
+//! - **The wall force** is `J_Hᵀ f` at the current configuration of each substep; Rapier keeps
+//!   the force and its moment about the hand body's CoM from the start of the step (identical
+//!   with one substep, the shipped setting).
+//! - `solver_iterations` has no meaning here and is ignored; `substeps` is honoured.
+//!
+//! # The solve
+//! `M = LᵀL` is factorised in place with the tree's sparsity (Featherstone, *Rigid Body
+//! Dynamics Algorithms*, §6.5, "LTL"): with the base's six DOFs a chain and every joint DOF a
+//! child of its parent body's DOF, processing the DOFs from the leaves to the root produces no
+//! fill, so `L` has nonzeros only at (DOF, ancestor DOF). Then
+//! `u = L⁻ᵀ τ_gen`, `Z = L⁻ᵀ J_Fᵀ` (12 sparse columns), `A = J_F M⁻¹ J_Fᵀ = ZᵀZ` (12 × 12,
+//! Cholesky on the stack), `J_F ν_free = J_F ν + h Zᵀu`, and each velocity is one sparse
+//! solve `ν + L⁻¹ (h u + Z Λ)`. Nothing allocates after [`ExactPlant::new`].
+//!
+//! # Drift stabilisation
+//! The velocity-level weld holds `J_F(q) ν⁺ = 0` at the start-of-step Jacobian, so the soles
+//! move by `O(h² |ν|²)` per step; the bias `β e` (≈ `e / h`, as in Rapier) removes that error
+//! at the next step, so the drift stays at that second-order level and never accumulates.
+
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
+use rns_control::{Configuration, Data, FrameId, Model};
+
+use super::{spring_push, Plant, PlantError, PlantSettings, WallModel, HAND_FRAME, SOLE_FRAMES};
+
+/// Rapier 0.36's default joint softness (`SpringCoefficients::joint_defaults`): natural
+/// frequency, Hz. Written here rather than read from Rapier so that a Rapier upgrade that changes
+/// it shows in the cross-plant test instead of moving both plants together.
+pub const WELD_NATURAL_FREQUENCY_HZ: f64 = 1.0e6;
+/// Rapier 0.36's default joint damping ratio (`SpringCoefficients::joint_defaults`).
+pub const WELD_DAMPING_RATIO: f64 = 1.0;
+
+/// The weld's position-error feedback rate `β`, 1/s, for a substep `h`: Rapier's
+/// `SpringCoefficients::erp_inv_dt`, `ω / (h ω + 2 ζ)` with `ω = 2π f`. For the defaults and
+/// h = 1 ms it is 0.99968 / h: nearly the whole pose error is removed in one step.
+pub fn weld_bias_rate(h: f64) -> f64 {
+    let omega = WELD_NATURAL_FREQUENCY_HZ * std::f64::consts::TAU;
+    omega / (h * omega + 2.0 * WELD_DAMPING_RATIO)
+}
+
+/// Rows of the two welds (6 per sole).
+const NC: usize = 12;
+/// No parent DOF.
+const ROOT: usize = usize::MAX;
+
+type Mat12 = SMatrix<f64, NC, NC>;
+type Vec12 = SVector<f64, NC>;
+
+/// HOAP-2 on the exact model. See the [module docs](self).
+pub struct ExactPlant {
+    settings: PlantSettings,
+    model: Model,
+    /// Always holds the forward kinematics of (`q`, `v`); `mass_matrix` holds `L` after a step.
+    data: Data,
+    q: Configuration,
+    v: DVector<f64>,
+    t: f64,
+
+    hand: FrameId,
+    soles: [FrameId; 2],
+    sole_pose0: [Isometry3<f64>; 2],
+    /// Wall face x, m (`NaN` without a wall).
+    face_x: f64,
+    /// Push of the hand on the wall at the current state, N (applied during the next step).
+    push: f64,
+    /// Ground wrench on each sole over the last substep.
+    foot_wrench: [Vector6<f64>; 2],
+    /// Waist CoM in the waist frame: the root point Rapier integrates.
+    waist_com: Vector3<f64>,
+
+    /// Parent DOF of every DOF in the expanded tree (`ROOT` for DOF 0).
+    parent_dof: Vec<usize>,
+    /// DOFs in topological order (every DOF after its parent).
+    topo: Vec<usize>,
+
+    // Workspaces.
+    /// Generalized force, then `u = L⁻ᵀ τ_gen`.
+    force: DVector<f64>,
+    /// Velocity increments.
+    work: DVector<f64>,
+    /// One frame Jacobian.
+    jac: Matrix6xX<f64>,
+    /// `J_Fᵀ`, then `Z = L⁻ᵀ J_Fᵀ` (nv × 12).
+    z: DMatrix<f64>,
+    /// `J_F ν` and the pose errors `e` of the welds.
+    weld_velocity: Vec12,
+    weld_error: Vec12,
+
+    damper_limits: Vec<f64>,
+}
+
+impl ExactPlant {
+    /// Builds the plant from `model` at `q0` (ν = 0). Gravity is `settings.gravity` along −z
+    /// (the model's own gravity is not used).
+    ///
+    /// # Errors
+    /// Bad settings (named by their config key), `wall.model = "rapier-contact"` (the exact
+    /// plant has the spring wall only), a model without the frames `RARMEE`, `RLEGEE`,
+    /// `LLEGEE`, a `q0` that does not fit, or a joint damper above the explicit-integration
+    /// stability limit ([`PlantError::UnstableDamping`]).
+    pub fn new(model: &Model, q0: &Configuration, settings: &PlantSettings) -> Result<ExactPlant, PlantError> {
+        check_settings(settings)?;
+        let n = model.n_joints();
+        let nv = model.nv();
+        if q0.joints.len() != n {
+            return Err(PlantError::Configuration(format!(
+                "{} joint angles given, model {} has {n}",
+                q0.joints.len(),
+                model.source()
+            )));
+        }
+        if let Some(k) = q0.joints.iter().position(|x| !x.is_finite()) {
+            return Err(PlantError::Configuration(format!("joint `{}` = {}", model.joint_names()[k], q0.joints[k])));
+        }
+        let (t, r) = (q0.base.translation.vector, q0.base.rotation);
+        if !(t.iter().all(|x| x.is_finite()) && r.coords.iter().all(|x| x.is_finite())) {
+            return Err(PlantError::Configuration("the base pose is not finite".into()));
+        }
+        let frame = |name: &'static str, why: &'static str| {
+            model.frame_id(name).ok_or_else(|| PlantError::MissingFrame { model: model.source().to_string(), name, why })
+        };
+        let hand = frame(HAND_FRAME, "the right hand the wall acts on")?;
+        let soles =
+            [frame(SOLE_FRAMES[0], "the right sole welded to the ground")?, frame(SOLE_FRAMES[1], "the left sole welded to the ground")?];
+
+        let mut model = model.clone();
+        model.set_gravity(Vector3::new(0.0, 0.0, -settings.gravity));
+        let (parent_dof, topo) = dof_tree(&model);
+
+        let mut data = Data::new(&model);
+        let v = DVector::zeros(nv);
+        rns_control::forward_kinematics(&model, &mut data, q0, &v);
+        let sole_pose0 = [data.frame_pose[soles[0].index()], data.frame_pose[soles[1].index()]];
+        let face_x =
+            if settings.wall.enabled { data.frame_pose[hand.index()].translation.x + settings.wall.offset } else { f64::NAN };
+
+        let damper_limits = damper_limits(&model, &data, settings, &soles);
+        if settings.joint_damper_kd > 0.0 {
+            let (k, &limit) =
+                damper_limits.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).expect("at least one joint");
+            if settings.joint_damper_kd >= limit {
+                return Err(PlantError::UnstableDamping {
+                    k_d: settings.joint_damper_kd,
+                    joint: model.joint_names()[k].clone(),
+                    limit,
+                    dt: settings.dt,
+                });
+            }
+        }
+
+        let waist_com = model.bodies()[0].com;
+        let mut plant = ExactPlant {
+            settings: settings.clone(),
+            data,
+            q: q0.clone(),
+            v,
+            t: 0.0,
+            hand,
+            soles,
+            sole_pose0,
+            face_x,
+            push: 0.0,
+            foot_wrench: [Vector6::zeros(); 2],
+            waist_com,
+            parent_dof,
+            topo,
+            force: DVector::zeros(nv),
+            work: DVector::zeros(nv),
+            jac: Matrix6xX::zeros(nv),
+            z: DMatrix::zeros(nv, NC),
+            weld_velocity: Vec12::zeros(),
+            weld_error: Vec12::zeros(),
+            damper_limits,
+            model,
+        };
+        plant.push = plant.spring_force_now();
+        Ok(plant)
+    }
+
+    /// The settings the plant was built with.
+    pub fn settings(&self) -> &PlantSettings {
+        &self.settings
+    }
+
+    /// The plant's own model (the one it was built from, with `settings.gravity`).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Per joint, the explicit-damper limit `2 I_eff,j / (dt M_jj)` at t = 0, 1/s (the same
+    /// rule as [`super::RapierPlant::joint_damper_limits`], from this plant's own dynamics).
+    pub fn joint_damper_limits(&self) -> &[f64] {
+        &self.damper_limits
+    }
+
+    /// The largest stable explicit joint damper `K_d`, 1/s (minimum of
+    /// [`joint_damper_limits`](Self::joint_damper_limits)).
+    pub fn max_stable_joint_damper(&self) -> f64 {
+        self.damper_limits.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Puts the plant at the state (`q`, `v`) (the welds keep their t = 0 poses, the time is
+    /// kept): for checks that start from a given motion, such as stepping this plant and
+    /// another from one state. The push of the wall is recomputed at that state.
+    ///
+    /// # Errors
+    /// [`PlantError::Configuration`] when the sizes do not fit or a value is not finite.
+    pub fn set_state(&mut self, q: &Configuration, v: &DVector<f64>) -> Result<(), PlantError> {
+        if q.joints.len() != self.q.joints.len() || v.len() != self.v.len() {
+            return Err(PlantError::Configuration(format!(
+                "{} joint angles and {} velocities given, the model has {} and {}",
+                q.joints.len(),
+                v.len(),
+                self.q.joints.len(),
+                self.v.len()
+            )));
+        }
+        let finite = q.joints.iter().chain(v.iter()).chain(q.base.translation.vector.iter()).all(|x| x.is_finite())
+            && q.base.rotation.coords.iter().all(|x| x.is_finite());
+        if !finite {
+            return Err(PlantError::Configuration("the state is not finite".into()));
+        }
+        self.q.clone_from(q);
+        self.v.copy_from(v);
+        rns_control::forward_kinematics(&self.model, &mut self.data, &self.q, &self.v);
+        self.push = self.spring_force_now();
+        Ok(())
+    }
+
+    /// The spring push at the current state (`data` holds its kinematics).
+    fn spring_force_now(&self) -> f64 {
+        if !self.settings.wall.enabled {
+            return 0.0;
+        }
+        let x = self.data.frame_pose[self.hand.index()].translation.x;
+        let xdot = rns_control::frame_velocity(&self.model, &self.data, self.hand)[0];
+        let w = &self.settings.wall;
+        spring_push(x, xdot, self.face_x, w.stiffness, w.damping)
+    }
+
+    /// One substep of length `h` with `tau` and the current push held. `data` holds the
+    /// kinematics of (`q`, `v`) on entry and on exit.
+    fn substep(&mut self, tau: &DVector<f64>, h: f64) -> Result<(), PlantError> {
+        let nv = self.model.nv();
+        let (model, data) = (&self.model, &mut self.data);
+        rns_control::mass_matrix(model, data);
+        rns_control::bias_terms(model, data);
+
+        // τ_gen = [0; τ] − C − G + J_Hᵀ [−push e_x; 0]. (Joint friction, when the plant settings
+        // get it, is one more generalized force here.)
+        let f = &mut self.force;
+        for i in 0..nv {
+            f[i] = -(data.bias_velocity[i] + data.bias_gravity[i]);
+        }
+        for (k, &t) in tau.iter().enumerate() {
+            f[6 + k] += t;
+        }
+        if self.push != 0.0 {
+            rns_control::frame_jacobian(model, data, self.hand, &mut self.jac);
+            for i in 0..nv {
+                f[i] -= self.jac[(0, i)] * self.push;
+            }
+        }
+
+        // The welds: J_Fᵀ into Z, J_F ν and the pose errors e.
+        if self.settings.feet_fixed {
+            for (s, sole) in self.soles.iter().enumerate() {
+                rns_control::frame_jacobian(model, data, *sole, &mut self.jac);
+                for r in 0..6 {
+                    let mut jv = 0.0;
+                    for c in 0..nv {
+                        let j = self.jac[(r, c)];
+                        self.z[(c, 6 * s + r)] = j;
+                        jv += j * self.v[c];
+                    }
+                    self.weld_velocity[6 * s + r] = jv;
+                }
+                let pose = data.frame_pose[sole.index()];
+                let p0 = &self.sole_pose0[s];
+                let dp = pose.translation.vector - p0.translation.vector;
+                let dr = (pose.rotation * p0.rotation.inverse()).scaled_axis();
+                self.weld_error.fixed_rows_mut::<3>(6 * s).copy_from(&dp);
+                self.weld_error.fixed_rows_mut::<3>(6 * s + 3).copy_from(&dr);
+            }
+        }
+
+        let l = &mut data.mass_matrix;
+        if !ltl_factor(l, &self.parent_dof, &self.topo) {
+            return Err(PlantError::Diverged { t: self.t, quantity: "the mass matrix is not positive definite".into() });
+        }
+        solve_lt(l, &self.parent_dof, &self.topo, f.as_mut_slice());
+
+        if self.settings.feet_fixed {
+            let beta = weld_bias_rate(h);
+            for c in 0..NC {
+                solve_lt(l, &self.parent_dof, &self.topo, self.z.column_mut(c).as_mut_slice());
+            }
+            // A = ZᵀZ, J_F ν_free = J_F ν + h Zᵀ u.
+            let mut a = Mat12::zeros();
+            let mut jv_free = self.weld_velocity;
+            for i in 0..NC {
+                let zi = self.z.column(i);
+                for j in 0..=i {
+                    let d = zi.dot(&self.z.column(j));
+                    a[(i, j)] = d;
+                    a[(j, i)] = d;
+                }
+                jv_free[i] += h * zi.dot(f);
+            }
+            let Some(chol) = a.cholesky() else {
+                return Err(PlantError::Diverged {
+                    t: self.t,
+                    quantity: "the foot welds are singular (a leg at a kinematic singularity)".into(),
+                });
+            };
+            let lambda = -chol.solve(&jv_free);
+            let lambda_biased = lambda - chol.solve(&(self.weld_error * beta));
+            // Biased velocity: the positions move with it.
+            self.velocity_increment(h, &lambda_biased);
+            integrate(&mut self.q, &self.v, &self.work, &self.waist_com, h);
+            // Relaxed velocity: the end-of-step velocity.
+            self.velocity_increment(h, &lambda);
+            self.v += &self.work;
+            for s in 0..2 {
+                self.foot_wrench[s] = lambda.fixed_rows::<6>(6 * s) / h;
+            }
+        } else {
+            self.velocity_increment(h, &Vec12::zeros());
+            integrate(&mut self.q, &self.v, &self.work, &self.waist_com, h);
+            self.v += &self.work;
+        }
+        rns_control::forward_kinematics(&self.model, &mut self.data, &self.q, &self.v);
+        Ok(())
+    }
+
+    /// `work = L⁻¹ (h u + Z λ)` = the velocity change `h M⁻¹ τ_gen + M⁻¹ J_Fᵀ λ`.
+    fn velocity_increment(&mut self, h: f64, lambda: &Vec12) {
+        self.work.copy_from(&self.force);
+        self.work *= h;
+        if self.settings.feet_fixed {
+            self.work.gemv(1.0, &self.z, lambda, 1.0);
+        }
+        solve_l(&self.data.mass_matrix, &self.parent_dof, &self.topo, self.work.as_mut_slice());
+    }
+
+    fn check_state(&self) -> Result<(), PlantError> {
+        if let Some(i) = self.v.iter().position(|x| !x.is_finite()) {
+            let what = if i < 6 { "base twist".to_string() } else { format!("joint `{}`", self.model.joint_names()[i - 6]) };
+            return Err(PlantError::Diverged { t: self.t, quantity: format!("non-finite velocity of {what}") });
+        }
+        let b = &self.q.base;
+        if !(b.translation.vector.iter().all(|x| x.is_finite()) && b.rotation.coords.iter().all(|x| x.is_finite())) {
+            return Err(PlantError::Diverged { t: self.t, quantity: "non-finite base pose".into() });
+        }
+        if self.settings.feet_fixed {
+            for (s, name) in SOLE_FRAMES.iter().enumerate() {
+                let d = self.sole_drift(s);
+                if d.is_nan() || d > self.settings.foot_drift_limit {
+                    return Err(PlantError::Diverged {
+                        t: self.t,
+                        quantity: format!(
+                            "sole `{name}` moved {:.3} mm from its initial pose (simulation.foot_drift_limit = {} mm)",
+                            d * 1e3,
+                            self.settings.foot_drift_limit * 1e3
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn sole_drift(&self, s: usize) -> f64 {
+        let p = self.data.frame_pose[self.soles[s].index()].translation.vector;
+        (p - self.sole_pose0[s].translation.vector).norm()
+    }
+}
+
+impl Plant for ExactPlant {
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self, q: &mut Configuration, v: &mut DVector<f64>) {
+        assert!(
+            q.joints.len() == self.q.joints.len() && v.len() == self.v.len(),
+            "ExactPlant::state: buffers must have {} joints and {} velocities",
+            self.q.joints.len(),
+            self.v.len()
+        );
+        q.base = self.q.base;
+        q.joints.copy_from(&self.q.joints);
+        v.copy_from(&self.v);
+    }
+
+    fn hand_push_force(&self) -> Vector3<f64> {
+        Vector3::new(self.push, 0.0, 0.0)
+    }
+
+    fn foot_wrenches(&self) -> [Vector6<f64>; 2] {
+        self.foot_wrench
+    }
+
+    fn foot_drift(&self) -> f64 {
+        if !self.settings.feet_fixed {
+            return 0.0;
+        }
+        self.sole_drift(0).max(self.sole_drift(1))
+    }
+
+    fn wall_face_x(&self) -> f64 {
+        self.face_x
+    }
+
+    fn step(&mut self, tau: &DVector<f64>) -> Result<(), PlantError> {
+        let n = self.model.n_joints();
+        if tau.len() != n {
+            return Err(PlantError::Torque(format!("{} entries given, the model has {n} joints", tau.len())));
+        }
+        if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
+            return Err(PlantError::Torque(format!("τ[{k}] (joint `{}`) = {}", self.model.joint_names()[k], tau[k])));
+        }
+        let h = self.settings.dt / self.settings.substeps as f64;
+        for _ in 0..self.settings.substeps {
+            self.substep(tau, h)?;
+        }
+        self.t += self.settings.dt;
+        self.check_state()?;
+        self.push = self.spring_force_now();
+        Ok(())
+    }
+}
+
+/// The root integration of Rapier's multibody: its free root is a rigid body whose frame is at
+/// the waist CoM (see `plant/rapier`), so the CoM moves with its own velocity and the waist
+/// origin follows the rotation: `r_c += (v_B + ω × R c_B) h`, `R ← exp(ω h) R`,
+/// `r_B = r_c − R c_B`; joints `θ += θ̇ h`, with the velocity `v + dv`.
+fn integrate(q: &mut Configuration, v: &DVector<f64>, dv: &DVector<f64>, waist_com: &Vector3<f64>, h: f64) {
+    let at = |i: usize| v[i] + dv[i];
+    let vb = Vector3::new(at(0), at(1), at(2));
+    let w = Vector3::new(at(3), at(4), at(5));
+    let r = q.base.rotation * waist_com;
+    let com = q.base.translation.vector + r + (vb + w.cross(&r)) * h;
+    let rot = UnitQuaternion::new_normalize(*(UnitQuaternion::from_scaled_axis(w * h) * q.base.rotation).quaternion());
+    q.base.translation.vector = com - rot * waist_com;
+    q.base.rotation = rot;
+    for (k, th) in q.joints.iter_mut().enumerate() {
+        *th += at(6 + k) * h;
+    }
+}
+
+/// The expanded DOF tree: the base's six DOFs form a chain (0 ← 1 ← … ← 5), a joint DOF's
+/// parent is its parent body's DOF (DOF 5 for the waist). Returns the parent of each DOF and the
+/// DOFs in a topological order (bodies are stored parents first).
+fn dof_tree(model: &Model) -> (Vec<usize>, Vec<usize>) {
+    let nv = model.nv();
+    let mut parent = vec![ROOT; nv];
+    let mut topo = Vec::with_capacity(nv);
+    for i in 0..6 {
+        parent[i] = if i == 0 { ROOT } else { i - 1 };
+        topo.push(i);
+    }
+    let col = |b: usize| model.bodies()[b].dof.map_or(5, |d| 6 + d.index());
+    for (b, body) in model.bodies().iter().enumerate().skip(1) {
+        let p = body.parent.expect("non-root body has a parent").index();
+        parent[col(b)] = col(p);
+        topo.push(col(b));
+    }
+    (parent, topo)
+}
+
+/// In-place `M = LᵀL` with the tree's sparsity (Featherstone, RBDA §6.5): `L[k, i]` is written
+/// at `(k, i)` for `i = k` and every ancestor `i` of `k`; other entries are left as they were.
+/// Processing the DOFs from the leaves up makes no fill. `false` on a non-positive pivot.
+fn ltl_factor(h: &mut DMatrix<f64>, parent: &[usize], topo: &[usize]) -> bool {
+    for &k in topo.iter().rev() {
+        let d = h[(k, k)];
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let a = d.sqrt();
+        h[(k, k)] = a;
+        let mut i = parent[k];
+        while i != ROOT {
+            h[(k, i)] /= a;
+            i = parent[i];
+        }
+        let mut i = parent[k];
+        while i != ROOT {
+            let hki = h[(k, i)];
+            let mut j = i;
+            while j != ROOT {
+                h[(i, j)] -= hki * h[(k, j)];
+                j = parent[j];
+            }
+            i = parent[i];
+        }
+    }
+    true
+}
+
+/// Solves `Lᵀ y = b` in place (`b` becomes `y`), leaves first.
+fn solve_lt(l: &DMatrix<f64>, parent: &[usize], topo: &[usize], b: &mut [f64]) {
+    for &i in topo.iter().rev() {
+        let y = b[i] / l[(i, i)];
+        b[i] = y;
+        if y == 0.0 {
+            continue;
+        }
+        let mut j = parent[i];
+        while j != ROOT {
+            b[j] -= l[(i, j)] * y;
+            j = parent[j];
+        }
+    }
+}
+
+/// Solves `L x = y` in place (`y` becomes `x`), root first.
+fn solve_l(l: &DMatrix<f64>, parent: &[usize], topo: &[usize], y: &mut [f64]) {
+    for &i in topo {
+        let mut s = y[i];
+        let mut j = parent[i];
+        while j != ROOT {
+            s -= l[(i, j)] * y[j];
+            j = parent[j];
+        }
+        y[i] = s / l[(i, i)];
+    }
+}
+
+fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
+    let bad = |key, value: f64, allowed| Err(PlantError::Setting { key, value, allowed });
+    if !(s.dt.is_finite() && s.dt > 0.0) {
+        return bad("simulation.dt", s.dt, "a finite step > 0 s");
+    }
+    if s.substeps == 0 {
+        return bad("simulation.substeps", 0.0, "an integer ≥ 1");
+    }
+    if !s.gravity.is_finite() {
+        return bad("simulation.gravity", s.gravity, "a finite value, m/s²");
+    }
+    if !(s.foot_drift_limit.is_finite() && s.foot_drift_limit > 0.0) {
+        return bad("simulation.foot_drift_limit", s.foot_drift_limit, "a finite distance > 0 m");
+    }
+    if !(s.joint_damper_kd.is_finite() && s.joint_damper_kd >= 0.0) {
+        return bad("controller.k_d", s.joint_damper_kd, "a finite gain ≥ 0 1/s");
+    }
+    let w = &s.wall;
+    if w.enabled {
+        if w.model != WallModel::Spring {
+            return Err(PlantError::Unsupported {
+                engine: "exact",
+                key: "wall.model",
+                value: "\"rapier-contact\"".into(),
+                allowed: "\"spring\" (a contact needs a collision engine: use simulation.engine = \"rapier\")",
+            });
+        }
+        if !w.offset.is_finite() {
+            return bad("wall.offset", w.offset, "a finite distance, m");
+        }
+        if !(w.stiffness.is_finite() && w.stiffness >= 0.0) {
+            return bad("wall.stiffness", w.stiffness, "a finite stiffness ≥ 0 N/m");
+        }
+        if !(w.damping.is_finite() && w.damping >= 0.0) {
+            return bad("wall.damping", w.damping, "a finite damping ≥ 0 N·s/m");
+        }
+    }
+    Ok(())
+}
+
+/// Per joint `2 I_eff,j / (dt M_jj)` at the initial state, with `1 / I_eff,j` the joint's
+/// diagonal entry of `M⁻¹` projected on the foot welds (see
+/// [`super::RapierPlant::max_stable_joint_damper`] for the derivation). Construction only.
+fn damper_limits(model: &Model, data: &Data, settings: &PlantSettings, soles: &[FrameId; 2]) -> Vec<f64> {
+    let nv = model.nv();
+    let mut data = data.clone();
+    rns_control::mass_matrix(model, &mut data);
+    let m = &data.mass_matrix;
+    let Some(minv) = m.clone().cholesky().map(|c| c.inverse()) else {
+        return vec![f64::NAN; model.n_joints()];
+    };
+    let p = if settings.feet_fixed {
+        let mut j = DMatrix::zeros(NC, nv);
+        let mut jf = Matrix6xX::zeros(nv);
+        for (i, f) in soles.iter().enumerate() {
+            rns_control::frame_jacobian(model, &data, *f, &mut jf);
+            j.view_mut((6 * i, 0), (6, nv)).copy_from(&jf);
+        }
+        let mj = &minv * j.transpose();
+        match (&j * &mj).cholesky() {
+            Some(c) => &minv - &mj * c.solve(&mj.transpose()),
+            None => minv,
+        }
+    } else {
+        minv
+    };
+    (0..model.n_joints())
+        .map(|k| {
+            let c = 6 + k;
+            let rho = m[(c, c)] * p[(c, c)];
+            if rho > 0.0 {
+                2.0 / (settings.dt * rho)
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hoap2() -> Model {
+        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap()
+    }
+
+    fn random_state(model: &Model, seed: u64) -> (Configuration, DVector<f64>) {
+        // A small deterministic LCG: the unit tests need no rand dependency.
+        let mut s = seed;
+        let mut r = move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut q = Configuration::neutral(model);
+        for (k, th) in q.joints.iter_mut().enumerate() {
+            let (lo, hi) = model.joint_limits()[k];
+            *th = 0.5 * (lo + hi) + 0.4 * (hi - lo) * 0.5 * r();
+        }
+        q.base = Isometry3::new(Vector3::new(r(), r(), r()) * 0.1, Vector3::new(r(), r(), r()) * 0.5);
+        let v = DVector::from_fn(model.nv(), |_, _| r());
+        (q, v)
+    }
+
+    /// The sparse LᵀL reproduces M, and the two triangular solves invert it, at random states.
+    #[test]
+    fn ltl_factorisation_inverts_the_mass_matrix() {
+        let model = hoap2();
+        let (parent, topo) = dof_tree(&model);
+        let nv = model.nv();
+        for seed in 1..4 {
+            let (q, v) = random_state(&model, seed);
+            let mut data = Data::new(&model);
+            rns_control::update_all(&model, &mut data, &q, &v);
+            let m = data.mass_matrix.clone();
+            let mut l = m.clone();
+            assert!(ltl_factor(&mut l, &parent, &topo));
+            // Keep only the factor's entries: (k, k) and (k, ancestor of k).
+            let mut lf = DMatrix::zeros(nv, nv);
+            for k in 0..nv {
+                lf[(k, k)] = l[(k, k)];
+                let mut i = parent[k];
+                while i != ROOT {
+                    lf[(k, i)] = l[(k, i)];
+                    i = parent[i];
+                }
+            }
+            let err = (lf.transpose() * &lf - &m).amax() / m.amax();
+            assert!(err < 1e-14, "LᵀL − M: {err:e}");
+            let b = DVector::from_fn(nv, |i, _| (i as f64 * 0.7).sin());
+            let mut x = b.clone();
+            solve_lt(&l, &parent, &topo, x.as_mut_slice());
+            solve_l(&l, &parent, &topo, x.as_mut_slice());
+            let res = (&m * &x - &b).amax();
+            assert!(res < 1e-10, "M x − b: {res:e}");
+        }
+    }
+
+    #[test]
+    fn weld_bias_rate_is_rapiers() {
+        // Rapier's own formula on its own defaults.
+        let s = rapier3d_f64::dynamics::SpringCoefficients::<f64>::joint_defaults();
+        assert_eq!(s.natural_frequency, WELD_NATURAL_FREQUENCY_HZ, "Rapier changed its joint softness");
+        assert_eq!(s.damping_ratio, WELD_DAMPING_RATIO, "Rapier changed its joint damping ratio");
+        for h in [1e-3, 2.5e-4, 1e-2] {
+            let (a, b) = (weld_bias_rate(h), s.erp_inv_dt(h));
+            assert!((a - b).abs() <= 1e-12 * b, "h = {h}: {a} vs {b}");
+        }
+        assert!((weld_bias_rate(1e-3) * 1e-3 - 0.99968).abs() < 1e-5);
+    }
+}
