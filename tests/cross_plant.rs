@@ -1,8 +1,9 @@
 //! Cross-plant agreement: the shipped scenario on the Rapier plant and on the exact plant
 //! (`simulation.engine = "exact"`, rns-control's own dynamics with ideal welds), run side by side
 //! with one controller each. They must agree on every peak of Fig. 2 and its time, on the final
-//! errors, and on the joint torques over the whole run. A Rapier upgrade that silently changes
-//! the multibody dynamics, the weld impulses or the integrator fails here.
+//! errors, on the joint torques over the whole run and on the ground's wrench on each sole. A
+//! Rapier upgrade that silently changes the multibody dynamics, the weld impulses (or how they
+//! are reported) or the integrator fails here.
 //!
 //! What the two plants share and where they differ is in `crates/sandbox/src/plant/exact.rs`;
 //! the README ("The exact plant") quotes the numbers this test prints
@@ -51,8 +52,9 @@ impl Trace {
         Trace { name, setup, peaks: vec![Peak::default(); 4 + n], finals: vec![0.0; 4 + n] }
     }
 
-    /// One closed-loop step at `t`: returns τ^ref (the plant is stepped unless `last`).
-    fn step(&mut self, t: f64, last: bool) -> nalgebra::DVector<f64> {
+    /// One closed-loop step at `t`: returns τ^ref and the foot wrenches of the step before
+    /// (the plant is stepped unless `last`).
+    fn step(&mut self, t: f64, last: bool) -> (nalgebra::DVector<f64>, [nalgebra::Vector6<f64>; 2]) {
         let s = &mut self.setup;
         s.plant.state(&mut s.q, &mut s.v);
         let push = s.plant.hand_push_force();
@@ -72,10 +74,11 @@ impl Trace {
             self.finals[k] = x;
         }
         let tau = r.tau_ref.clone();
+        let feet = s.plant.foot_wrenches();
         if !last {
             s.plant.step(&tau).unwrap_or_else(|e| panic!("{}: {e}", self.name));
         }
-        tau
+        (tau, feet)
     }
 }
 
@@ -91,17 +94,35 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
     let steps = (rapier_config.simulation.duration / dt).round() as usize;
     let joint_names = a.setup.model.joint_names().to_vec();
 
-    // Joint torques, step by step: the largest difference and where.
+    // Joint torques, step by step: the largest difference and where, over the run and after the
+    // start (see below); the ground's wrench on each sole.
     let (mut dtau, mut dtau_t, mut dtau_joint) = (0.0_f64, 0.0, 0usize);
+    let mut dtau_late = 0.0_f64;
     let mut tau_max = 0.0_f64;
+    let (mut df, mut dn, mut df_late, mut dn_late) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
     for step in 0..=steps {
         let t = step as f64 * dt;
-        let ta = a.step(t, step == steps);
-        let tb = b.step(t, step == steps);
+        let (ta, fa) = a.step(t, step == steps);
+        let (tb, fb) = b.step(t, step == steps);
         tau_max = tau_max.max(ta.amax());
         for (j, (x, y)) in ta.iter().zip(tb.iter()).enumerate() {
             if (x - y).abs() > dtau {
                 (dtau, dtau_t, dtau_joint) = ((x - y).abs(), t, j);
+            }
+        }
+        if t >= START_TRANSIENT_S {
+            dtau_late = dtau_late.max((&ta - &tb).amax());
+        }
+        if step > 0 {
+            for s in 0..2 {
+                let d = fa[s] - fb[s];
+                let (f, n) = (d.fixed_rows::<3>(0).norm(), d.fixed_rows::<3>(3).norm());
+                df = df.max(f);
+                dn = dn.max(n);
+                if t >= START_TRANSIENT_S {
+                    df_late = df_late.max(f);
+                    dn_late = dn_late.max(n);
+                }
             }
         }
     }
@@ -141,12 +162,68 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
         }
     }
     eprintln!(
-        "joint torques: max |τ_rapier − τ_exact| = {dtau:.3e} N·m ({} at t = {dtau_t:.3} s); max |τ| = {tau_max:.3} N·m",
+        "joint torques: max |τ_rapier − τ_exact| = {dtau:.3e} N·m ({} at t = {dtau_t:.3} s), {dtau_late:.3e} N·m from \
+         t = {START_TRANSIENT_S} s; max |τ| = {tau_max:.3} N·m",
         joint_names[dtau_joint]
+    );
+    eprintln!(
+        "foot wrenches: max |Δf| = {df:.3e} N, |Δn| = {dn:.3e} N·m; from t = {START_TRANSIENT_S} s: {df_late:.3e} N, {dn_late:.3e} N·m"
     );
 
     assert!(worst_peak.0 < 5e-3, "{}: peaks differ by {:.3} %", name(worst_peak.1), worst_peak.0 * 100.0);
     assert!(worst_time.0 < 5e-3, "{}: peak times differ by {:.3} %", name(worst_time.1), worst_time.0 * 100.0);
     assert!(worst_order.0 < 1.0, "{}: final values differ by more than an order of magnitude", name(worst_order.1));
     assert!(dtau < 1e-3, "joint torques differ by {dtau:.3e} N·m ({} at t = {dtau_t:.3} s)", joint_names[dtau_joint]);
+    // After the first steps (see START_TRANSIENT_S) the torques agree 25x more closely; the
+    // difference left is first order in dt (it halves with dt; measured, see the README).
+    assert!(dtau_late < 1e-4, "joint torques differ by {dtau_late:.3e} N·m after t = {START_TRANSIENT_S} s");
+    // The ground reaction on each sole (≈ 30 N each) as Rapier reports it (decoded weld
+    // impulses) against the exact constraint force: this is what an upgrade that changes the
+    // reported impulses breaks.
+    assert!(df_late < 1e-3, "foot forces differ by {df_late:.3e} N after t = {START_TRANSIENT_S} s");
+    assert!(dn_late < 1e-4, "foot moments differ by {dn_late:.3e} N·m after t = {START_TRANSIENT_S} s");
+}
+
+/// Rapier's weld rows start every step from zero impulse (joint warm starting is off) and its
+/// `solver_iterations` = 4 Gauss–Seidel sweeps do not converge on the first step, when the
+/// whole weight comes onto the welds at once: the soles sink 0.36 µm and the joints pick up up
+/// to 2e-3 rad/s that the exact plant does not have, and the controller's damper answers with
+/// up to 9.5e-4 N·m. With 50 sweeps the first-step torques agree to 1e-13 N·m (measured). The
+/// transient is over within a few steps.
+const START_TRANSIENT_S: f64 = 0.01;
+
+/// `sandbox sweep --vary simulation.engine=rapier,exact` runs both plants (the value is applied
+/// like a `--set`), and a combination the exact plant cannot simulate is refused before anything
+/// runs, naming the key.
+#[test]
+fn a_sweep_can_vary_the_engine() {
+    use sandbox::config::parse_set_arg;
+    use sandbox::sweep::{build_variants, parse_vary, sweep, SweepOptions, DEFAULT_METRIC};
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cross_plant_sweep");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut opts = SweepOptions {
+        config_path: Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/sandbox.toml"),
+        sets: vec![parse_set_arg("simulation.duration=1").unwrap()],
+        out: Some(dir.clone()),
+        vary: vec![parse_vary("simulation.engine=rapier,exact").unwrap()],
+        jobs: Some(2),
+        metric: DEFAULT_METRIC.into(),
+        quiet: true,
+    };
+    sweep(&opts).expect("the sweep runs");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap_or_else(|| panic!("no column {name}: {csv}"));
+    let (engine, status, rms) = (col("simulation.engine"), col("status"), col(DEFAULT_METRIC));
+    assert_eq!((rows[1][engine], rows[1][status]), ("rapier", "ok"), "{csv}");
+    assert_eq!((rows[2][engine], rows[2][status]), ("exact", "ok"), "{csv}");
+    let (a, b): (f64, f64) = (rows[1][rms].parse().unwrap(), rows[2][rms].parse().unwrap());
+    assert!(a > 0.0 && (a - b).abs() < 5e-3 * a, "{DEFAULT_METRIC}: rapier {a}, exact {b}");
+    let used = std::fs::read_to_string(dir.join("sweep/variant_001/config_used.toml")).unwrap();
+    assert!(used.contains("engine = \"exact\""), "{used}");
+
+    opts.sets.push(parse_set_arg("wall.model=rapier-contact").unwrap());
+    let e = build_variants(&opts, &dir).err().expect("the exact plant has no contact wall").to_string();
+    assert!(e.contains("wall.model = \"rapier-contact\" is not supported by simulation.engine = \"exact\""), "{e}");
 }

@@ -81,3 +81,24 @@ fn config_used_reproduces_the_run() {
     assert_eq!(std::fs::read(a.join("timeseries.csv")).unwrap(), std::fs::read(b.join("timeseries.csv")).unwrap());
     assert_eq!(s1.final_com_error_mm, s2.final_com_error_mm);
 }
+
+/// The same outcome on the exact plant (`simulation.engine = "exact"`: rns-control's own
+/// dynamics with ideal welds, no Rapier).
+#[test]
+fn exact_engine_reproduces_the_papers_outcome() {
+    let mut c = shipped();
+    c.simulation.engine = sandbox::config::Engine::Exact;
+    let dir = out_dir("paper_outcome_exact");
+    let s = run_to(&c, &dir, false);
+    assert_eq!(s.steps, 12001);
+    assert!(s.peak_hand_position_error_mm > 1.0, "{}", s.peak_hand_position_error_mm);
+    assert!(s.peak_hand_force_error_n > 0.01, "{}", s.peak_hand_force_error_n);
+    assert!(s.peak_com_error_mm > 0.1, "{}", s.peak_com_error_mm);
+    assert!(s.final_hand_position_error_mm < 1.0, "{}", s.final_hand_position_error_mm);
+    assert!(s.final_hand_force_error_n < 0.05, "{}", s.final_hand_force_error_n);
+    assert!(s.final_com_error_mm < 1.0, "{}", s.final_com_error_mm);
+    assert!(s.max_joint_speed_last_second_rad_s < 1e-2, "{}", s.max_joint_speed_last_second_rad_s);
+    // Ideal welds: the soles stay put to the second-order drift of the velocity-level weld.
+    assert!(s.max_foot_drift_mm < 1e-3, "{}", s.max_foot_drift_mm);
+    assert_eq!(s.joint_limit_violations, 0);
+}
