@@ -43,7 +43,8 @@ struct Trace {
     finals: Vec<f64>,
 }
 
-const PANELS: [&str; 4] = ["(a) hand position error [mm]", "(b) hand force error [N]", "(c) CoM error [mm]", "(d) |l_c| [kg m²/s]"];
+const PANELS: [&str; 4] =
+    ["(a) hand position error [mm]", "(b) hand force error [N]", "(c) CoM error [mm]", "(d) |l_c| [kg m²/s]"];
 
 impl Trace {
     fn new(name: &'static str, config: &SandboxConfig) -> Self {
@@ -60,7 +61,12 @@ impl Trace {
         let push = s.plant.hand_push_force();
         let r = s
             .controller
-            .step(&s.model, &mut s.data, t, &MeasuredState { q: &s.q, v: &s.v, hand_push_force: [push, Vector3::zeros()] })
+            .step(
+                &s.model,
+                &mut s.data,
+                t,
+                &MeasuredState { q: &s.q, v: &s.v, hand_push_force: [push, Vector3::zeros()] },
+            )
             .expect("controller step");
         let mut values = vec![
             r.hand_position_error[0].norm() * 1e3,
@@ -127,9 +133,13 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
         }
     }
 
-    let name = |k: usize| if k < 4 { PANELS[k].to_string() } else { format!("|dθ/dt| {} [rad/s]", joint_names[k - 4]) };
+    let name =
+        |k: usize| if k < 4 { PANELS[k].to_string() } else { format!("|dθ/dt| {} [rad/s]", joint_names[k - 4]) };
     let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(y.abs());
-    eprintln!("{:<34} {:>12} {:>8} {:>12} {:>8} {:>9} {:>9}", "channel", "rapier peak", "t [s]", "exact peak", "t [s]", "Δpeak", "Δt");
+    eprintln!(
+        "{:<34} {:>12} {:>8} {:>12} {:>8} {:>9} {:>9}",
+        "channel", "rapier peak", "t [s]", "exact peak", "t [s]", "Δpeak", "Δt"
+    );
     let (mut worst_peak, mut worst_time) = ((0.0_f64, 0usize), (0.0_f64, 0usize));
     for k in 0..a.peaks.len() {
         let (p, q) = (a.peaks[k], b.peaks[k]);
@@ -224,6 +234,6 @@ fn a_sweep_can_vary_the_engine() {
     assert!(used.contains("engine = \"exact\""), "{used}");
 
     opts.sets.push(parse_set_arg("wall.model=rapier-contact").unwrap());
-    let e = build_variants(&opts, &dir).err().expect("the exact plant has no contact wall").to_string();
+    let e = build_variants(&opts, &dir).expect_err("the exact plant has no contact wall").to_string();
     assert!(e.contains("wall.model = \"rapier-contact\" is not supported by simulation.engine = \"exact\""), "{e}");
 }

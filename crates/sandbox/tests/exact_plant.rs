@@ -83,8 +83,8 @@ fn one_step_is_the_equation_of_motion_with_ideal_welds() {
 /// motion, no drift, and the two soles carry exactly the weight with balanced moments.
 #[test]
 fn standing_still_the_welds_carry_the_weight() {
-    let mut config = load_config(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/sandbox.toml"), &[])
-        .unwrap();
+    let mut config =
+        load_config(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/sandbox.toml"), &[]).unwrap();
     config.simulation.engine = Engine::Exact;
     let mut s = setup(&config).unwrap();
     let state = MeasuredState { q: &s.q, v: &s.v, hand_push_force: [Vector3::zeros(); 2] };
@@ -143,7 +143,10 @@ fn free_flight_conserves_momentum_to_first_order() {
     for (a, b, what) in [(e1.0, e2.0, "linear momentum"), (e1.1, e2.1, "angular momentum about the CoM")] {
         assert!(a < 1e-3, "{what}: relative drift {a:.3e} over 0.5 s");
         let order = a / b;
-        assert!((1.7..2.3).contains(&order), "{what}: drift {a:.3e} at dt = 1 ms, {b:.3e} at 0.5 ms (ratio {order:.2})");
+        assert!(
+            (1.7..2.3).contains(&order),
+            "{what}: drift {a:.3e} at dt = 1 ms, {b:.3e} at 0.5 ms (ratio {order:.2})"
+        );
     }
 }
 
@@ -168,7 +171,9 @@ fn it_refuses_what_it_cannot_simulate_and_bad_inputs() {
         assert!((a - b).abs() <= 1e-9 * b, "joint {k}: {a} vs {b}");
     }
     let k_d = 1.01 * exact.max_stable_joint_damper();
-    let e = ExactPlant::new(&model, &q0, &PlantSettings { joint_damper_kd: k_d, ..PlantSettings::default() }).err().unwrap();
+    let e = ExactPlant::new(&model, &q0, &PlantSettings { joint_damper_kd: k_d, ..PlantSettings::default() })
+        .err()
+        .unwrap();
     assert!(matches!(e, PlantError::UnstableDamping { .. }), "{e}");
 
     let mut plant = ExactPlant::new(&model, &q0, &PlantSettings::default()).unwrap();

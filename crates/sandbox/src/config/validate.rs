@@ -273,18 +273,19 @@ impl SandboxConfig {
     /// What the chosen plant can simulate (`simulation.engine`). The exact plant has ideal
     /// welds at both soles and the virtual spring wall, and no collision engine.
     fn validate_engine(&self) -> Check {
-        if self.simulation.engine == Engine::Exact {
-            if self.wall.model != WallModel::Spring {
-                return Err(ConfigError::invalid(
-                    "wall.model",
-                    "\"rapier-contact\"",
-                    "is not supported by simulation.engine = \"exact\" (it has no collision engine); \
-                     allowed with it: \"spring\", or use simulation.engine = \"rapier\"",
-                ));
-            }
-            // Foot models: the exact plant welds both soles. A foot model other than the weld
-            // (e.g. a contact) is refused here, naming its key, with the same wording.
+        if self.simulation.engine != Engine::Exact {
+            return Ok(());
         }
+        if self.wall.model != WallModel::Spring {
+            return Err(ConfigError::invalid(
+                "wall.model",
+                "\"rapier-contact\"",
+                "is not supported by simulation.engine = \"exact\" (it has no collision engine); \
+                 allowed with it: \"spring\", or use simulation.engine = \"rapier\"",
+            ));
+        }
+        // Foot models: the exact plant welds both soles. A foot model other than the weld
+        // (e.g. a contact) is refused here, naming its key, with the same wording.
         Ok(())
     }
 

@@ -32,37 +32,61 @@
 //! `ν_b = ν_free + M⁻¹ J_Fᵀ Λ₁`, `ν⁺ = ν_free + M⁻¹ J_Fᵀ Λ`. The foot wrenches are `Λ / h`
 //! (world `[f; n]` at each sole origin: `J_F`'s rows are `[v; ω]` of the sole origin).
 //!
-//! What differs from Rapier, on purpose or because Rapier is not exact:
-//! - **Exact weld rows**: Rapier's 4 Gauss–Seidel sweeps over the 12 coupled rows do not fully
-//!   converge; the remainder shows as a sole drift of ~1e-7 m that its position bias removes the
-//!   next step. Here the rows hold to rounding.
+//! What differs from Rapier, on purpose or because Rapier is not exact (measured by
+//! `tests/cross_plant.rs`, numbers in the README, "The exact plant"):
+//! - **Exact weld rows**: Rapier's `solver_iterations` = 4 Gauss–Seidel sweeps over the 12
+//!   coupled rows, from zero impulse every step, do not converge. On the first step, when the
+//!   whole weight comes onto the welds, the soles sink 0.36 µm and the joints pick up up to
+//!   2e-3 rad/s (the controller's damper answers with up to 9.5e-4 N·m); afterwards a sole
+//!   drift of ~4e-7 m persists, removed each step by the bias and re-made by the sweeps. With
+//!   50 sweeps the first-step torques of the two plants agree to 1e-13 N·m. Here the rows hold
+//!   to rounding.
 //! - **Explicit velocity-product terms**: Rapier integrates the Coriolis and gyroscopic terms
-//!   semi-implicitly (its free velocity solves with `M + h ∂(Cν)/∂ν`, and falls back to
-//!   explicit when that injects energy); here `C(q, ν)` is evaluated at the start of the step.
-//!   The two differ by `O(h² |ν| |ν̇_free|)` per step.
+//!   semi-implicitly (its free velocity solves with `M + h ∂(Cν)/∂ν`, falling back to explicit
+//!   when that injects energy); here `C(q, ν)` is taken at the start of the step. The two differ
+//!   by `O(h² |ν| |ν̇_free|)` per step; doing Rapier's update here (two more RNEA passes per
+//!   step) changed the cross-plant differences by less than 0.2 %, so it is not done.
+//! - With Rapier's sweeps converged, what is left differs at `O(h²)` per step (the one-step
+//!   velocity difference from one state falls 4× when `h` halves) and so at `O(h)` over a run:
+//!   two first-order integrators of the same dynamics. Rapier's velocity lives at the waist CoM
+//!   and is read back at the new pose (an `O(h)` one-step difference that does not accumulate);
+//!   neither that, nor the relax pass, nor the sweeps, nor the semi-implicit terms account for
+//!   the rest, whose source is not pinned down.
 //! - **The wall force** is `J_Hᵀ f` at the current configuration of each substep; Rapier keeps
 //!   the force and its moment about the hand body's CoM from the start of the step (identical
 //!   with one substep, the shipped setting).
 //! - `solver_iterations` has no meaning here and is ignored; `substeps` is honoured.
+//! - **Nothing is shared with the controller**: the controller's `M` is its *model* of the
+//!   robot, the plant's `M` the robot itself. They coincide today (same URDF, exact sensing), but
+//!   a model-error or sensor layer between them would make a shared `M` silently wrong, so the
+//!   plant computes its own kinematics and dynamics (about 40 % of its step). Within the plant
+//!   nothing is computed twice: the end-of-step kinematics (for the wall push and the drift
+//!   check) are the next step's, and one factorisation serves the free velocity, both weld
+//!   passes and the foot wrenches.
 //!
 //! # The solve
-//! `M = LᵀL` is factorised in place with the tree's sparsity (Featherstone, *Rigid Body
-//! Dynamics Algorithms*, §6.5, "LTL"): with the base's six DOFs a chain and every joint DOF a
-//! child of its parent body's DOF, processing the DOFs from the leaves to the root produces no
-//! fill, so `L` has nonzeros only at (DOF, ancestor DOF). Then
-//! `u = L⁻ᵀ τ_gen`, `Z = L⁻ᵀ J_Fᵀ` (12 sparse columns), `A = J_F M⁻¹ J_Fᵀ = ZᵀZ` (12 × 12,
-//! Cholesky on the stack), `J_F ν_free = J_F ν + h Zᵀu`, and each velocity is one sparse
-//! solve `ν + L⁻¹ (h u + Z Λ)`. Nothing allocates after [`ExactPlant::new`].
+//! `M = LᵀL` is factorised with the tree's sparsity (Featherstone, *Rigid Body Dynamics
+//! Algorithms*, §6.5, "LTL"; module `tree_factor`): with the base's six DOFs a chain and every
+//! joint DOF a child of its parent body's DOF, processing the DOFs from the leaves to the root
+//! produces no fill, so `L` has entries only at (DOF, ancestor DOF): 203 for HOAP-2's 26 DOFs.
+//! Then `u = L⁻ᵀ τ_gen`; `Z = L⁻ᵀ J_Fᵀ`, whose columns for a sole live on the path from the
+//! sole to the root only (12 of 26 entries, solved on that path); the Schur complement
+//! `A = J_F M⁻¹ J_Fᵀ = ZᵀZ` (12 × 12: each sole's block over its path, the coupling over the
+//! shared base DOFs; Cholesky on the stack); `J_F ν_free = J_F ν + h Zᵀu`; and each velocity is
+//! one sparse solve `ν + L⁻¹ (h u + Z Λ)`. Nothing allocates after [`ExactPlant::new`].
 //!
 //! # Drift stabilisation
 //! The velocity-level weld holds `J_F(q) ν⁺ = 0` at the start-of-step Jacobian, so the soles
 //! move by `O(h² |ν|²)` per step; the bias `β e` (≈ `e / h`, as in Rapier) removes that error
 //! at the next step, so the drift stays at that second-order level and never accumulates.
 
+mod tree_factor;
+
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 use rns_control::{Configuration, Data, FrameId, Model};
 
 use super::{spring_push, Plant, PlantError, PlantSettings, WallModel, HAND_FRAME, SOLE_FRAMES};
+use tree_factor::{TreeFactor, ROOT};
 
 /// Rapier 0.36's default joint softness (`SpringCoefficients::joint_defaults`): natural
 /// frequency, Hz. Written here rather than read from Rapier so that a Rapier upgrade that changes
@@ -81,8 +105,6 @@ pub fn weld_bias_rate(h: f64) -> f64 {
 
 /// Rows of the two welds (6 per sole).
 const NC: usize = 12;
-/// No parent DOF.
-const ROOT: usize = usize::MAX;
 
 type Mat12 = SMatrix<f64, NC, NC>;
 type Vec12 = SVector<f64, NC>;
@@ -109,10 +131,12 @@ pub struct ExactPlant {
     /// Waist CoM in the waist frame: the root point Rapier integrates.
     waist_com: Vector3<f64>,
 
-    /// Parent DOF of every DOF in the expanded tree (`ROOT` for DOF 0).
-    parent_dof: Vec<usize>,
-    /// DOFs in topological order (every DOF after its parent).
-    topo: Vec<usize>,
+    /// `M = LᵀL` with the tree's sparsity.
+    factor: TreeFactor,
+    /// Per sole: the DOF of its body, whose path to the root carries the sole's Jacobian.
+    sole_dof: [usize; 2],
+    /// Number of DOFs the two soles' paths share (the base, and any common trunk).
+    shared_dofs: usize,
 
     // Workspaces.
     /// Generalized force, then `u = L⁻ᵀ τ_gen`.
@@ -121,8 +145,9 @@ pub struct ExactPlant {
     work: DVector<f64>,
     /// One frame Jacobian.
     jac: Matrix6xX<f64>,
-    /// `J_Fᵀ`, then `Z = L⁻ᵀ J_Fᵀ` (nv × 12).
-    z: DMatrix<f64>,
+    /// Per sole, `J_sᵀ` then `Z_s = L⁻ᵀ J_sᵀ` on the sole's path (6 columns of the path's
+    /// length; zero off the path).
+    z: [Vec<f64>; 2],
     /// `J_F ν` and the pose errors `e` of the welds.
     weld_velocity: Vec12,
     weld_error: Vec12,
@@ -158,22 +183,37 @@ impl ExactPlant {
             return Err(PlantError::Configuration("the base pose is not finite".into()));
         }
         let frame = |name: &'static str, why: &'static str| {
-            model.frame_id(name).ok_or_else(|| PlantError::MissingFrame { model: model.source().to_string(), name, why })
+            model.frame_id(name).ok_or_else(|| PlantError::MissingFrame {
+                model: model.source().to_string(),
+                name,
+                why,
+            })
         };
         let hand = frame(HAND_FRAME, "the right hand the wall acts on")?;
-        let soles =
-            [frame(SOLE_FRAMES[0], "the right sole welded to the ground")?, frame(SOLE_FRAMES[1], "the left sole welded to the ground")?];
+        let soles = [
+            frame(SOLE_FRAMES[0], "the right sole welded to the ground")?,
+            frame(SOLE_FRAMES[1], "the left sole welded to the ground")?,
+        ];
 
         let mut model = model.clone();
         model.set_gravity(Vector3::new(0.0, 0.0, -settings.gravity));
         let (parent_dof, topo) = dof_tree(&model);
+        let factor = TreeFactor::new(&parent_dof, &topo);
+        let dof_of = |f: FrameId| model.bodies()[model.frame(f).body.index()].dof.map_or(5, |d| 6 + d.index());
+        let sole_dof = [dof_of(soles[0]), dof_of(soles[1])];
+        let (path0, path1) = (factor.row(sole_dof[0]).0, factor.row(sole_dof[1]).0);
+        let shared_dofs = path0.iter().rev().zip(path1.iter().rev()).take_while(|(a, b)| a == b).count();
+        let z = [vec![0.0; 6 * path0.len()], vec![0.0; 6 * path1.len()]];
 
         let mut data = Data::new(&model);
         let v = DVector::zeros(nv);
         rns_control::forward_kinematics(&model, &mut data, q0, &v);
         let sole_pose0 = [data.frame_pose[soles[0].index()], data.frame_pose[soles[1].index()]];
-        let face_x =
-            if settings.wall.enabled { data.frame_pose[hand.index()].translation.x + settings.wall.offset } else { f64::NAN };
+        let face_x = if settings.wall.enabled {
+            data.frame_pose[hand.index()].translation.x + settings.wall.offset
+        } else {
+            f64::NAN
+        };
 
         let damper_limits = damper_limits(&model, &data, settings, &soles);
         if settings.joint_damper_kd > 0.0 {
@@ -203,12 +243,13 @@ impl ExactPlant {
             push: 0.0,
             foot_wrench: [Vector6::zeros(); 2],
             waist_com,
-            parent_dof,
-            topo,
+            factor,
+            sole_dof,
+            shared_dofs,
             force: DVector::zeros(nv),
             work: DVector::zeros(nv),
             jac: Matrix6xX::zeros(nv),
-            z: DMatrix::zeros(nv, NC),
+            z,
             weld_velocity: Vec12::zeros(),
             weld_error: Vec12::zeros(),
             damper_limits,
@@ -303,16 +344,19 @@ impl ExactPlant {
             }
         }
 
-        // The welds: J_Fᵀ into Z, J_F ν and the pose errors e.
+        // The welds: J_sᵀ on each sole's path, J_F ν and the pose errors e.
         if self.settings.feet_fixed {
             for (s, sole) in self.soles.iter().enumerate() {
                 rns_control::frame_jacobian(model, data, *sole, &mut self.jac);
+                let path = self.factor.row(self.sole_dof[s]).0;
+                let n = path.len();
+                let (jac, v) = (self.jac.as_slice(), self.v.as_slice());
                 for r in 0..6 {
                     let mut jv = 0.0;
-                    for c in 0..nv {
-                        let j = self.jac[(r, c)];
-                        self.z[(c, 6 * s + r)] = j;
-                        jv += j * self.v[c];
+                    for (z, &c) in self.z[s][r * n..(r + 1) * n].iter_mut().zip(path) {
+                        let j = jac[r + 6 * c];
+                        *z = j;
+                        jv += j * v[c];
                     }
                     self.weld_velocity[6 * s + r] = jv;
                 }
@@ -325,37 +369,62 @@ impl ExactPlant {
             }
         }
 
-        let l = &mut data.mass_matrix;
-        if !ltl_factor(l, &self.parent_dof, &self.topo) {
-            return Err(PlantError::Diverged { t: self.t, quantity: "the mass matrix is not positive definite".into() });
+        if !self.factor.factor(&data.mass_matrix) {
+            return Err(PlantError::Diverged {
+                t: self.t,
+                quantity: "the mass matrix is not positive definite".into(),
+            });
         }
-        solve_lt(l, &self.parent_dof, &self.topo, f.as_mut_slice());
+        self.factor.solve_lt(f.as_mut_slice());
 
         if self.settings.feet_fixed {
             let beta = weld_bias_rate(h);
-            for c in 0..NC {
-                solve_lt(l, &self.parent_dof, &self.topo, self.z.column_mut(c).as_mut_slice());
+            let paths = [self.factor.row(self.sole_dof[0]).0, self.factor.row(self.sole_dof[1]).0];
+            let lens = [paths[0].len(), paths[1].len()];
+            for s in 0..2 {
+                for r in 0..6 {
+                    self.factor.solve_lt_path(self.sole_dof[s], &mut self.z[s][r * lens[s]..(r + 1) * lens[s]]);
+                }
             }
-            // A = ZᵀZ, J_F ν_free = J_F ν + h Zᵀ u.
+            // A = ZᵀZ (the two soles' columns overlap on their shared DOFs, the tails of their
+            // paths), J_F ν_free = J_F ν + h Zᵀ u.
             let mut a = Mat12::zeros();
             let mut jv_free = self.weld_velocity;
-            for i in 0..NC {
-                let zi = self.z.column(i);
-                for j in 0..=i {
-                    let d = zi.dot(&self.z.column(j));
-                    a[(i, j)] = d;
-                    a[(j, i)] = d;
+            let shared = self.shared_dofs;
+            for s in 0..2 {
+                let n = lens[s];
+                for r in 0..6 {
+                    let zr = &self.z[s][r * n..(r + 1) * n];
+                    for r2 in 0..=r {
+                        let d: f64 = zr.iter().zip(&self.z[s][r2 * n..(r2 + 1) * n]).map(|(x, y)| x * y).sum();
+                        a[(6 * s + r, 6 * s + r2)] = d;
+                        a[(6 * s + r2, 6 * s + r)] = d;
+                    }
+                    let zu: f64 = zr.iter().zip(paths[s]).map(|(x, &c)| x * f[c]).sum();
+                    jv_free[6 * s + r] += h * zu;
                 }
-                jv_free[i] += h * zi.dot(f);
             }
-            let Some(chol) = a.cholesky() else {
+            let (n0, n1) = (lens[0], lens[1]);
+            for r in 0..6 {
+                let z0 = &self.z[0][r * n0 + n0 - shared..(r + 1) * n0];
+                for r2 in 0..6 {
+                    let z1 = &self.z[1][r2 * n1 + n1 - shared..(r2 + 1) * n1];
+                    let d: f64 = z0.iter().zip(z1).map(|(x, y)| x * y).sum();
+                    a[(r, 6 + r2)] = d;
+                    a[(6 + r2, r)] = d;
+                }
+            }
+            if !cholesky_in_place(&mut a) {
                 return Err(PlantError::Diverged {
                     t: self.t,
                     quantity: "the foot welds are singular (a leg at a kinematic singularity)".into(),
                 });
-            };
-            let lambda = -chol.solve(&jv_free);
-            let lambda_biased = lambda - chol.solve(&(self.weld_error * beta));
+            }
+            let mut lambda = -jv_free;
+            cholesky_solve(&a, &mut lambda);
+            let mut bias = self.weld_error * beta;
+            cholesky_solve(&a, &mut bias);
+            let lambda_biased = lambda - bias;
             // Biased velocity: the positions move with it.
             self.velocity_increment(h, &lambda_biased);
             integrate(&mut self.q, &self.v, &self.work, &self.waist_com, h);
@@ -379,14 +448,25 @@ impl ExactPlant {
         self.work.copy_from(&self.force);
         self.work *= h;
         if self.settings.feet_fixed {
-            self.work.gemv(1.0, &self.z, lambda, 1.0);
+            let work = self.work.as_mut_slice();
+            for s in 0..2 {
+                let path = self.factor.row(self.sole_dof[s]).0;
+                let n = path.len();
+                for r in 0..6 {
+                    let l = lambda[6 * s + r];
+                    for (&c, z) in path.iter().zip(&self.z[s][r * n..(r + 1) * n]) {
+                        work[c] += z * l;
+                    }
+                }
+            }
         }
-        solve_l(&self.data.mass_matrix, &self.parent_dof, &self.topo, self.work.as_mut_slice());
+        self.factor.solve_l(self.work.as_mut_slice());
     }
 
     fn check_state(&self) -> Result<(), PlantError> {
         if let Some(i) = self.v.iter().position(|x| !x.is_finite()) {
-            let what = if i < 6 { "base twist".to_string() } else { format!("joint `{}`", self.model.joint_names()[i - 6]) };
+            let what =
+                if i < 6 { "base twist".to_string() } else { format!("joint `{}`", self.model.joint_names()[i - 6]) };
             return Err(PlantError::Diverged { t: self.t, quantity: format!("non-finite velocity of {what}") });
         }
         let b = &self.q.base;
@@ -510,62 +590,48 @@ fn dof_tree(model: &Model) -> (Vec<usize>, Vec<usize>) {
     (parent, topo)
 }
 
-/// In-place `M = LᵀL` with the tree's sparsity (Featherstone, RBDA §6.5): `L[k, i]` is written
-/// at `(k, i)` for `i = k` and every ancestor `i` of `k`; other entries are left as they were.
-/// Processing the DOFs from the leaves up makes no fill. `false` on a non-positive pivot.
-fn ltl_factor(h: &mut DMatrix<f64>, parent: &[usize], topo: &[usize]) -> bool {
-    for &k in topo.iter().rev() {
-        let d = h[(k, k)];
-        if !(d > 0.0 && d.is_finite()) {
+/// In-place Cholesky `A = L Lᵀ` of the weld Schur complement (lower triangle of `a` becomes
+/// `L`; the strict upper triangle is left as it was). `false` if `A` is not positive definite
+/// (to rounding): a weld row that the other rows and the robot's inertia cannot carry.
+fn cholesky_in_place(a: &mut Mat12) -> bool {
+    let m = a.as_mut_slice();
+    for j in 0..NC {
+        let mut d = m[j + NC * j];
+        for k in 0..j {
+            d -= m[j + NC * k] * m[j + NC * k];
+        }
+        if !(d > 1e-14 * m[j + NC * j].abs().max(f64::MIN_POSITIVE) && d.is_finite()) {
             return false;
         }
-        let a = d.sqrt();
-        h[(k, k)] = a;
-        let mut i = parent[k];
-        while i != ROOT {
-            h[(k, i)] /= a;
-            i = parent[i];
-        }
-        let mut i = parent[k];
-        while i != ROOT {
-            let hki = h[(k, i)];
-            let mut j = i;
-            while j != ROOT {
-                h[(i, j)] -= hki * h[(k, j)];
-                j = parent[j];
+        let d = d.sqrt();
+        m[j + NC * j] = d;
+        for i in j + 1..NC {
+            let mut x = m[i + NC * j];
+            for k in 0..j {
+                x -= m[i + NC * k] * m[j + NC * k];
             }
-            i = parent[i];
+            m[i + NC * j] = x / d;
         }
     }
     true
 }
 
-/// Solves `Lᵀ y = b` in place (`b` becomes `y`), leaves first.
-fn solve_lt(l: &DMatrix<f64>, parent: &[usize], topo: &[usize], b: &mut [f64]) {
-    for &i in topo.iter().rev() {
-        let y = b[i] / l[(i, i)];
-        b[i] = y;
-        if y == 0.0 {
-            continue;
+/// Solves `L Lᵀ x = b` in place with the factor of [`cholesky_in_place`].
+fn cholesky_solve(l: &Mat12, b: &mut Vec12) {
+    let (m, x) = (l.as_slice(), b.as_mut_slice());
+    for i in 0..NC {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= m[i + NC * k] * x[k];
         }
-        let mut j = parent[i];
-        while j != ROOT {
-            b[j] -= l[(i, j)] * y;
-            j = parent[j];
-        }
+        x[i] = s / m[i + NC * i];
     }
-}
-
-/// Solves `L x = y` in place (`y` becomes `x`), root first.
-fn solve_l(l: &DMatrix<f64>, parent: &[usize], topo: &[usize], y: &mut [f64]) {
-    for &i in topo {
-        let mut s = y[i];
-        let mut j = parent[i];
-        while j != ROOT {
-            s -= l[(i, j)] * y[j];
-            j = parent[j];
+    for i in (0..NC).rev() {
+        let mut s = x[i];
+        for k in i + 1..NC {
+            s -= m[k + NC * i] * x[k];
         }
-        y[i] = s / l[(i, i)];
+        x[i] = s / m[i + NC * i];
     }
 }
 
@@ -673,38 +739,72 @@ mod tests {
         (q, v)
     }
 
-    /// The sparse LᵀL reproduces M, and the two triangular solves invert it, at random states.
+    /// The sparse LᵀL reproduces M, the two triangular solves invert it, and the path solve
+    /// equals the full one for a right-hand side on a sole's path, at random states.
     #[test]
-    fn ltl_factorisation_inverts_the_mass_matrix() {
+    fn tree_factorisation_inverts_the_mass_matrix() {
         let model = hoap2();
         let (parent, topo) = dof_tree(&model);
         let nv = model.nv();
+        let mut f = TreeFactor::new(&parent, &topo);
+        assert_eq!(f.nnz(), 203, "HOAP-2: 21 base entries, 2 × 57 legs, 2 × 34 arms");
+        let leaf = 6 + model.joint_index("RLEG6").unwrap().index();
         for seed in 1..4 {
             let (q, v) = random_state(&model, seed);
             let mut data = Data::new(&model);
             rns_control::update_all(&model, &mut data, &q, &v);
             let m = data.mass_matrix.clone();
-            let mut l = m.clone();
-            assert!(ltl_factor(&mut l, &parent, &topo));
-            // Keep only the factor's entries: (k, k) and (k, ancestor of k).
-            let mut lf = DMatrix::zeros(nv, nv);
+            assert!(f.factor(&m));
+            let mut l = DMatrix::zeros(nv, nv);
             for k in 0..nv {
-                lf[(k, k)] = l[(k, k)];
-                let mut i = parent[k];
-                while i != ROOT {
-                    lf[(k, i)] = l[(k, i)];
-                    i = parent[i];
+                let (cols, vals) = f.row(k);
+                for (&c, &x) in cols.iter().zip(vals) {
+                    l[(k, c)] = x;
                 }
             }
-            let err = (lf.transpose() * &lf - &m).amax() / m.amax();
+            let err = (l.transpose() * &l - &m).amax() / m.amax();
             assert!(err < 1e-14, "LᵀL − M: {err:e}");
             let b = DVector::from_fn(nv, |i, _| (i as f64 * 0.7).sin());
             let mut x = b.clone();
-            solve_lt(&l, &parent, &topo, x.as_mut_slice());
-            solve_l(&l, &parent, &topo, x.as_mut_slice());
+            f.solve_lt(x.as_mut_slice());
+            f.solve_l(x.as_mut_slice());
             let res = (&m * &x - &b).amax();
             assert!(res < 1e-10, "M x − b: {res:e}");
+            // A right-hand side on the path of the right sole's body.
+            let path = f.row(leaf).0.to_vec();
+            let mut full = DVector::zeros(nv);
+            let mut packed: Vec<f64> = path.iter().map(|&c| (c as f64).cos()).collect();
+            for (&c, &x) in path.iter().zip(&packed) {
+                full[c] = x;
+            }
+            f.solve_lt(full.as_mut_slice());
+            f.solve_lt_path(leaf, &mut packed);
+            for (k, &c) in path.iter().enumerate() {
+                assert_eq!(full[c], packed[k], "entry {c}");
+            }
+            assert!((0..nv).filter(|c| !path.contains(c)).all(|c| full[c] == 0.0), "zero off the path");
         }
+    }
+
+    /// The stack Cholesky of the weld Schur complement solves like nalgebra's and refuses a
+    /// singular matrix.
+    #[test]
+    fn weld_cholesky_solves_and_detects_singularity() {
+        let b = Mat12::from_fn(|i, j| ((i * 7 + j * 3) as f64).sin());
+        let a = b * b.transpose() + Mat12::identity() * 0.1;
+        let rhs = Vec12::from_fn(|i, _| (i as f64).cos());
+        let mut l = a;
+        assert!(cholesky_in_place(&mut l));
+        let mut x = rhs;
+        cholesky_solve(&l, &mut x);
+        let reference = a.cholesky().unwrap().solve(&rhs);
+        assert!((x - reference).amax() < 1e-12 * reference.amax(), "{x} vs {reference}");
+        // Two equal rows (two welds on one point with one axis twice): rank deficient.
+        let mut j = SMatrix::<f64, NC, 26>::from_fn(|i, k| ((i * 5 + k * 11) as f64).cos());
+        let row = j.row(0).into_owned();
+        j.set_row(6, &row);
+        let mut s = j * j.transpose();
+        assert!(!cholesky_in_place(&mut s), "a singular weld system is refused");
     }
 
     #[test]
