@@ -219,6 +219,7 @@ fn a_sweep_can_vary_the_engine() {
         jobs: Some(2),
         metric: DEFAULT_METRIC.into(),
         quiet: true,
+        yes: false,
     };
     sweep(&opts).expect("the sweep runs");
     let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
