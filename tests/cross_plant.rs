@@ -106,10 +106,21 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
     let mut dtau_late = 0.0_f64;
     let mut tau_max = 0.0_f64;
     let (mut df, mut dn, mut df_late, mut dn_late) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut drift_a, mut drift_b) = (0.0_f64, 0.0_f64);
+    let (mut first_speed, mut first_sink) = (0.0, 0.0);
     for step in 0..=steps {
         let t = step as f64 * dt;
+        if step == 1 {
+            first_sink = a.setup.plant.foot_drift();
+        }
         let (ta, fa) = a.step(t, step == steps);
         let (tb, fb) = b.step(t, step == steps);
+        if step == 1 {
+            // The state after Rapier's first step (read by `a.step` above).
+            first_speed = a.setup.v.rows(6, a.setup.v.len() - 6).amax();
+        }
+        drift_a = drift_a.max(a.setup.plant.foot_drift());
+        drift_b = drift_b.max(b.setup.plant.foot_drift());
         tau_max = tau_max.max(ta.amax());
         for (j, (x, y)) in ta.iter().zip(tb.iter()).enumerate() {
             if (x - y).abs() > dtau {
@@ -179,6 +190,32 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
     eprintln!(
         "foot wrenches: max |Δf| = {df:.3e} N, |Δn| = {dn:.3e} N·m; from t = {START_TRANSIENT_S} s: {df_late:.3e} N, {dn_late:.3e} N·m"
     );
+    eprintln!(
+        "after Rapier's first step: joint speeds up to {first_speed:.3e} rad/s, soles {first_sink:.3e} m off; \
+         sole drift over the run: rapier {drift_a:.3e} m, exact {drift_b:.3e} m"
+    );
+    let ratios: Vec<f64> = (0..4).map(|k| a.finals[k] / b.finals[k]).collect();
+    let pct = |k: usize| rel(a.peaks[k].value, b.peaks[k].value) * 100.0;
+    check_readme(&[
+        ("peak_worst_pct", worst_peak.0 * 100.0),
+        ("peak_a_pct", pct(0)),
+        ("peak_b_pct", pct(1)),
+        ("time_worst_pct", worst_time.0 * 100.0),
+        ("time_worst_rapier_s", a.peaks[worst_time.1].t),
+        ("time_worst_exact_s", b.peaks[worst_time.1].t),
+        ("final_ratio_min", ratios.iter().copied().fold(f64::INFINITY, f64::min)),
+        ("final_ratio_max", ratios.iter().copied().fold(0.0, f64::max)),
+        ("torque_max_nm", dtau),
+        ("torque_late_nm", dtau_late),
+        ("tau_max_nm", tau_max),
+        ("foot_force_late_n", df_late),
+        ("foot_moment_late_nm", dn_late),
+        ("foot_force_first_n", df),
+        ("first_step_speed_rad_s", first_speed),
+        ("first_step_sink_um", first_sink * 1e6),
+        ("rapier_drift_m", drift_a),
+        ("exact_drift_m", drift_b),
+    ]);
 
     assert!(worst_peak.0 < 5e-3, "{}: peaks differ by {:.3} %", name(worst_peak.1), worst_peak.0 * 100.0);
     assert!(worst_time.0 < 5e-3, "{}: peak times differ by {:.3} %", name(worst_time.1), worst_time.0 * 100.0);
@@ -194,12 +231,143 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
     assert!(dn_late < 1e-4, "foot moments differ by {dn_late:.3e} N·m after t = {START_TRANSIENT_S} s");
 }
 
+/// With enough Gauss–Seidel sweeps for its welds to converge, Rapier's first steps agree with the
+/// exact plant's to rounding: the start transient of the shipped setting is Rapier's unconverged
+/// weld solve and nothing else.
+#[test]
+fn with_converged_welds_the_first_steps_agree_to_rounding() {
+    let mut rapier = shipped();
+    rapier.simulation.duration = 0.005;
+    let four = rapier.clone();
+    rapier.simulation.solver_iterations = 50;
+    let mut exact = rapier.clone();
+    exact.simulation.engine = Engine::Exact;
+    let (mut a, mut a4, mut b) = (Trace::new("rapier", &rapier), Trace::new("rapier", &four), Trace::new("exact", &exact));
+    let (mut converged, mut shipped_sweeps) = (0.0_f64, 0.0_f64);
+    for step in 0..=5 {
+        let t = step as f64 * rapier.simulation.dt;
+        let ((ta, _), (t4, _), (tb, _)) = (a.step(t, false), a4.step(t, false), b.step(t, false));
+        converged = converged.max((&ta - &tb).amax());
+        shipped_sweeps = shipped_sweeps.max((&t4 - &tb).amax());
+    }
+    eprintln!("first 5 ms: max |Δτ| {converged:.3e} N·m with 50 sweeps, {shipped_sweeps:.3e} N·m with 4");
+    // Rounding, and what 50 sweeps leave unconverged (measured 8e-13 N·m).
+    assert!(converged < 1e-11, "{converged:e}");
+    assert!(shipped_sweeps > 1e-4, "{shipped_sweeps:e}");
+}
+
+/// With Rapier's welds converged, the difference left is the time step's: over 1–2 s of the
+/// scenario the largest torque difference halves when dt halves (two first-order integrators of
+/// the same dynamics).
+#[test]
+fn the_remaining_difference_is_first_order_in_dt() {
+    let mut late = Vec::new();
+    for dt in [1e-3, 5e-4] {
+        let mut rapier = shipped();
+        rapier.simulation.solver_iterations = 50;
+        rapier.simulation.dt = dt;
+        let mut exact = rapier.clone();
+        exact.simulation.engine = Engine::Exact;
+        let (mut a, mut b) = (Trace::new("rapier", &rapier), Trace::new("exact", &exact));
+        let mut d = 0.0_f64;
+        let steps = (2.0 / dt).round() as usize;
+        for step in 0..=steps {
+            let t = step as f64 * dt;
+            let ((ta, _), (tb, _)) = (a.step(t, step == steps), b.step(t, step == steps));
+            if t >= 1.0 {
+                d = d.max((&ta - &tb).amax());
+            }
+        }
+        late.push(d);
+    }
+    let ratio = late[0] / late[1];
+    eprintln!("max |Δτ| over 1–2 s, 50 sweeps: {:.3e} N·m at dt = 1 ms, {:.3e} N·m at 0.5 ms (ratio {ratio:.3})", late[0], late[1]);
+    check_readme(&[("dt1_nm", late[0]), ("dt05_nm", late[1]), ("dt_ratio", ratio)]);
+    assert!((1.8..2.2).contains(&ratio), "ratio {ratio}");
+}
+
+/// The numbers the README quotes from these tests: `<!--cross:KEY-->NUMBER`, equal to the
+/// measured value within the precision printed (`0.082` ±0.0005, `3.7e-5` ±5e-7).
+const README_KEYS: &[&str] = &[
+    "peak_worst_pct",
+    "peak_a_pct",
+    "peak_b_pct",
+    "time_worst_pct",
+    "time_worst_rapier_s",
+    "time_worst_exact_s",
+    "final_ratio_min",
+    "final_ratio_max",
+    "torque_max_nm",
+    "torque_late_nm",
+    "tau_max_nm",
+    "foot_force_late_n",
+    "foot_moment_late_nm",
+    "foot_force_first_n",
+    "first_step_speed_rad_s",
+    "first_step_sink_um",
+    "rapier_drift_m",
+    "exact_drift_m",
+    "dt1_nm",
+    "dt05_nm",
+    "dt_ratio",
+];
+
+fn readme_markers() -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md")).unwrap();
+    let mut out = Vec::new();
+    for (i, _) in text.match_indices("<!--cross:") {
+        let rest = &text[i + "<!--cross:".len()..];
+        let (key, after) = rest.split_once("-->").expect("closed marker");
+        let number: String = after
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-'))
+            .collect();
+        out.push((key.trim().to_string(), number.trim_end_matches(['.', 'e']).to_string()));
+    }
+    out
+}
+
+/// Checks the README's markers for `values` (each key must be marked at least once).
+fn check_readme(values: &[(&str, f64)]) {
+    let markers = readme_markers();
+    let mut failures = Vec::new();
+    for &(key, actual) in values {
+        assert!(README_KEYS.contains(&key), "{key} is not in README_KEYS");
+        let marked: Vec<&String> = markers.iter().filter(|(k, _)| k == key).map(|(_, n)| n).collect();
+        if marked.is_empty() {
+            failures.push(format!("README.md quotes no <!--cross:{key}--> (measured {actual:e})"));
+        }
+        for token in marked {
+            let (mantissa, exp) = token.split_once('e').map_or((token.as_str(), 0), |(m, e)| (m, e.parse().unwrap()));
+            let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+            let tol = 0.5 * 10f64.powi(exp - decimals) * (1.0 + 1e-9);
+            match token.parse::<f64>() {
+                Ok(printed) if (printed - actual).abs() <= tol => {}
+                _ => failures.push(format!("<!--cross:{key}-->{token}: measured {actual:e} (allowed ±{tol:e})")),
+            }
+        }
+    }
+    assert!(failures.is_empty(), "README.md disagrees with tests/cross_plant.rs:\n{}", failures.join("\n"));
+}
+
+#[test]
+fn every_cross_plant_number_in_the_readme_is_checked() {
+    let markers = readme_markers();
+    for (key, _) in &markers {
+        assert!(README_KEYS.contains(&key.as_str()), "README.md marks <!--cross:{key}-->, which no test checks");
+    }
+    for key in README_KEYS {
+        assert!(markers.iter().any(|(k, _)| k == key), "README.md does not quote <!--cross:{key}-->");
+    }
+}
+
 /// Rapier's weld rows start every step from zero impulse (joint warm starting is off) and its
 /// `solver_iterations` = 4 Gauss–Seidel sweeps do not converge on the first step, when the
 /// whole weight comes onto the welds at once: the soles sink 0.36 µm and the joints pick up up
 /// to 2e-3 rad/s that the exact plant does not have, and the controller's damper answers with
-/// up to 9.5e-4 N·m. With 50 sweeps the first-step torques agree to 1e-13 N·m (measured). The
-/// transient is over within a few steps.
+/// up to 9.5e-4 N·m. With 50 sweeps the first steps agree to rounding
+/// (`with_converged_welds_the_first_steps_agree_to_rounding`). The transient is over within a
+/// few steps.
 const START_TRANSIENT_S: f64 = 0.01;
 
 /// `sandbox sweep --vary simulation.engine=rapier,exact` runs both plants (the value is applied

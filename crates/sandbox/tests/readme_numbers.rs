@@ -38,6 +38,8 @@ const RUNS: &[(&str, &[&str])] = &[
     ("khp1000", &["controller.right_hand.k_hp=[1000,400,400]", "controller.right_hand.k_hv=[40,40,40]"]),
     ("foot", &["controller.k_pv=[1e9,1e9,1e9]"]),
     ("com05", &["task.com.y=[{start=0.0,end=5.0,to=0.5}]"]),
+    ("exact", &["simulation.engine=exact"]),
+    ("exact_contact", &["simulation.engine=exact", "wall.model=rapier-contact"]),
 ];
 
 struct RunResult {

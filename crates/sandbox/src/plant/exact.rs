@@ -39,13 +39,13 @@
 //!   whole weight comes onto the welds, the soles sink 0.36 µm and the joints pick up up to
 //!   2e-3 rad/s (the controller's damper answers with up to 9.5e-4 N·m); afterwards a sole
 //!   drift of ~4e-7 m persists, removed each step by the bias and re-made by the sweeps. With
-//!   50 sweeps the first-step torques of the two plants agree to 1e-13 N·m. Here the rows hold
-//!   to rounding.
+//!   50 sweeps the first steps of the two plants agree to rounding. Here the rows hold to
+//!   rounding.
 //! - **Explicit velocity-product terms**: Rapier integrates the Coriolis and gyroscopic terms
 //!   semi-implicitly (its free velocity solves with `M + h ∂(Cν)/∂ν`, falling back to explicit
 //!   when that injects energy); here `C(q, ν)` is taken at the start of the step. The two differ
 //!   by `O(h² |ν| |ν̇_free|)` per step; doing Rapier's update here (two more RNEA passes per
-//!   step) changed the cross-plant differences by less than 0.2 %, so it is not done.
+//!   step) changed the cross-plant differences only in their third digit, so it is not done.
 //! - With Rapier's sweeps converged, what is left differs at `O(h²)` per step (the one-step
 //!   velocity difference from one state falls 4× when `h` halves) and so at `O(h)` over a run:
 //!   two first-order integrators of the same dynamics. Rapier's velocity lives at the waist CoM
