@@ -242,7 +242,8 @@ fn with_converged_welds_the_first_steps_agree_to_rounding() {
     rapier.simulation.solver_iterations = 50;
     let mut exact = rapier.clone();
     exact.simulation.engine = Engine::Exact;
-    let (mut a, mut a4, mut b) = (Trace::new("rapier", &rapier), Trace::new("rapier", &four), Trace::new("exact", &exact));
+    let (mut a, mut a4, mut b) =
+        (Trace::new("rapier", &rapier), Trace::new("rapier", &four), Trace::new("exact", &exact));
     let (mut converged, mut shipped_sweeps) = (0.0_f64, 0.0_f64);
     for step in 0..=5 {
         let t = step as f64 * rapier.simulation.dt;
@@ -281,7 +282,10 @@ fn the_remaining_difference_is_first_order_in_dt() {
         late.push(d);
     }
     let ratio = late[0] / late[1];
-    eprintln!("max |Δτ| over 1–2 s, 50 sweeps: {:.3e} N·m at dt = 1 ms, {:.3e} N·m at 0.5 ms (ratio {ratio:.3})", late[0], late[1]);
+    eprintln!(
+        "max |Δτ| over 1–2 s, 50 sweeps: {:.3e} N·m at dt = 1 ms, {:.3e} N·m at 0.5 ms (ratio {ratio:.3})",
+        late[0], late[1]
+    );
     check_readme(&[("dt1_nm", late[0]), ("dt05_nm", late[1]), ("dt_ratio", ratio)]);
     assert!((1.8..2.2).contains(&ratio), "ratio {ratio}");
 }
@@ -318,10 +322,7 @@ fn readme_markers() -> Vec<(String, String)> {
     for (i, _) in text.match_indices("<!--cross:") {
         let rest = &text[i + "<!--cross:".len()..];
         let (key, after) = rest.split_once("-->").expect("closed marker");
-        let number: String = after
-            .chars()
-            .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-'))
-            .collect();
+        let number: String = after.chars().take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-')).collect();
         out.push((key.trim().to_string(), number.trim_end_matches(['.', 'e']).to_string()));
     }
     out
