@@ -30,7 +30,9 @@
 //! `Λ = −A⁻¹ J_F ν_free` is the whole impulse of the step (bias and relax passes together, what
 //! Rapier writes back), `Λ₁ = Λ − A⁻¹ β e` the biased one, and
 //! `ν_b = ν_free + M⁻¹ J_Fᵀ Λ₁`, `ν⁺ = ν_free + M⁻¹ J_Fᵀ Λ`. The foot wrenches are `Λ / h`
-//! (world `[f; n]` at each sole origin: `J_F`'s rows are `[v; ω]` of the sole origin).
+//! (world `[f; n]` at each sole origin as it was at the start of the last substep, since
+//! `J_F`'s rows are `[v; ω]` of the sole origin; the weld keeps it within ~1e-10 m of the
+//! current one).
 //!
 //! What differs from Rapier, on purpose or because Rapier is not exact (measured by
 //! `tests/cross_plant.rs`, numbers in the README, "The exact plant"):
