@@ -196,6 +196,9 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
     );
     let ratios: Vec<f64> = (0..4).map(|k| a.finals[k] / b.finals[k]).collect();
     let pct = |k: usize| rel(a.peaks[k].value, b.peaks[k].value) * 100.0;
+    // The README quotes the plant as shipped (the patched Rapier with explicit Coriolis terms);
+    // `--features pristine-rapier` (Rapier's default semi-implicit terms) checks the tolerances only.
+    #[cfg(not(feature = "pristine-rapier"))]
     check_readme(&[
         ("peak_worst_pct", worst_peak.0 * 100.0),
         ("peak_a_pct", pct(0)),
@@ -259,7 +262,8 @@ fn with_converged_welds_the_first_steps_agree_to_rounding() {
 
 /// With Rapier's welds converged, the difference left is the time step's: over 1–2 s of the
 /// scenario the largest torque difference halves when dt halves (two first-order integrators of
-/// the same dynamics).
+/// the same dynamics). With Rapier's default semi-implicit Coriolis terms
+/// (`--features pristine-rapier`) it is larger, and first order too.
 #[test]
 fn the_remaining_difference_is_first_order_in_dt() {
     let mut late = Vec::new();
@@ -286,7 +290,12 @@ fn the_remaining_difference_is_first_order_in_dt() {
         "max |Δτ| over 1–2 s, 50 sweeps: {:.3e} N·m at dt = 1 ms, {:.3e} N·m at 0.5 ms (ratio {ratio:.3})",
         late[0], late[1]
     );
+    // The README quotes both: as shipped, and with Rapier's default semi-implicit Coriolis terms
+    // (`cargo test -p sandbox --features pristine-rapier --test cross_plant first_order`).
+    #[cfg(not(feature = "pristine-rapier"))]
     check_readme(&[("dt1_nm", late[0]), ("dt05_nm", late[1]), ("dt_ratio", ratio)]);
+    #[cfg(feature = "pristine-rapier")]
+    check_readme(&[("dt1_semi_nm", late[0]), ("dt05_semi_nm", late[1]), ("dt_semi_ratio", ratio)]);
     assert!((1.8..2.2).contains(&ratio), "ratio {ratio}");
 }
 
@@ -314,6 +323,9 @@ const README_KEYS: &[&str] = &[
     "dt1_nm",
     "dt05_nm",
     "dt_ratio",
+    "dt1_semi_nm",
+    "dt05_semi_nm",
+    "dt_semi_ratio",
 ];
 
 fn readme_markers() -> Vec<(String, String)> {

@@ -140,6 +140,11 @@ pub struct RunSummary {
     /// the reference impressed wrench, N or N·m; 0 when the momentum rate was never softened.
     #[serde(default, with = "f64_or_null")]
     pub qp_max_momentum_residual: f64,
+    /// What drew the frames (adapter, backend, MSAA samples, FXAA, shadows, size); absent in
+    /// a run without frames. Written, not read back: it describes the run, it is not a metric
+    /// (so `sweep`, whose variants never render, does not list it).
+    #[serde(skip_serializing_if = "Option::is_none", skip_deserializing)]
+    pub render: Option<crate::render::RenderInfo>,
 }
 
 /// Running statistics, updated with every sample without allocating (the last-second window
@@ -432,6 +437,7 @@ impl Stats {
             qp_relaxed_momentum_rate_steps: self.qp_relaxed[2],
             qp_solver_failed_steps: self.qp_relaxed[3],
             qp_max_momentum_residual: self.qp_max_residual,
+            render: None,
         })
     }
 }

@@ -43,17 +43,17 @@
 //!   drift of ~4e-7 m persists, removed each step by the bias and re-made by the sweeps. With
 //!   50 sweeps the first steps of the two plants agree to rounding. Here the rows hold to
 //!   rounding.
-//! - **Explicit velocity-product terms**: Rapier integrates the Coriolis and gyroscopic terms
+//! - **Velocity-product terms**: unpatched Rapier integrates the Coriolis and gyroscopic terms
 //!   semi-implicitly (its free velocity solves with `M + h ∂(Cν)/∂ν`, falling back to explicit
-//!   when that injects energy); here `C(q, ν)` is taken at the start of the step. The two differ
-//!   by `O(h² |ν| |ν̇_free|)` per step; doing Rapier's update here (two more RNEA passes per
-//!   step) changed the cross-plant differences only in their third digit, so it is not done.
-//! - With Rapier's sweeps converged, what is left differs at `O(h²)` per step (the one-step
-//!   velocity difference from one state falls 4× when `h` halves) and so at `O(h)` over a run:
-//!   two first-order integrators of the same dynamics. Rapier's velocity lives at the waist CoM
-//!   and is read back at the new pose (an `O(h)` one-step difference that does not accumulate);
-//!   neither that, nor the relax pass, nor the sweeps, nor the semi-implicit terms account for
-//!   the rest, whose source is not pinned down.
+//!   when that injects energy); the patched Rapier the project ships integrates them explicitly
+//!   (`Multibody::set_implicit_coriolis(false)`, see the README's "Rapier patch"), like this
+//!   plant, which takes `C(q, ν)` at the start of the step. With Rapier's sweeps converged that
+//!   was nearly all of the difference between the plants (8.7e-6 N·m of torque over 1–2 s of the
+//!   scenario semi-implicit, 3.1e-7 N·m explicit; `tests/cross_plant.rs`).
+//! - What is left differs at `O(h²)` per step, so at `O(h)` over a run (it halves with `h`): two
+//!   first-order integrators of the same dynamics. Rapier's velocity lives at the waist CoM and
+//!   is read back at the new pose (an `O(h)` one-step difference that does not accumulate); the
+//!   other terms are not pinned down.
 //! - **The wall force** is `J_Hᵀ f` at the current configuration of each substep; Rapier keeps
 //!   the force and its moment about the hand body's CoM from the start of the step (identical
 //!   with one substep, the shipped setting).
