@@ -14,13 +14,14 @@ use nalgebra::{DVector, Point3, Vector3, Vector6};
 use rns_control::controller::{ControllerError, MeasuredState, RnsController, StepReport};
 use rns_control::{Configuration, Data, Model, ModelError};
 
-use crate::config::{FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
+use crate::config::{Engine, FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
 use crate::feasibility::{Feasibility, FeasibilityRecorder, FeasibilityRow};
 use crate::frames::{FramePipeline, FrameState, WallGeometry};
 use crate::output::{write_feasibility_png, write_fig2, Channels, PlotSeries, Recorder, RunSummary, Sample};
 use crate::perturb::{Perturbation, TaskTruth};
 use crate::plant::{
-    FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel, WallSettings,
+    ExactPlant, FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel,
+    WallSettings,
 };
 use crate::render::{Camera, RenderSettings};
 
@@ -176,7 +177,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         },
         effort_limits: feasibility.effort_limits().to_vec(),
     };
-    let mut plant = build_plant(&model, &q, &settings)?;
+    let mut plant = build_plant(config.simulation.engine, &model, &q, &settings)?;
     let believed = crate::perturb::shared_controller_model(&model, &config.perturbation)?;
     let controller_model = believed.as_deref().unwrap_or(&model);
     let mut data = Data::new(controller_model);
@@ -227,8 +228,16 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
 }
 
 /// The plant of a config: the engine and foot model behind the [`Plant`] interface.
-fn build_plant(model: &Model, q: &Configuration, settings: &PlantSettings) -> Result<Box<dyn Plant + Send>, RunError> {
-    Ok(Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?))
+fn build_plant(
+    engine: Engine,
+    model: &Model,
+    q: &Configuration,
+    settings: &PlantSettings,
+) -> Result<Box<dyn Plant + Send>, RunError> {
+    Ok(match engine {
+        Engine::Rapier => Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?),
+        Engine::Exact => Box::new(ExactPlant::new(model, q, settings).map_err(RunError::Plant)?),
+    })
 }
 
 /// The render settings and camera of a config.

@@ -185,14 +185,26 @@ fn a_folder_holds_only_its_last_run() {
     );
     assert_eq!(summary(&out)["status"], "ok");
 
-    // A failed run: no fig2.png of the previous run beside its partial CSV; its summary says why,
-    // when, and what the metrics were up to then.
+    // A failed run: no plot of the previous run beside its partial CSV (the plots there are this
+    // run's, up to its stop); its summary says why, when, and what the metrics were up to then.
+    let before = std::fs::metadata(out.join("fig2.png")).unwrap().modified().unwrap();
     let o = run(&dir, &["--no-render", "--quiet", "--set", "controller.k_pv=[1e300,1e300,1e300]", "--out", "out"]);
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         names(&out),
-        [".sandbox-run.toml", ".sandbox.lock", "config_used.toml", "notes.txt", "summary.json", "timeseries.csv"]
+        [
+            ".sandbox-run.toml",
+            ".sandbox.lock",
+            "config_used.toml",
+            "feasibility.png",
+            "fig2.png",
+            "notes.txt",
+            "summary.json",
+            "timeseries.csv"
+        ]
     );
+    assert!(std::fs::metadata(out.join("fig2.png")).unwrap().modified().unwrap() > before, "fig2.png is the old run's");
+    assert!(stderr(&o).contains("out/fig2.png"), "{}", stderr(&o));
     let s = summary(&out);
     assert_eq!(s["status"], "failed");
     let error = s["error"].as_str().unwrap();

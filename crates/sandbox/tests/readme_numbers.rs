@@ -45,6 +45,8 @@ const RUNS: &[(&str, &[&str])] = &[
     ("contact1000", &["feet.model=contact", "feet.contact_frequency=1000"]),
     ("edge", &["task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]"]),
     ("edgecontact", &["task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]", "feet.model=contact"]),
+    ("exact", &["simulation.engine=exact"]),
+    ("exact_contact", &["simulation.engine=exact", "wall.model=rapier-contact"]),
 ];
 
 struct RunResult {

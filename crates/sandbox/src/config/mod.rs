@@ -110,6 +110,18 @@ pub enum WallModel {
     RapierContact,
 }
 
+/// Which plant simulates the robot (`simulation.engine`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Engine {
+    /// One Rapier multibody, soles welded by impulse joints (`plant::RapierPlant`).
+    #[default]
+    Rapier,
+    /// `rns-control`'s own dynamics with ideal welds, no physics engine (`plant::ExactPlant`):
+    /// fast, for sweeps and Monte Carlo; welded feet and the spring wall only.
+    Exact,
+}
+
 /// `[wall]`: the wall plane `x = x_hand(0) + offset` in front of the robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -151,6 +163,8 @@ pub struct SimulationConfig {
     pub torque_limits: TorqueLimits,
     /// The robot stands under its t = 0 holding torque this long before t = 0, s.
     pub settle_time: f64,
+    /// The plant: `rapier` or `exact`.
+    pub engine: Engine,
 }
 
 /// `simulation.torque_limits`.
@@ -360,6 +374,7 @@ impl Default for SimulationConfig {
             joint_limit_margin: 0.02,
             torque_limits: TorqueLimits::Monitor,
             settle_time: 0.05,
+            engine: Engine::Rapier,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Range checks of a [`SandboxConfig`]: every error names the key, the value and what is allowed.
 
-use super::{ConfigError, SandboxConfig, N_JOINTS};
+use super::{ConfigError, Engine, FeetModel, SandboxConfig, WallModel, N_JOINTS};
 use rns_control::controller::HandGains;
 
 type Check = Result<(), ConfigError>;
@@ -205,6 +205,7 @@ impl SandboxConfig {
         in_range("simulation.joint_limit_margin", s.joint_limit_margin, 0.0, 0.5, " rad")?;
         in_range("simulation.settle_time", s.settle_time, 0.0, 10.0, " s")?;
         self.validate_feet()?;
+        self.validate_engine()?;
 
         let o = &self.output;
         if o.dir.as_os_str().is_empty() {
@@ -398,6 +399,47 @@ impl SandboxConfig {
         Ok(())
     }
 
+    /// What the chosen plant can simulate (`simulation.engine`). The exact plant has ideal
+    /// welds at both soles and the virtual spring wall, and no collision engine.
+    fn validate_engine(&self) -> Check {
+        if self.simulation.engine != Engine::Exact {
+            return Ok(());
+        }
+        if self.wall.model != WallModel::Spring {
+            return Err(ConfigError::invalid(
+                "wall.model",
+                "\"rapier-contact\"",
+                "is not supported by simulation.engine = \"exact\" (it has no collision engine); \
+                 allowed with it: \"spring\", or use simulation.engine = \"rapier\"",
+            ));
+        }
+        if self.feet.model != FeetModel::Welded {
+            return Err(ConfigError::invalid(
+                "feet.model",
+                "\"contact\"",
+                "is not supported by simulation.engine = \"exact\" (it welds both soles; standing on a \
+                 floor needs a collision engine); allowed with it: \"welded\", or use simulation.engine = \"rapier\"",
+            ));
+        }
+        let f = &self.perturbation.friction;
+        let first_nonzero = |v: &[f64]| v.iter().copied().find(|x| *x != 0.0);
+        let friction = [
+            ("perturbation.friction.coulomb", first_nonzero(&[f.coulomb])),
+            ("perturbation.friction.viscous", first_nonzero(&[f.viscous])),
+            ("perturbation.friction.coulomb_per_joint", first_nonzero(&f.coulomb_per_joint)),
+            ("perturbation.friction.viscous_per_joint", first_nonzero(&f.viscous_per_joint)),
+        ];
+        if let Some((key, Some(value))) = friction.into_iter().find(|(_, v)| v.is_some()) {
+            return Err(ConfigError::invalid(
+                key,
+                value,
+                "is not supported by simulation.engine = \"exact\" (joint friction is Rapier's implicit \
+                 friction solve); allowed with it: 0, or use simulation.engine = \"rapier\"",
+            ));
+        }
+        Ok(())
+    }
+
     /// The task timelines (contiguous segments from 0 s, positive durations, distinct frame
     /// names), checked by the same code the controller builds them with.
     fn validate_task(&self) -> Check {
@@ -491,6 +533,31 @@ mod tests {
         reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
         reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
         reject(|c| c.robot.initial_posture.left_arm[0] = 4.0, "robot.initial_posture.left_arm[0]", &["rad"]);
+        reject(
+            |c| {
+                c.simulation.engine = Engine::Exact;
+                c.wall.model = WallModel::RapierContact;
+            },
+            "wall.model",
+            &["wall.model = \"rapier-contact\" is not supported by simulation.engine = \"exact\"", "\"spring\""],
+        );
+        reject(
+            |c| {
+                c.simulation.engine = Engine::Exact;
+                c.feet.model = FeetModel::Contact;
+            },
+            "feet.model",
+            &["feet.model = \"contact\" is not supported by simulation.engine = \"exact\"", "\"welded\""],
+        );
+        reject(
+            |c| {
+                c.simulation.engine = Engine::Exact;
+                c.perturbation.friction.viscous_per_joint = vec![0.0; N_JOINTS];
+                c.perturbation.friction.viscous_per_joint[3] = 0.01;
+            },
+            "perturbation.friction.viscous_per_joint",
+            &["= 0.01 is not supported by simulation.engine = \"exact\""],
+        );
         reject(
             |c| c.controller.qp.friction_coefficient = 0.0,
             "controller.qp.friction_coefficient",

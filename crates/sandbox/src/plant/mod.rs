@@ -2,15 +2,19 @@
 //!
 //! The runner only ever talks to a `dyn Plant`: it reads the measured state and the contact
 //! wrenches, hands it the joint torques and steps it. Engines and foot models are plant options
-//! behind that interface; [`RapierPlant`] is HOAP-2 as one Rapier multibody (module [`rapier`]).
+//! behind that interface; [`RapierPlant`] is HOAP-2 as one Rapier multibody (module [`rapier`]),
+//! [`ExactPlant`] the same robot on `rns-control`'s own dynamics with ideal welds (module
+//! [`exact`]).
 //! The wall the right hand wipes ([`WallSettings`], [`spring_push`]) is shared by every plant.
 
 mod actuator;
+pub mod exact;
 mod friction;
 pub mod rapier;
 mod wall;
 
 pub use actuator::{TorqueLimitMode, TorqueLimiter};
+pub use exact::ExactPlant;
 pub use friction::{friction_torque, JointFriction};
 pub use rapier::RapierPlant;
 pub use wall::{spring_push, WallModel, WallSettings, HAND_RADIUS};
@@ -232,6 +236,18 @@ pub enum PlantError {
     /// A sole's support polygon could not be had from the model.
     #[error("{0}")]
     SolePolygon(String),
+    /// An option this plant cannot simulate.
+    #[error("{key} = {value} is not supported by the {engine} plant; allowed: {allowed}")]
+    Unsupported {
+        /// The plant (`simulation.engine`).
+        engine: &'static str,
+        /// Config key of the option.
+        key: &'static str,
+        /// The value given.
+        value: String,
+        /// What this plant supports.
+        allowed: &'static str,
+    },
     /// Rapier refused to build the articulation (internal error).
     #[error("rapier refused {0}")]
     Rapier(String),
