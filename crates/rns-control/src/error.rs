@@ -20,6 +20,26 @@ pub enum ModelError {
         /// The dimensions given.
         dims: Vec<f64>,
     },
+    /// A collision box whose size is not finite and positive.
+    #[error("{file}: link `{link}` has a collision box of size {size:?}; each edge length must be finite and > 0 (m)")]
+    InvalidCollisionBox {
+        /// Source file name.
+        file: String,
+        /// The link.
+        link: String,
+        /// The size as written.
+        size: [f64; 3],
+    },
+    /// A sole frame's support polygon cannot be taken from its collision boxes.
+    #[error("{file}: link `{link}`: {reason}")]
+    SolePolygon {
+        /// Source file name.
+        file: String,
+        /// The sole link.
+        link: String,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
     /// The URDF file could not be read.
     #[error("cannot read URDF file `{path}`: {source}")]
     Io {
@@ -183,6 +203,20 @@ pub enum ModelError {
         /// Eigenvalues of the tensor, kg·m².
         eigenvalues: [f64; 3],
     },
+    /// A negative `effort` or `velocity` in a joint's `<limit>`.
+    #[error(
+        "{file}: joint `{joint}`: <limit {what}=\"{value}\"> is negative; give a limit > 0 (or leave it out for none)"
+    )]
+    InvalidActuatorLimit {
+        /// Source file name.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// `"effort"` or `"velocity"`.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A NaN or infinite number where a finite one is needed.
     #[error("{file}: {what} of {item} `{name}` is not a finite number")]
     NonFinite {
@@ -240,5 +274,33 @@ pub enum ModelError {
         joint: String,
         /// The value given.
         value: f64,
+    },
+    /// A perturbed copy of the model ([`Model::with_inertia_scales`](crate::Model::with_inertia_scales),
+    /// [`Model::with_com_offsets`](crate::Model::with_com_offsets)) got the wrong number of values.
+    #[error("{file}: {what} needs one value per body ({expected}), {got} given")]
+    PerturbationLength {
+        /// Source file name.
+        file: String,
+        /// Which perturbation.
+        what: &'static str,
+        /// Number of bodies.
+        expected: usize,
+        /// Number given.
+        got: usize,
+    },
+    /// A perturbed copy of the model got a value that makes no physical model (a negative or
+    /// non-finite scale, a non-finite offset).
+    #[error("{file}: {what} of body `{body}` = {value} is not allowed; {allowed}")]
+    PerturbationValue {
+        /// Source file name.
+        file: String,
+        /// Which perturbation.
+        what: &'static str,
+        /// The body (the URDF link that starts it).
+        body: String,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
     },
 }

@@ -1,8 +1,9 @@
 //! The `sandbox` command line: one run, `--watch`, and `sweep`.
 //!
-//! Bad input (config, URDF, flags) is rejected before anything runs, with exit status 1 and a
-//! message naming the file, line, column, key and what is allowed; clap's usage errors exit
-//! with status 2.
+//! Bad input (config, URDF, flags) is rejected before anything runs, with a message naming the
+//! file, line, column, key and what is allowed. Exit status (`--help`, README): 0 done, 1 the
+//! configuration or the run failed, 2 the command line is malformed. Nothing is printed with
+//! `println!`: see [`crate::console`].
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -13,7 +14,7 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::config::{parse_set_arg, SetArg};
 use crate::scenario::{self, RunOptions};
-use crate::session::{config_path, load_checked, write_config_used, Overrides, SessionError};
+use crate::session::{begin_run, config_path, load_checked, Overrides, SessionError};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -23,12 +24,25 @@ Examples:
   sandbox --config my.toml --watch             re-run on every save of my.toml
   sandbox sweep --vary controller.k_d=2,5,10,20 --jobs 4
   sandbox sweep --vary wall.stiffness=500,1000 --vary controller.right_hand.k_hf=[0.5,0,0],[1,0,0]
+  sandbox sweep --vary perturbation.latency.sensor_steps=0,2,4 --seeds 10
+  sandbox sweep --vary controller.k_d=2,5,10 --shard 2/4 --out sweep_a   then: sandbox sweep merge sweep_a
   sandbox plot out/timeseries.csv hand_err_x_mm hand_err_y_mm hand_err_z_mm
   sandbox plot out/timeseries.csv --x hand_y_m hand_z_m --out out/hand_path.png
   sandbox plot out/timeseries.csv --list
+  sandbox --no-render --rerun out/run.rrd       also a Rerun recording (build with --features rerun)
 
 Keys are documented in assets/sandbox.toml. A --set value is a TOML value (0.002, [1, 2, 3],
-\"text\") or a bare word taken as a string (wall.model=rapier-contact).";
+\"text\") or a bare word taken as a string (wall.model=rapier-contact).
+
+Output folder: a run first removes what the previous run of its folder wrote, and refuses a
+folder another run is using. `sandbox --config out/config_used.toml` writes to out-rerun/.
+
+Exit status:
+  0  done (a sweep: at least one variant ran)
+  1  the configuration, the model or the task is invalid (in the file or in a --set/--vary
+     value), the output folder cannot be used, the job is too large (--yes), or the run failed
+  2  the command line is malformed: unknown flag, missing value, a --set/--vary that is not
+     KEY=VALUE with a TOML value";
 
 /// HOAP-2 under the Reaction Null-Space motion/force controller, simulated in Rapier.
 ///
@@ -69,11 +83,21 @@ pub struct Cli {
     #[arg(long, short = 'q', global = true)]
     pub quiet: bool,
 
+    /// Exit with status 1 when the run's feasibility report says infeasible (after writing every
+    /// output); the same as `--set feasibility.strict=true`.
+    #[arg(long, global = true)]
+    pub strict: bool,
+
     /// Run once, then re-run whenever the config file is saved; a run still going is
     /// cancelled and restarted. Writes summary.json and fig2.png (no CSV, no frames unless
     /// --frames) and prints the summary table with the change from the previous run.
     #[arg(long, short = 'w')]
     pub watch: bool,
+
+    /// Start a job estimated above 10 GB of files or 1 hour of run time (without it, such a
+    /// job is refused; a job that does not fit on the free disk is refused either way).
+    #[arg(long, short = 'y', global = true)]
+    pub yes: bool,
 
     /// With --watch: also render frames and the contact sheet on every run.
     #[arg(long, requires = "watch")]
@@ -94,9 +118,11 @@ pub enum Command {
     /// Run a grid of variants of the config in parallel and tabulate their metrics.
     ///
     /// Every combination of the --vary values is one variant (the first --vary varies
-    /// slowest). Each variant runs without rendering, in OUT/sweep/variant_NNN/; the metrics
-    /// land in OUT/sweep.csv (the varied keys, then the summary metrics), and with exactly one
-    /// --vary of numbers, OUT/sweep.png plots the metric against the key.
+    /// slowest), run --seeds times. Each run goes without rendering into
+    /// DIR/runs/variant_NNN/seed_KKK/ (DIR: --out, default <output.dir>/sweep); one row per run
+    /// lands in DIR/sweep.csv as it finishes, the per-variant pass rates of the Fig. 2 criteria
+    /// in DIR/robustness.csv, and with exactly one --vary of numbers DIR/sweep.png and
+    /// DIR/robustness.png plot the metric and the pass rate against the key.
     Sweep(SweepArgs),
 
     /// Plot logged channels of a CSV against time, or against another channel.
@@ -132,15 +158,64 @@ pub struct PlotArgs {
 
 /// Arguments of `sandbox sweep`.
 #[derive(Debug, Args)]
+#[command(subcommand_negates_reqs = true, args_conflicts_with_subcommands = true)]
 pub struct SweepArgs {
+    /// `merge`: join the shards of a sweep.
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
+
     /// A key and its values, `KEY=V1,V2,...`; repeatable. Commas inside brackets, braces or
     /// quotes do not split (`controller.k_pv=[100,100,100],[50,50,50]`).
     #[arg(long, required = true, value_name = "KEY=V1,V2,...", value_parser = crate::sweep::parse_vary)]
     pub vary: Vec<crate::sweep::Vary>,
 
+    /// Runs per variant: seeds s, s + 1, …, s + N − 1 with s = perturbation.seed of the variant.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub seeds: u32,
+
+    /// Run only shard m of n (1-based): the runs whose index is m − 1 modulo n. A shard writes
+    /// DIR/shard-M-of-N.csv as runs finish and skips runs already there when re-run.
+    #[arg(long, value_name = "M/N", value_parser = crate::sweep::parse_shard, conflicts_with = "shard_from_env")]
+    pub shard: Option<crate::sweep::Shard>,
+
+    /// Take the shard from the scheduler: SLURM_ARRAY_TASK_ID (from SLURM_ARRAY_TASK_MIN, n =
+    /// SLURM_ARRAY_TASK_COUNT) or JOB_COMPLETION_INDEX (0-based, n = --shard-count).
+    #[arg(long)]
+    pub shard_from_env: bool,
+
+    /// With --shard-from-env: the number of shards n (required for Kubernetes Indexed Jobs).
+    #[arg(long, value_name = "N", requires = "shard_from_env", value_parser = clap::value_parser!(u32).range(1..))]
+    pub shard_count: Option<u32>,
+
+    /// Without --shard: keep the rows of an interrupted run of the same sweep in DIR and run
+    /// only the missing ones (default: start afresh).
+    #[arg(long)]
+    pub resume: bool,
+
     /// Variants run at the same time [default: the number of cores].
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub jobs: Option<u32>,
+
+    /// The summary metric plotted against a single varied key.
+    #[arg(long, value_name = "NAME", default_value = crate::sweep::DEFAULT_METRIC)]
+    pub metric: String,
+}
+
+/// Sub-commands of `sandbox sweep`.
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Join the shards of one sweep into sweep.csv, timing.csv, robustness.csv and the plots,
+    /// byte-identical to a one-machine run; fails unless every shard of one sweep definition is
+    /// present and complete. Writes into --out, default the first DIR.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `sandbox sweep merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The folders the shards wrote into (each holds shard-M-of-N.json and its rows).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
 
     /// The summary metric plotted against a single varied key.
     #[arg(long, value_name = "NAME", default_value = crate::sweep::DEFAULT_METRIC)]
@@ -158,7 +233,7 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let _ = std::io::stdout().flush();
-            eprintln!("error: {e}");
+            crate::console::err(format!("error: {}", crate::console::error_text(&e.to_string())));
             ExitCode::FAILURE
         }
     }
@@ -167,12 +242,18 @@ pub fn main() -> ExitCode {
 /// Run what the command line asks for.
 pub fn execute(cli: &Cli) -> Result<(), SessionError> {
     let path = config_path(cli.config.as_deref());
+    let mut sets = cli.set.clone();
+    if cli.strict {
+        let mut strict = parse_set_arg("feasibility.strict=true")?;
+        strict.flag = "--strict";
+        sets.push(strict);
+    }
+
     let overrides = Overrides { out: cli.out.clone(), no_render: cli.no_render };
-    let sets = with_rerun(&cli.set, cli.rerun.as_deref())?;
+    let sets = with_rerun(&sets, cli.rerun.as_deref())?;
     match &cli.command {
         Some(Command::Sweep(_)) if cli.rerun.is_some() => Err(SessionError::Sweep(
-            "`sandbox sweep` takes no --rerun (output.rerun in the config gives each variant its own recording)"
-                .into(),
+            "`sandbox sweep` takes no --rerun (output.rerun in the config gives each variant its own recording)".into(),
         )),
         Some(Command::Sweep(args)) => {
             if cli.no_render || cli.watch {
@@ -180,14 +261,27 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                     "`sandbox sweep` takes neither --watch nor --no-render (variants never render)".into(),
                 ));
             }
+            if let Some(SweepCommand::Merge(m)) = &args.command {
+                return crate::sweep::merge(&m.dirs, cli.out.as_deref(), &m.metric, cli.quiet);
+            }
+            let shard = if args.shard_from_env {
+                let count = args.shard_count.map(|c| c as usize);
+                Some(crate::sweep::shard_from_env(count, |k| std::env::var(k).ok()).map_err(SessionError::Sweep)?)
+            } else {
+                args.shard
+            };
             crate::sweep::sweep(&crate::sweep::SweepOptions {
                 config_path: path,
-                sets: cli.set.clone(),
+                sets,
                 out: cli.out.clone(),
                 vary: args.vary.clone(),
                 jobs: args.jobs.map(|j| j as usize),
                 metric: args.metric.clone(),
                 quiet: cli.quiet,
+                seeds: args.seeds as usize,
+                shard,
+                resume: args.resume,
+                yes: cli.yes,
             })
         }
         Some(Command::Plot(args)) => plot(cli, args),
@@ -203,7 +297,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
             };
             crate::watch::watch(&opts, &mut std::io::stdout(), scenario::run)
         }
-        None => run_once(&path, &sets, &overrides, cli.quiet),
+        None => run_once(&path, &sets, &overrides, cli.quiet, cli.yes),
     }
 }
 
@@ -212,7 +306,8 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
 fn with_rerun(sets: &[SetArg], rerun: Option<&Path>) -> Result<Vec<SetArg>, SessionError> {
     let mut sets = sets.to_vec();
     if let Some(file) = rerun {
-        let abs = std::path::absolute(file).map_err(|source| SessionError::Write { path: file.to_path_buf(), source })?;
+        let abs =
+            std::path::absolute(file).map_err(|source| SessionError::Write { path: file.to_path_buf(), source })?;
         let value = toml::Value::String(abs.to_string_lossy().into_owned());
         let mut set = parse_set_arg(&format!("output.rerun={value}"))?;
         set.flag = "--rerun";
@@ -248,12 +343,20 @@ fn plot(cli: &Cli, args: &PlotArgs) -> Result<(), SessionError> {
     Ok(())
 }
 
-fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) -> Result<(), SessionError> {
+fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool, yes: bool) -> Result<(), SessionError> {
     let config = load_checked(path, sets, overrides)?;
     let out_dir = config.output.dir.clone();
-    let used = write_config_used(&config, &out_dir)?;
+    let estimate = crate::budget::run_estimate(&config);
+    crate::budget::check(&estimate, &out_dir, yes, "this run", &crate::budget::run_description(&config))
+        .map_err(SessionError::TooLarge)?;
+    let (_folder, used) = begin_run(&config)?;
     if !quiet {
-        println!("config: {}\noutputs: {} (config used: {})", path.display(), out_dir.display(), used.display());
+        crate::console::out(format_args!(
+            "config: {}\noutputs: {} (config used: {})",
+            path.display(),
+            out_dir.display(),
+            used.display()
+        ));
     }
     let opts = RunOptions {
         out_dir,
@@ -262,8 +365,15 @@ fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool) ->
         write_csv: config.output.csv,
         write_plot: config.output.plot,
     };
-    let summary = scenario::run(&config, &opts, None)?;
-    print!("{}", summary.print_table(None));
+    let summary = match scenario::run(&config, &opts, None) {
+        Ok(s) => s,
+        Err(scenario::RunError::Infeasible { summary }) => {
+            crate::console::out_raw(summary.print_table(None));
+            return Err(scenario::RunError::Infeasible { summary }.into());
+        }
+        Err(e) => return Err(e.into()),
+    };
+    crate::console::out_raw(summary.print_table(None));
     Ok(())
 }
 
@@ -300,6 +410,33 @@ mod tests {
         assert!(e.contains("bad --set argument `nokey`"), "{e}");
         assert!(Cli::try_parse_from(["sandbox", "--frames"]).is_err(), "--frames needs --watch");
         assert!(Cli::try_parse_from(["sandbox", "sweep"]).is_err(), "sweep needs --vary");
+        let cli =
+            Cli::try_parse_from(["sandbox", "sweep", "--vary", "controller.k_d=1", "--seeds", "3", "--shard", "2/4"])
+                .unwrap();
+        match cli.command {
+            Some(Command::Sweep(a)) => {
+                assert_eq!((a.seeds, a.shard), (3, Some(crate::sweep::Shard { m: 2, n: 4 })));
+                assert!(a.command.is_none());
+            }
+            _ => panic!("sweep expected"),
+        }
+        let cli = Cli::try_parse_from(["sandbox", "sweep", "merge", "a", "b", "--out", "m"]).unwrap();
+        match cli.command {
+            Some(Command::Sweep(SweepArgs { command: Some(SweepCommand::Merge(m)), .. })) => {
+                assert_eq!(m.dirs, [PathBuf::from("a"), PathBuf::from("b")]);
+                assert_eq!(cli.out.as_deref(), Some(Path::new("m")));
+            }
+            _ => panic!("sweep merge expected"),
+        }
+        for bad in [
+            &["sandbox", "sweep", "--vary", "x.y=1", "--shard", "5/4"][..],
+            &["sandbox", "sweep", "--vary", "x.y=1", "--shard", "1/2", "--shard-from-env"],
+            &["sandbox", "sweep", "--vary", "x.y=1", "--shard-count", "4"],
+            &["sandbox", "sweep", "--vary", "x.y=1", "--seeds", "0"],
+            &["sandbox", "sweep", "merge"],
+        ] {
+            assert!(Cli::try_parse_from(bad).is_err(), "{bad:?}");
+        }
     }
 
     #[test]

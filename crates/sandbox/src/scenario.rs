@@ -14,10 +14,15 @@ use nalgebra::{DVector, Point3, Vector3, Vector6};
 use rns_control::controller::{ControllerError, MeasuredState, RnsController, StepReport};
 use rns_control::{Configuration, Data, Model, ModelError};
 
-use crate::config::{SandboxConfig, WallModel as ConfigWallModel};
-use crate::frames::{FramePipeline, FramePipelineSettings, FrameState, WallGeometry};
-use crate::output::{write_fig2, Channels, Recorder, RunSummary, Sample};
-use crate::plant::{Plant, PlantError, PlantSettings, RapierPlant, WallModel, WallSettings};
+use crate::config::{Engine, FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
+use crate::feasibility::{Feasibility, FeasibilityRecorder, FeasibilityRow};
+use crate::frames::{FramePipeline, FrameState, WallGeometry};
+use crate::output::{write_feasibility_png, write_fig2, Channels, PlotSeries, Recorder, RunSummary, Sample};
+use crate::perturb::{Perturbation, TaskTruth};
+use crate::plant::{
+    ExactPlant, FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel,
+    WallSettings,
+};
 use crate::render::{Camera, RenderSettings};
 
 /// What one run writes and shows, beyond what the config says.
@@ -65,6 +70,20 @@ pub enum RunError {
     /// The simulation diverged; what was logged so far is kept.
     #[error("simulation stopped at t = {t:.3} s: {quantity}. {kept}")]
     Diverged { t: f64, quantity: String, kept: String },
+    /// The run completed but its feasibility report says infeasible, and `feasibility.strict`
+    /// (or `--strict`) asks for a failure. Every output was written.
+    #[error("the run is infeasible (feasibility.strict): {}", summary.infeasible_reasons.join("; "))]
+    Infeasible { summary: Box<RunSummary> },
+    /// The feasibility report could not be set up (a sole without a polygon, ...).
+    #[error("feasibility report: {0}")]
+    Feasibility(String),
+    /// An output failed during the run (the cause names the file and the OS error); what was
+    /// logged up to `t` is kept.
+    #[error("{cause}; the run stopped at t = {t:.3} s. {kept}")]
+    Stopped { t: f64, cause: Box<RunError>, kept: String },
+    /// The output folder cannot take the run (in use by another run, a file, not writable).
+    #[error("{0}")]
+    Folder(#[from] crate::outdir::FolderError),
 }
 
 fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
@@ -81,6 +100,14 @@ pub struct Setup {
     pub v: DVector<f64>,
     pub floor_z: f64,
     pub wall: WallGeometry,
+    /// The sensor/actuator layer between plant and controller (`[perturbation]`); `data` and
+    /// `controller` are on its controller model.
+    pub perturbation: Perturbation,
+    /// The limits the feasibility report judges the run against.
+    pub feasibility: Feasibility,
+    /// The plant settled before t = 0 (`simulation.settle_time`), so the t = 0 sample carries
+    /// a measured foot reaction.
+    pub settled: bool,
 }
 
 /// The initial configuration of a config: base at the world origin (the inertial frame coincides
@@ -111,6 +138,8 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
     let q = initial_configuration(&model, config);
     let v = DVector::zeros(model.nv());
     let w = &config.wall;
+    let feasibility = Feasibility::new(&model, config).map_err(RunError::Feasibility)?;
+    let f = &config.feet;
     let settings = PlantSettings {
         dt: config.simulation.dt,
         substeps: config.simulation.substeps as usize,
@@ -130,10 +159,50 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         feet_fixed: true,
         foot_drift_limit: config.simulation.foot_drift_limit,
         joint_damper_kd: config.controller.k_d,
+        joint_friction: crate::perturb::joint_friction(&config.perturbation.friction, model.n_joints()),
+        feet: FeetSettings {
+            model: match f.model {
+                FeetModel::Welded => FootModel::Welded,
+                FeetModel::Contact => FootModel::Contact,
+            },
+            friction: f.friction,
+            polygons: Some(feasibility.polygons().clone()),
+            tilt_limit: f.tilt_limit,
+            contact_frequency: f.contact_frequency,
+            contact_damping_ratio: f.contact_damping_ratio,
+        },
+        torque_limits: match config.simulation.torque_limits {
+            TorqueLimits::Monitor => TorqueLimitMode::Monitor,
+            TorqueLimits::Saturate => TorqueLimitMode::Saturate,
+        },
+        effort_limits: feasibility.effort_limits().to_vec(),
     };
-    let plant = build_plant(&model, &q, &settings)?;
-    let mut data = Data::new(&model);
-    let controller = RnsController::new(&model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let mut plant = build_plant(config.simulation.engine, &model, &q, &settings)?;
+    let believed = crate::perturb::shared_controller_model(&model, &config.perturbation)?;
+    let controller_model = believed.as_deref().unwrap_or(&model);
+    let mut data = Data::new(controller_model);
+    let mut controller =
+        RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let mut q = q;
+    let mut v = v;
+    let settle_steps = (config.simulation.settle_time / config.simulation.dt).round() as usize;
+    if settle_steps > 0 {
+        // The robot has been standing under its t = 0 holding torque: settle the plant's contact
+        // and constraint forces, then start the task from the settled state.
+        let measured = MeasuredState { q: &q, v: &v, hand_push_force: [plant.hand_push_force(), Vector3::zeros()] };
+        let hold = controller.step(controller_model, &mut data, 0.0, &measured)?.tau_ref.clone();
+        plant.settle(&hold, settle_steps).map_err(|e| match e {
+            PlantError::Diverged { t, quantity } => RunError::Plant(PlantError::Diverged {
+                t,
+                quantity: format!("while settling before t = 0 (simulation.settle_time): {quantity}"),
+            }),
+            other => RunError::Plant(other),
+        })?;
+        plant.state(&mut q, &mut v);
+        controller = RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    }
+    let hands = [controller.frames()[2], controller.frames()[3]];
+    let perturbation = Perturbation::new(&config.perturbation, config.simulation.dt, &model, believed, &q, &v, hands);
     let sole = controller.frames()[0];
     let floor_z = data.frame_pose[sole.index()].translation.z;
     let hand0 = data.frame_pose[controller.frames()[2].index()].translation.vector;
@@ -143,12 +212,32 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         center_yz: [hand0.y, hand0.z],
         size: w.size,
     };
-    Ok(Setup { model: Arc::new(model), data, plant, controller, q, v, floor_z, wall })
+    Ok(Setup {
+        model: Arc::new(model),
+        data,
+        plant,
+        controller,
+        q,
+        v,
+        floor_z,
+        wall,
+        perturbation,
+        feasibility,
+        settled: settle_steps > 0,
+    })
 }
 
 /// The plant of a config: the engine and foot model behind the [`Plant`] interface.
-fn build_plant(model: &Model, q: &Configuration, settings: &PlantSettings) -> Result<Box<dyn Plant + Send>, RunError> {
-    Ok(Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?))
+fn build_plant(
+    engine: Engine,
+    model: &Model,
+    q: &Configuration,
+    settings: &PlantSettings,
+) -> Result<Box<dyn Plant + Send>, RunError> {
+    Ok(match engine {
+        Engine::Rapier => Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?),
+        Engine::Exact => Box::new(ExactPlant::new(model, q, settings).map_err(RunError::Plant)?),
+    })
 }
 
 /// The render settings and camera of a config.
@@ -158,8 +247,9 @@ pub fn render_settings(config: &SandboxConfig) -> (RenderSettings, Camera) {
         width: r.width,
         height: r.height,
         msaa: r.msaa,
+        fxaa: r.fxaa,
         shadows: r.shadows,
-        ..RenderSettings::default()
+        shadow_map_size: r.shadow_map_size,
     };
     let c = &r.camera;
     let camera = Camera {
@@ -178,10 +268,10 @@ pub struct StepView<'a> {
     pub step: usize,
     /// Simulated time, s.
     pub t: f64,
-    /// The robot model.
+    /// The robot model (the plant's, true one).
     pub model: &'a Model,
-    /// Kinematics and dynamics of the state the controller was given (`body_pose`,
-    /// `frame_pose`, `com`, ...).
+    /// Kinematics of the plant's state on the true model (`body_pose`, `frame_pose`, `com`, ...;
+    /// without perturbation this is the controller's own data of the same state).
     pub data: &'a Data,
     /// The plant's state (base pose and joint angles).
     pub q: &'a Configuration,
@@ -197,6 +287,25 @@ pub struct StepView<'a> {
     pub foot_drift: f64,
     /// Number of joints beyond their position limit.
     pub joint_limit_violations: u32,
+    /// The true task-space values (hands, CoM, `l_c` and their desired values), from the plant's
+    /// state on the true model; the report holds the controller's belief.
+    pub truth: &'a TaskTruth,
+    /// What the controller was given: base pose and θ, ν, the right hand's push (the plant's state
+    /// through the sensor model of `[perturbation]`).
+    pub measured_q: &'a Configuration,
+    /// See `measured_q`.
+    pub measured_v: &'a DVector<f64>,
+    /// See `measured_q`.
+    pub measured_push_force: Vector3<f64>,
+    /// The joint torques the plant applies this step (`τ^ref`, or that of `k'` steps ago with an
+    /// actuator delay), N·m.
+    pub applied_torque: &'a DVector<f64>,
+    /// The feasibility report's values at this step.
+    pub feasibility: FeasibilityRow,
+    /// The foot wrenches are a measurement (every step but the t = 0 one of an unsettled plant).
+    pub has_reaction: bool,
+    /// Steps so far at which the plant clamped a torque to its limit.
+    pub torque_saturated_steps: u64,
 }
 
 /// A consumer of every control step of a run (logs, frames, recordings). A sink that fails stops
@@ -210,7 +319,10 @@ pub trait StepSink {
 enum Stop {
     /// The simulation diverged (non-finite state, joint far past a limit, sole torn off).
     Diverged { t: f64, quantity: String },
-    /// Anything else (a sink failed, the controller refused, cancelled).
+    /// An output of the run failed at `t` (a frame or the CSV could not be written, ...): what
+    /// was logged so far is kept.
+    Sink { t: f64, error: RunError },
+    /// Anything else (the controller refused, cancelled).
     Error(RunError),
 }
 
@@ -232,8 +344,11 @@ fn simulate(
 ) -> Result<(), Stop> {
     let dt = config.simulation.dt;
     let margin = config.simulation.joint_limit_margin;
-    let Setup { model, data, plant, controller, q, v, .. } = s;
+    let Setup { model, data, plant, controller, q, v, perturbation, feasibility, settled, .. } = s;
     let model: &Model = model;
+    let believed = perturbation.controller_model().cloned();
+    let controller_model: &Model = believed.as_deref().unwrap_or(model);
+    let crate::perturb::Parts { sensor, actuator, mut truth } = perturbation.parts();
     for step in 0..=steps {
         let t = step as f64 * dt;
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -241,8 +356,16 @@ fn simulate(
         }
         plant.state(q, v);
         let push = plant.hand_push_force();
-        let measured = MeasuredState { q, v, hand_push_force: [push, Vector3::zeros()] };
-        let report = match controller.step(model, data, t, &measured) {
+        // The sensor model (identity without perturbation: the controller gets the state itself).
+        let (mq, mv, mpush) = if sensor.is_exact() {
+            (&*q, &*v, push)
+        } else {
+            let m = sensor.measure(q, v, &push);
+            (&m.q, &m.v, m.hand_push_force)
+        };
+        let desired = truth.as_ref().map(|_| controller.timeline().desired(t));
+        let measured = MeasuredState { q: mq, v: mv, hand_push_force: [mpush, Vector3::zeros()] };
+        let report = match controller.step(controller_model, data, t, &measured) {
             Ok(r) => r,
             Err(ControllerError::NonFiniteState { t, what }) => {
                 return Err(Stop::Diverged { t, quantity: format!("{what} is not finite") })
@@ -250,21 +373,43 @@ fn simulate(
             Err(e) => return Err(Stop::Error(e.into())),
         };
         let (beyond, worst) = joint_limit_excess(model.joint_limits(), q.joints.as_slice(), margin);
+        // The truth for the logs: the plant's state on the true model (without perturbation,
+        // the controller's own values of the same state).
+        let task_truth = match (truth.as_deref_mut(), &desired) {
+            (Some(tm), Some(d)) => tm.update(model, q, v, d),
+            _ => TaskTruth::from_report(report),
+        };
+        let true_data: &Data = match truth.as_deref() {
+            Some(tm) => tm.data(),
+            None => data,
+        };
+        let applied = actuator.apply(&report.tau_ref);
+        let foot_wrenches = plant.foot_wrenches();
+        // Judged on the truth: the sole poses of the plant's state, the torques the plant applies.
+        let row = feasibility.evaluate(true_data, &foot_wrenches, applied.as_slice(), &v.as_slice()[6..]);
         let view = StepView {
             step,
             t,
             model,
-            data,
+            data: true_data,
             q,
             v,
             report,
             hand_push_force: push,
-            foot_wrenches: plant.foot_wrenches(),
+            foot_wrenches,
             foot_drift: plant.foot_drift(),
             joint_limit_violations: beyond,
+            truth: &task_truth,
+            measured_q: mq,
+            measured_v: mv,
+            measured_push_force: mpush,
+            applied_torque: applied,
+            feasibility: row,
+            has_reaction: step > 0 || *settled,
+            torque_saturated_steps: plant.torque_saturated_steps(),
         };
         for sink in sinks.iter_mut() {
-            sink.record(&view)?;
+            sink.record(&view).map_err(|error| Stop::Sink { t, error })?;
         }
         if let Some((j, excess)) = worst {
             let name = &model.joint_names()[j];
@@ -275,7 +420,7 @@ fn simulate(
             return Err(Stop::Diverged { t, quantity });
         }
         if step < steps {
-            plant.step(&report.tau_ref).map_err(|e| match e {
+            plant.step(applied).map_err(|e| match e {
                 PlantError::Diverged { t, quantity } => Stop::Diverged { t, quantity },
                 other => Stop::Error(RunError::Plant(other)),
             })?;
@@ -318,26 +463,31 @@ impl StepSink for RecorderSink {
 
 /// The logged values of a step: one CSV row (and one row of the Rerun recording).
 fn sample<'a>(s: &StepView<'a>) -> Sample<'a> {
+    // Errors are the truth (plant state, true model); the force reference and the
+    // momentum-rate reference are the controller's internals.
     let r = s.report;
+    let truth = s.truth;
     Sample {
         t: s.t,
-        hand_position: r.hand_position[0].into(),
-        hand_position_des: r.hand_position_desired[0].into(),
+        hand_position: truth.hand_position[0].into(),
+        hand_position_des: truth.hand_position_desired[0].into(),
         hand_push_force: s.hand_push_force.into(),
         hand_push_force_des: r.hand_push_force_desired[0].into(),
         hand_force_ref: (-r.hand_force_feedback[0]).into(),
-        left_hand_position_error: r.hand_position_error[1].into(),
-        com: r.com.into(),
-        com_des: r.com_desired.into(),
-        angular_momentum_com: r.angular_momentum_com.into(),
+        left_hand_position_error: truth.hand_position_error(1).into(),
+        com: truth.com.into(),
+        com_des: truth.com_desired.into(),
+        angular_momentum_com: truth.angular_momentum_com.into(),
         momentum_rate_ref: r.momentum_rate_ref.into(),
         joint_positions: s.q.joints.as_slice(),
         joint_velocities: &s.v.as_slice()[6..],
-        joint_torques: r.tau_ref.as_slice(),
+        joint_torques: s.applied_torque.as_slice(),
         foot_wrench_right: s.foot_wrenches[0].into(),
         foot_wrench_left: s.foot_wrenches[1].into(),
         foot_drift: s.foot_drift,
         joint_limit_margin_violations: s.joint_limit_violations,
+        feasibility: s.feasibility,
+        qp: r.qp,
     }
 }
 
@@ -351,12 +501,72 @@ struct RerunSink {
 #[cfg(feature = "rerun")]
 impl StepSink for RerunSink {
     fn record(&mut self, s: &StepView) -> Result<(), RunError> {
-        // The sole CoPs come with the feasibility report; until it is part of the step view, the
-        // recording has none (NaN: no point).
-        let cop_world = [[f64::NAN; 3]; 2];
+        // The sole CoPs of the feasibility report (NaN where a sole does not press: no point).
+        let f = &s.feasibility.feet;
+        let cop_world = [f[0].cop_world, f[1].cop_world];
         let r = self.recording.record(s.step, &sample(s), &s.data.body_pose, cop_world);
         r.map_err(|e| output_err(&self.path, e))
     }
+}
+
+/// The feasibility report of a run (`crate::feasibility`).
+struct FeasibilitySink {
+    recorder: FeasibilityRecorder,
+    saturated_steps: u64,
+}
+
+impl StepSink for FeasibilitySink {
+    fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        self.recorder.push(
+            s.t,
+            &s.feasibility,
+            s.report.tau_ref.as_slice(),
+            &s.v.as_slice()[6..],
+            s.q.joints.as_slice(),
+            [s.report.com.x, s.report.com.y],
+            s.has_reaction,
+        );
+        self.saturated_steps = s.torque_saturated_steps;
+        Ok(())
+    }
+}
+
+impl FeasibilitySink {
+    fn new(setup: &Setup, config: &SandboxConfig) -> Self {
+        let polygons_world = [0, 1].map(|k| {
+            let pose = setup.data.frame_pose[setup.feasibility.sole_frames()[k].index()];
+            setup.feasibility.polygons()[k]
+                .vertices()
+                .iter()
+                .map(|v| {
+                    let p = pose * Point3::new(v.x, v.y, 0.0);
+                    [p.x, p.y]
+                })
+                .collect()
+        });
+        let mut recorder = FeasibilityRecorder::new(
+            &setup.feasibility,
+            setup.model.joint_names(),
+            setup.model.joint_limits(),
+            &config.feasibility,
+            polygons_world,
+        );
+        recorder.reserve_duration(config.simulation.duration);
+        Self { recorder, saturated_steps: 0 }
+    }
+}
+
+/// The names of the run's foot model and torque-limit mode in the summary.
+fn mode_names(config: &SandboxConfig) -> (&'static str, &'static str) {
+    let feet = match config.feet.model {
+        FeetModel::Welded => "welded",
+        FeetModel::Contact => "contact",
+    };
+    let torques = match config.simulation.torque_limits {
+        TorqueLimits::Monitor => "monitor",
+        TorqueLimits::Saturate => "saturate",
+    };
+    (feet, torques)
 }
 
 /// Hands a [`FrameState`] to the render thread every `1/fps` simulated seconds.
@@ -369,6 +579,11 @@ struct FrameSink<'p> {
 
 impl StepSink for FrameSink<'_> {
     fn record(&mut self, s: &StepView) -> Result<(), RunError> {
+        // A failed pipeline thread (a frame that cannot be written, ...) stops the run now,
+        // not at the next frame.
+        if let Some(e) = self.pipeline.failure() {
+            return Err(RunError::Frames(format!("frames: {e}")));
+        }
         if (s.step as f64) < self.next_frame as f64 * self.frame_every - 1e-9 {
             return Ok(());
         }
@@ -377,18 +592,59 @@ impl StepSink for FrameSink<'_> {
             t: s.t,
             // `data.body_pose` is the FK of the state just read from the plant.
             body_poses: s.data.body_pose.clone(),
-            hand: s.report.hand_position[0],
+            hand: s.truth.hand_position[0],
             push_force: s.hand_push_force.x,
-            com: s.report.com,
+            com: s.truth.com,
         };
-        self.pipeline.send(state).map_err(RunError::Render)
+        self.pipeline.send(state).map_err(|e| RunError::Frames(format!("frames: {e}")))
     }
 }
 
 /// Runs the scenario of `config`, writing into `opts.out_dir`: `timeseries.csv`, `summary.json`,
 /// `fig2.png`, `config_used.toml`, and with frames `frames/frame_NNNNN.png` and
 /// `contact_sheet.png`. `cancel` is checked every control step.
+///
+/// The folder is begun as a run folder first ([`crate::outdir::RunFolder`]: locked against a
+/// second run, the previous run's files removed). A run that fails after that still writes
+/// `summary.json`, with `"status": "failed"`, the reason, the time and the metrics so far.
 pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool>) -> Result<RunSummary, RunError> {
+    let folder = crate::outdir::RunFolder::begin(&opts.out_dir)?;
+    let mut partial = PartialRun::default();
+    let result = run_in_folder(config, opts, cancel, &mut partial);
+    if let Err(e) = &result {
+        partial.write_failed_summary(config, &opts.out_dir, e);
+    }
+    drop(folder);
+    result
+}
+
+/// What a run knew when it stopped, for the `summary.json` of a failed run.
+#[derive(Default)]
+struct PartialRun {
+    /// The metrics of the samples so far (`None` before the first step).
+    summary: Option<RunSummary>,
+    /// The simulated time the simulation stopped at, if it diverged.
+    stopped_at_t_s: Option<f64>,
+}
+
+impl PartialRun {
+    fn write_failed_summary(&self, config: &SandboxConfig, out: &Path, e: &RunError) {
+        if !config.output.summary {
+            return;
+        }
+        let t = self.stopped_at_t_s.or(self.summary.as_ref().map(|s| s.sim_time_s));
+        let outcome = crate::output::RunOutcome::failed(crate::console::error_text(&e.to_string()), t);
+        // Best effort: the run's own error is the one to report.
+        let _ = crate::output::write_outcome_json(&out.join("summary.json"), &outcome, self.summary.as_ref());
+    }
+}
+
+fn run_in_folder(
+    config: &SandboxConfig,
+    opts: &RunOptions,
+    cancel: Option<&AtomicBool>,
+    partial: &mut PartialRun,
+) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     let out = &opts.out_dir;
     std::fs::create_dir_all(out).map_err(|e| output_err(out, e))?;
@@ -416,23 +672,14 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     let fps = config.render.fps as f64;
     let frame_every = (1.0 / (fps * config.simulation.dt)).max(1.0);
     let pipeline = if opts.render_frames {
-        let (render, camera) = render_settings(config);
-        let settings = FramePipelineSettings {
-            render,
-            camera,
-            frames_dir: out.join("frames"),
-            wall: setup.wall,
-            floor_z: setup.floor_z,
-            keyframes: crate::frames::keyframe_indices(
-                &config.render.contact_sheet_times,
-                fps,
-                (steps as f64 / frame_every + 1e-9).floor() as usize + 1,
-            ),
-        };
+        let frames = (steps as f64 / frame_every + 1e-9).floor() as usize + 1;
+        let settings = crate::frames::pipeline_settings(config, out, setup.wall, setup.floor_z, frames, opts.progress)
+            .map_err(RunError::Frames)?;
         Some(FramePipeline::start(Arc::clone(&setup.model), settings).map_err(RunError::Render)?)
     } else {
         None
     };
+    let render_info = pipeline.as_ref().map(FramePipeline::render_info);
 
     let progress = if opts.progress { ProgressBar::new(steps as u64) } else { ProgressBar::hidden() };
     progress.set_style(
@@ -440,9 +687,10 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
+    let mut feasibility = FeasibilitySink::new(&setup, config);
     let result = {
         let mut frames = pipeline.as_ref().map(|p| FrameSink { pipeline: p, frame_every, next_frame: 0 });
-        let mut sinks: Vec<&mut dyn StepSink> = vec![&mut recorder];
+        let mut sinks: Vec<&mut dyn StepSink> = vec![&mut feasibility, &mut recorder];
         if let Some(f) = frames.as_mut() {
             sinks.push(f);
         }
@@ -453,6 +701,22 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
         simulate(&mut setup, config, steps, cancel, &progress, &mut sinks)
     };
     progress.finish_and_clear();
+    // The feasibility report of the run so far; a stop (a fall, a slide, a divergence, a sink
+    // that failed) is one of its reasons.
+    match &result {
+        Err(Stop::Diverged { t, quantity }) => feasibility.recorder.stopped(*t, quantity),
+        Err(Stop::Sink { t, error }) => feasibility.recorder.stopped(*t, &error.to_string()),
+        _ => {}
+    }
+    let report = feasibility.recorder.report(feasibility.saturated_steps);
+    let (feet_name, torque_name) = mode_names(config);
+    partial.summary = recorder.recorder.summary(started.elapsed().as_secs_f64()).map(|mut s| {
+        s.set_feasibility(&report, feet_name, torque_name);
+        s
+    });
+    if let Err(Stop::Diverged { t, .. } | Stop::Sink { t, .. }) = &result {
+        partial.stopped_at_t_s = Some(*t);
+    }
     let frames = pipeline.map(|p| p.finish());
     // The recording is closed whatever happened, so that it holds the run up to its end.
     #[cfg(feature = "rerun")]
@@ -469,12 +733,37 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             } else {
                 "No time series was written.".to_string()
             };
+            // `run` writes summary.json (status "failed", the feasibility report so far); the
+            // plots and the contact sheet of the run so far are written here.
+            let mut written = partial_plots(config, opts, recorder.recorder.series(), &report, frames);
+            if config.output.summary {
+                written.insert(0, out.join("summary.json"));
+            }
+            if !written.is_empty() {
+                let list: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+                kept.push_str(&format!(" The summary and plots of the run so far: {}.", list.join(", ")));
+            }
             match &rerun {
-                Some(Ok(rrd)) => kept.push_str(&format!(" The Rerun recording up to that instant is in {}.", rrd.display())),
+                Some(Ok(rrd)) => {
+                    kept.push_str(&format!(" The Rerun recording up to that instant is in {}.", rrd.display()))
+                }
                 Some(Err(e)) => kept.push_str(&format!(" The Rerun recording is incomplete: {e}.")),
                 None => {}
             }
             return Err(RunError::Diverged { t, quantity, kept });
+        }
+        Err(Stop::Sink { t, error }) => {
+            let csv = &recorder.csv_path;
+            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+                format!("The time series up to t = {t:.3} s is kept in {}.", csv.display())
+            } else {
+                "No time series was kept.".to_string()
+            };
+            let kept = match &rerun {
+                Some(Ok(rrd)) => format!("{kept} The Rerun recording up to that instant is in {}.", rrd.display()),
+                _ => kept,
+            };
+            return Err(RunError::Stopped { t, cause: Box::new(error), kept });
         }
     }
     if let Some(written) = rerun {
@@ -482,7 +771,9 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     }
     let sim_wall = started.elapsed().as_secs_f64();
     let RecorderSink { recorder, csv_path } = recorder;
-    let record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    let mut record = recorder.finish(sim_wall).map_err(|e| output_err(&csv_path, e))?;
+    record.summary.render = render_info;
+    record.summary.set_feasibility(&report, feet_name, torque_name);
     if config.output.summary {
         let path = out.join("summary.json");
         record.summary.write_summary_json(&path).map_err(|e| output_err(&path, e))?;
@@ -490,6 +781,8 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
     if opts.write_plot && config.output.plot {
         let path = out.join("fig2.png");
         write_fig2(&path, &record.series).map_err(|e| output_err(&path, e))?;
+        let path = out.join("feasibility.png");
+        write_feasibility_png(&path, &report).map_err(|e| output_err(&path, e))?;
     }
     if let Some(frames) = frames {
         let written = frames.map_err(RunError::Render)?;
@@ -498,6 +791,11 @@ pub fn run(config: &SandboxConfig, opts: &RunOptions, cancel: Option<&AtomicBool
             let path = out.join("contact_sheet.png");
             crate::frames::write_contact_sheet(&path, &written.keyframes).map_err(RunError::Frames)?;
         }
+    }
+    if config.feasibility.strict && !record.summary.feasible {
+        // `run` then writes summary.json with status "failed" and these metrics.
+        partial.summary = Some(record.summary.clone());
+        return Err(RunError::Infeasible { summary: Box::new(record.summary) });
     }
     Ok(record.summary)
 }
@@ -521,6 +819,38 @@ fn start_rerun(setup: &Setup, config: &SandboxConfig, steps: usize, path: PathBu
     Ok(RerunSink { recording, path })
 }
 
+/// The plots (and the contact sheet) of a run that stopped early: best effort, the files that
+/// could be written.
+fn partial_plots(
+    config: &SandboxConfig,
+    opts: &RunOptions,
+    series: &PlotSeries,
+    report: &crate::feasibility::FeasibilityReport,
+    frames: Option<Result<crate::frames::FramesWritten, String>>,
+) -> Vec<PathBuf> {
+    let out = &opts.out_dir;
+    let mut written = Vec::new();
+    if opts.write_plot && config.output.plot {
+        let path = out.join("fig2.png");
+        if !series.is_empty() && write_fig2(&path, series).is_ok() {
+            written.push(path);
+        }
+        let path = out.join("feasibility.png");
+        if write_feasibility_png(&path, report).is_ok() {
+            written.push(path);
+        }
+    }
+    if let Some(Ok(frames)) = frames {
+        if !frames.keyframes.is_empty() {
+            let path = out.join("contact_sheet.png");
+            if crate::frames::write_contact_sheet(&path, &frames.keyframes).is_ok() {
+                written.push(path);
+            }
+        }
+    }
+    written
+}
+
 /// Collects the [`FrameState`] of the steps nearest to the requested times.
 struct PoseSink<'t> {
     times: &'t [f64],
@@ -535,13 +865,25 @@ impl StepSink for PoseSink<'_> {
                 self.out.push(FrameState {
                     t: s.t,
                     body_poses: s.data.body_pose.clone(),
-                    hand: s.report.hand_position[0],
+                    hand: s.truth.hand_position[0],
                     push_force: s.hand_push_force.x,
-                    com: s.report.com,
+                    com: s.truth.com,
                 });
             }
         }
         Ok(())
+    }
+}
+
+/// Runs the closed loop of `config` for its whole `simulation.duration`, feeding every step to
+/// `sinks` (no output files): for tests and tools that watch a run step by step.
+pub fn run_with_sinks(config: &SandboxConfig, sinks: &mut [&mut dyn StepSink]) -> Result<(), RunError> {
+    let mut setup = setup(config)?;
+    let steps = (config.simulation.duration / config.simulation.dt).round() as usize;
+    match simulate(&mut setup, config, steps, None, &ProgressBar::hidden(), sinks) {
+        Ok(()) => Ok(()),
+        Err(Stop::Error(e) | Stop::Sink { error: e, .. }) => Err(e),
+        Err(Stop::Diverged { t, quantity }) => Err(RunError::Diverged { t, quantity, kept: String::new() }),
     }
 }
 
@@ -555,7 +897,7 @@ pub fn poses_at(config: &SandboxConfig, times: &[f64]) -> Result<Vec<FrameState>
     let mut poses = PoseSink { times, dt, out: Vec::with_capacity(times.len()) };
     match simulate(&mut setup, config, steps, None, &ProgressBar::hidden(), &mut [&mut poses]) {
         Ok(()) => Ok(poses.out),
-        Err(Stop::Error(e)) => Err(e),
+        Err(Stop::Error(e) | Stop::Sink { error: e, .. }) => Err(e),
         Err(Stop::Diverged { t, quantity }) => Err(RunError::Diverged { t, quantity, kept: String::new() }),
     }
 }

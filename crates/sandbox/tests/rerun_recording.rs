@@ -145,12 +145,31 @@ fn a_run_writes_a_recording_with_the_scene_and_every_csv_channel() {
     // The push passes the wiping threshold (0.05 N) at about 0.6 s: the stripe grows after.
     let stripe = &entities["world/stripe"];
     assert!(stripe.rows.len() > 20, "{} stripe updates", stripe.rows.len());
-    // No feasibility report on this branch: no CoP points.
-    assert!(!entities.contains_key("world/feet/right/cop") || entities["world/feet/right/cop"].rows.is_empty());
+    // The CoP of each sole (feasibility report): a point at every row where the CSV has one
+    // (the sole presses), none elsewhere; under its own foot (y < 0 right, y > 0 left) on the
+    // sole plane, which does not move (welded feet).
+    for (side, column, sign) in [("right", "foot_r_cop_x_mm", -1.0f32), ("left", "foot_l_cop_x_mm", 1.0)] {
+        let c = header.iter().position(|h| h == column).unwrap();
+        let pressing = csv[c].iter().filter(|v| v.is_finite()).count();
+        assert!(pressing > rows / 2, "{side}: the sole presses at {pressing} of {rows} rows");
+        let e = &entities[&format!("world/feet/{side}/cop")];
+        let points: Vec<[f32; 3]> = e
+            .rows
+            .iter()
+            .filter_map(|(_, chunk, row)| {
+                chunk.iter_slices::<[f32; 3]>(positions).nth(*row).and_then(|p: &[[f32; 3]]| p.first().copied())
+            })
+            .collect();
+        assert_eq!(points.len(), pressing, "{side}: CoP points");
+        for p in &points {
+            assert!(p[1] * sign > 0.01, "{side}: CoP {p:?}");
+            assert!((p[2] - points[0][2]).abs() < 1e-4, "{side}: CoP {p:?} off the sole plane {}", points[0][2]);
+        }
+    }
     // Nothing else is temporal: the scene, the bodies, the CSV channels.
     let temporal: BTreeSet<&str> =
         entities.iter().filter(|(_, e)| !e.rows.is_empty()).map(|(p, _)| p.as_str()).collect();
-    assert_eq!(temporal.len(), (header.len() - 1) + model.bodies().len() + 4, "{temporal:?}");
+    assert_eq!(temporal.len(), (header.len() - 1) + model.bodies().len() + 6, "{temporal:?}");
 }
 
 #[test]

@@ -10,21 +10,38 @@
 
 mod error;
 mod load;
+mod perturbation;
 mod suggest;
 mod units;
 mod validate;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 pub use error::{ConfigError, Location};
 pub use load::{load_config, load_config_str, parse_set_arg, SetArg};
+pub use perturbation::{FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED};
 pub use suggest::{did_you_mean, edit_distance};
 pub use units::key_unit;
 
 /// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).
 pub const N_JOINTS: usize = 20;
+
+/// The shipped HOAP-2 model in the source tree this binary was built from.
+const COMPILED_SHIPPED_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf");
+
+/// The model a config runs when it does not set `robot.urdf`: `assets/hoap2.urdf` in the current
+/// folder, else the one of the source tree (the same rule as for the default config file).
+pub fn shipped_urdf() -> PathBuf {
+    let local = Path::new("assets/hoap2.urdf");
+    if local.is_file() {
+        std::path::absolute(local).unwrap_or_else(|_| local.to_path_buf())
+    } else {
+        PathBuf::from(COMPILED_SHIPPED_URDF)
+    }
+}
 
 /// The whole configuration of one sandbox run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -44,6 +61,12 @@ pub struct SandboxConfig {
     pub output: OutputConfig,
     /// Headless rendering of frames and the contact sheet.
     pub render: RenderConfig,
+    /// Model error, sensing, latency and joint friction (all off by default).
+    pub perturbation: PerturbationConfig,
+    /// The feet: welded (the paper) or standing on a floor with friction.
+    pub feet: FeetConfig,
+    /// The feasibility report: what counts as physically possible.
+    pub feasibility: FeasibilityConfig,
 }
 
 /// `[robot]`: the model file, the rotor-inertia scale and the initial posture.
@@ -59,6 +82,10 @@ pub struct RobotConfig {
     pub armature_scale: f64,
     /// Joint angles at t = 0.
     pub initial_posture: InitialPosture,
+    /// Effort limits `τ_max` overriding the URDF's `effort`, N·m, by joint name.
+    pub effort_limits: BTreeMap<String, f64>,
+    /// Speed limits overriding the URDF's `velocity`, rad/s, by joint name.
+    pub velocity_limits: BTreeMap<String, f64>,
 }
 
 /// `[robot.initial_posture]`: joint angles at t = 0, rad, in the URDF joint order of each limb.
@@ -83,6 +110,18 @@ pub enum WallModel {
     Spring,
     /// A Rapier collider; the force comes from the contact solver.
     RapierContact,
+}
+
+/// Which plant simulates the robot (`simulation.engine`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Engine {
+    /// One Rapier multibody, soles welded by impulse joints (`plant::RapierPlant`).
+    #[default]
+    Rapier,
+    /// `rns-control`'s own dynamics with ideal welds, no physics engine (`plant::ExactPlant`):
+    /// fast, for sweeps and Monte Carlo; welded feet and the spring wall only.
+    Exact,
 }
 
 /// `[wall]`: the wall plane `x = x_hand(0) + offset` in front of the robot.
@@ -119,8 +158,89 @@ pub struct SimulationConfig {
     pub gravity: f64,
     /// A run fails when a foot moves farther than this from its initial position, m.
     pub foot_drift_limit: f64,
-    /// A run warns when a joint comes closer than this to a limit, rad.
+    /// A joint past its limit counts as a violation; one past it by more than this stops the
+    /// run, rad.
     pub joint_limit_margin: f64,
+    /// What the actuators do with a torque beyond its effort limit.
+    pub torque_limits: TorqueLimits,
+    /// The robot stands under its t = 0 holding torque this long before t = 0, s.
+    pub settle_time: f64,
+    /// The plant: `rapier` or `exact`.
+    pub engine: Engine,
+}
+
+/// `simulation.torque_limits`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorqueLimits {
+    /// Apply the commanded torque; the feasibility report flags a torque beyond its limit.
+    Monitor,
+    /// Apply `clamp(τ, ±τ_max)` and count the saturated steps.
+    Saturate,
+}
+
+/// `feet.model`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FeetModel {
+    /// Both soles welded to the ground (the paper).
+    Welded,
+    /// Box soles standing on a static floor with friction.
+    Contact,
+}
+
+/// `[feet]`: how the soles meet the ground.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeetConfig {
+    /// Welded or standing on the floor.
+    pub model: FeetModel,
+    /// Coulomb friction coefficient μ between the soles and the floor.
+    pub friction: f64,
+    /// Right sole polygon override, `[x, y]` vertices in the sole frame, m; empty: the URDF's.
+    pub right_sole: Vec<[f64; 2]>,
+    /// Left sole polygon override; empty: the URDF's.
+    pub left_sole: Vec<[f64; 2]>,
+    /// Contact feet: a run stops when a sole turns more than this from its initial orientation, rad.
+    pub tilt_limit: f64,
+    /// Contact feet: natural frequency of Rapier's contact softness against the floor, Hz.
+    pub contact_frequency: f64,
+    /// Contact feet: damping ratio of that softness.
+    pub contact_damping_ratio: f64,
+}
+
+/// `[feasibility]`: the thresholds of the feasibility report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeasibilityConfig {
+    /// An infeasible run exits with status 1 (also `--strict`).
+    pub strict: bool,
+    /// The CoP must stay at least this far inside each sole polygon, m.
+    pub cop_margin: f64,
+    /// Each sole must press on the floor with more than this, N.
+    pub min_normal_force: f64,
+    /// Count the torsional friction use in the verdict.
+    pub torsional_friction: bool,
+}
+
+impl Default for FeetConfig {
+    fn default() -> Self {
+        Self {
+            model: FeetModel::Welded,
+            friction: 0.5,
+            right_sole: Vec::new(),
+            left_sole: Vec::new(),
+            tilt_limit: 0.02,
+            contact_frequency: 200.0,
+            contact_damping_ratio: 1.0,
+        }
+    }
+}
+
+impl Default for FeasibilityConfig {
+    fn default() -> Self {
+        Self { strict: false, cop_margin: 0.0, min_normal_force: 0.0, torsional_friction: true }
+    }
 }
 
 /// `[output]`: which files a run writes.
@@ -142,6 +262,10 @@ pub struct OutputConfig {
     /// Rerun recording of the run (`.rrd`), relative to `dir`; empty: none. Needs the `rerun`
     /// cargo feature.
     pub rerun: String,
+    /// Write `preview.gif`, a small animation of the frames, with them.
+    pub preview: bool,
+    /// Write `wipe.mp4` (H.264) of the frames with ffmpeg: see [`VideoMode`].
+    pub video: VideoMode,
 }
 
 impl OutputConfig {
@@ -150,6 +274,18 @@ impl OutputConfig {
     pub fn rerun_path(&self) -> Option<PathBuf> {
         (!self.rerun.is_empty()).then(|| self.dir.join(&self.rerun))
     }
+}
+
+/// `output.video`: whether a rendering run also writes `wipe.mp4` through `ffmpeg`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VideoMode {
+    /// When `ffmpeg` is on the PATH; otherwise one line says how to get it.
+    Auto,
+    /// Never.
+    Off,
+    /// Always: a rendering run without `ffmpeg` on the PATH is refused before it starts.
+    Mp4,
 }
 
 /// `[render]`: headless wgpu rendering.
@@ -162,10 +298,14 @@ pub struct RenderConfig {
     pub height: u32,
     /// Frames per simulated second.
     pub fps: u32,
-    /// Multisample count (1 or 4).
+    /// Multisample count (1 or 4), used as given (never "the adapter's maximum").
     pub msaa: u32,
+    /// FXAA post-process antialiasing.
+    pub fxaa: bool,
     /// Shadow mapping on or off.
     pub shadows: bool,
+    /// Side of the square shadow map, px.
+    pub shadow_map_size: u32,
     /// Simulated times shown in `contact_sheet.png`, s; each inside `[0, duration]` (checked
     /// only when `output.frames` is on).
     pub contact_sheet_times: Vec<f64>,
@@ -187,7 +327,13 @@ pub struct CameraConfig {
 
 impl Default for RobotConfig {
     fn default() -> Self {
-        Self { urdf: PathBuf::from("hoap2.urdf"), armature_scale: 1.0, initial_posture: InitialPosture::default() }
+        Self {
+            urdf: PathBuf::from("hoap2.urdf"),
+            armature_scale: 1.0,
+            initial_posture: InitialPosture::default(),
+            effort_limits: BTreeMap::new(),
+            velocity_limits: BTreeMap::new(),
+        }
     }
 }
 
@@ -239,6 +385,9 @@ impl Default for SimulationConfig {
             gravity: 9.81,
             foot_drift_limit: 0.005,
             joint_limit_margin: 0.02,
+            torque_limits: TorqueLimits::Monitor,
+            settle_time: 0.05,
+            engine: Engine::Rapier,
         }
     }
 }
@@ -253,6 +402,8 @@ impl Default for OutputConfig {
             frames: true,
             log_every: 10,
             rerun: String::new(),
+            preview: true,
+            video: VideoMode::Auto,
         }
     }
 }
@@ -263,9 +414,11 @@ impl Default for RenderConfig {
             width: 640,
             height: 480,
             fps: 30,
-            msaa: 4,
+            msaa: 1,
+            fxaa: true,
             shadows: true,
-            contact_sheet_times: vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0],
+            shadow_map_size: 1024,
+            contact_sheet_times: vec![0.0, 1.5, 3.0, 4.5, 6.0, 7.5, 9.0, 10.5, 12.0],
             camera: CameraConfig::default(),
         }
     }

@@ -1,6 +1,6 @@
 //! Range checks of a [`SandboxConfig`]: every error names the key, the value and what is allowed.
 
-use super::{ConfigError, SandboxConfig, N_JOINTS};
+use super::{ConfigError, Engine, FeetModel, SandboxConfig, WallModel, N_JOINTS};
 use rns_control::controller::HandGains;
 
 type Check = Result<(), ConfigError>;
@@ -39,6 +39,52 @@ fn hand(prefix: &str, h: &HandGains) -> Check {
                 format!("{prefix}.force_axes[{i}]"),
                 a,
                 "is not a selection; allowed: 0 (motion-controlled axis) or 1 (force-controlled axis)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[controller.qp]`: the ranges of the controller's own check, and the polygon overrides.
+fn qp_settings(qp: &rns_control::controller::QpSettings) -> Check {
+    use rns_control::controller::ControllerError;
+    qp.validate().map_err(|e| match e {
+        ControllerError::BadQpSetting { key, value, allowed } => {
+            ConfigError::invalid(key, value, format!("is out of range; allowed: {allowed}"))
+        }
+        other => ConfigError::invalid("controller.qp", "(table)", other.to_string()),
+    })?;
+    for (key, given) in [("controller.qp.right_sole", &qp.right_sole), ("controller.qp.left_sole", &qp.left_sole)] {
+        if !given.is_empty() {
+            rns_control::SolePolygon::from_vertices(given)
+                .map_err(|e| ConfigError::invalid(key, format!("{given:?}"), format!("{e}")))?;
+        }
+    }
+    Ok(())
+}
+
+/// With `distribution = "qp"`: each sole polygon (the override, else the URDF collision box of
+/// the task's sole frame) exists and the CoP margin leaves something of it.
+fn qp_polygons(config: &SandboxConfig, model: &rns_control::Model) -> Check {
+    let qp = &config.controller.qp;
+    let sides = [("right", &qp.right_sole, &config.task.feet[0]), ("left", &qp.left_sole, &config.task.feet[1])];
+    for (side, given, frame) in sides {
+        let key = format!("controller.qp.{side}_sole");
+        let polygon = if given.is_empty() {
+            let id = model.frame_id(frame).ok_or_else(|| ConfigError::invalid(&key, "[]", "has no sole frame"))?;
+            model.sole_polygon(id).map_err(|e| {
+                ConfigError::invalid(&key, "[]", format!("is empty, so the polygon comes from the URDF, but {e}"))
+            })?
+        } else {
+            rns_control::SolePolygon::from_vertices(given)
+                .map_err(|e| ConfigError::invalid(&key, format!("{given:?}"), format!("{e}")))?
+        };
+        let r = polygon.inradius();
+        if qp.cop_margin >= r {
+            return Err(ConfigError::invalid(
+                "controller.qp.cop_margin",
+                qp.cop_margin,
+                format!("leaves nothing of the {side} sole polygon; allowed: 0 ≤ cop_margin < {r} m (its inradius)"),
             ));
         }
     }
@@ -121,6 +167,7 @@ impl SandboxConfig {
                 "is not a usable relative threshold; allowed: 1e-7 ≤ pinv_rtol < 1",
             ));
         }
+        qp_settings(&g.qp)?;
 
         let w = &self.wall;
         in_range("wall.offset", w.offset, -0.5, 0.5, " m")?;
@@ -156,6 +203,9 @@ impl SandboxConfig {
         in_range("simulation.gravity", s.gravity, 0.0, 100.0, " m/s²")?;
         positive("simulation.foot_drift_limit", s.foot_drift_limit, "the foot drift limit")?;
         in_range("simulation.joint_limit_margin", s.joint_limit_margin, 0.0, 0.5, " rad")?;
+        in_range("simulation.settle_time", s.settle_time, 0.0, 10.0, " s")?;
+        self.validate_feet()?;
+        self.validate_engine()?;
 
         let o = &self.output;
         if o.dir.as_os_str().is_empty() {
@@ -195,6 +245,7 @@ impl SandboxConfig {
                 "is not a supported sample count; allowed: 1 or 4",
             ));
         }
+        in_range("render.shadow_map_size", v.shadow_map_size, 256, 4096, " px")?;
         // Frames are taken at control steps: more frames per second than steps cannot be honoured.
         if o.frames && f64::from(v.fps) * s.dt > 1.0 + 1e-9 {
             return Err(ConfigError::invalid(
@@ -234,7 +285,67 @@ impl SandboxConfig {
             ));
         }
 
+        self.perturbation.validate(s.dt)?;
+
         self.validate_task()
+    }
+
+    /// `[feet]`, `[feasibility]` and the actuator-limit overrides of `[robot]`.
+    fn validate_feet(&self) -> Check {
+        let f = &self.feet;
+        if !(f.friction > 0.0 && f.friction <= 10.0) {
+            return Err(ConfigError::invalid(
+                "feet.friction",
+                f.friction,
+                "is out of range; allowed: 0 < friction ≤ 10",
+            ));
+        }
+        if !(f.tilt_limit > 0.0 && f.tilt_limit <= 1.0) {
+            return Err(ConfigError::invalid(
+                "feet.tilt_limit",
+                f.tilt_limit,
+                "is out of range; allowed: 0 < tilt_limit ≤ 1 rad",
+            ));
+        }
+        if !(f.contact_frequency > 0.0 && f.contact_frequency <= 1e4) {
+            return Err(ConfigError::invalid(
+                "feet.contact_frequency",
+                f.contact_frequency,
+                "is out of range; allowed: 0 < contact_frequency ≤ 10000 Hz",
+            ));
+        }
+        in_range("feet.contact_damping_ratio", f.contact_damping_ratio, 0.0, 1000.0, "")?;
+        for (key, sole) in [("feet.right_sole", &f.right_sole), ("feet.left_sole", &f.left_sole)] {
+            if !sole.is_empty() {
+                rns_control::SolePolygon::from_vertices(sole).map_err(|e| {
+                    ConfigError::invalid(key, format!("{sole:?}"), format!("is not a usable sole polygon: it {e}"))
+                })?;
+            }
+        }
+        let a = &self.feasibility;
+        if !(a.cop_margin >= 0.0 && a.cop_margin < 0.1) {
+            return Err(ConfigError::invalid(
+                "feasibility.cop_margin",
+                a.cop_margin,
+                "is out of range; allowed: 0 ≤ cop_margin < 0.1 m",
+            ));
+        }
+        in_range("feasibility.min_normal_force", a.min_normal_force, 0.0, 1000.0, " N")?;
+        for (table, limits, unit) in [
+            ("robot.effort_limits", &self.robot.effort_limits, "N·m"),
+            ("robot.velocity_limits", &self.robot.velocity_limits, "rad/s"),
+        ] {
+            for (joint, &v) in limits {
+                if v <= 0.0 {
+                    return Err(ConfigError::invalid(
+                        format!("{table}.{joint}"),
+                        v,
+                        format!("is not positive; a limit must be > 0 {unit}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Check the config against the robot model it names: 20 movable joints (the posture's
@@ -273,6 +384,22 @@ impl SandboxConfig {
                 ));
             }
         }
+        for (table, limits) in
+            [("robot.effort_limits", &self.robot.effort_limits), ("robot.velocity_limits", &self.robot.velocity_limits)]
+        {
+            if let Some(joint) = limits.keys().find(|j| model.joint_index(j).is_none()) {
+                let names = model.joint_names();
+                let hint = match super::did_you_mean(joint, names.iter().map(String::as_str)) {
+                    Some(s) => format!("did you mean `{s}`? "),
+                    None => String::new(),
+                };
+                return Err(ConfigError::invalid(
+                    format!("{table}.{joint}"),
+                    limits[joint],
+                    format!("names no joint of {urdf}; {hint}joints: {}", names.join(", ")),
+                ));
+            }
+        }
         let q = self.robot.initial_posture.joint_angles();
         let limbs = [("right_leg", 0), ("left_leg", 6), ("right_arm", 12), ("left_arm", 16)];
         for (j, (&angle, &(lo, hi))) in q.iter().zip(model.joint_limits()).enumerate() {
@@ -284,6 +411,50 @@ impl SandboxConfig {
                     format!("is outside the limits of joint {}; allowed: {lo} ..= {hi} rad", model.joint_names()[j]),
                 ));
             }
+        }
+        if self.controller.distribution == rns_control::controller::Distribution::Qp {
+            qp_polygons(self, model)?;
+        }
+        Ok(())
+    }
+
+    /// What the chosen plant can simulate (`simulation.engine`). The exact plant has ideal
+    /// welds at both soles and the virtual spring wall, and no collision engine.
+    fn validate_engine(&self) -> Check {
+        if self.simulation.engine != Engine::Exact {
+            return Ok(());
+        }
+        if self.wall.model != WallModel::Spring {
+            return Err(ConfigError::invalid(
+                "wall.model",
+                "\"rapier-contact\"",
+                "is not supported by simulation.engine = \"exact\" (it has no collision engine); \
+                 allowed with it: \"spring\", or use simulation.engine = \"rapier\"",
+            ));
+        }
+        if self.feet.model != FeetModel::Welded {
+            return Err(ConfigError::invalid(
+                "feet.model",
+                "\"contact\"",
+                "is not supported by simulation.engine = \"exact\" (it welds both soles; standing on a \
+                 floor needs a collision engine); allowed with it: \"welded\", or use simulation.engine = \"rapier\"",
+            ));
+        }
+        let f = &self.perturbation.friction;
+        let first_nonzero = |v: &[f64]| v.iter().copied().find(|x| *x != 0.0);
+        let friction = [
+            ("perturbation.friction.coulomb", first_nonzero(&[f.coulomb])),
+            ("perturbation.friction.viscous", first_nonzero(&[f.viscous])),
+            ("perturbation.friction.coulomb_per_joint", first_nonzero(&f.coulomb_per_joint)),
+            ("perturbation.friction.viscous_per_joint", first_nonzero(&f.viscous_per_joint)),
+        ];
+        if let Some((key, Some(value))) = friction.into_iter().find(|(_, v)| v.is_some()) {
+            return Err(ConfigError::invalid(
+                key,
+                value,
+                "is not supported by simulation.engine = \"exact\" (joint friction is Rapier's implicit \
+                 friction solve); allowed with it: 0, or use simulation.engine = \"rapier\"",
+            ));
         }
         Ok(())
     }
@@ -336,6 +507,23 @@ mod tests {
     }
 
     #[test]
+    fn qp_margin_is_checked_against_the_urdf_sole() {
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/hoap2.urdf");
+        let model = rns_control::Model::from_urdf_file(urdf).unwrap();
+        let mut c = SandboxConfig::default();
+        c.controller.qp.cop_margin = 0.04;
+        // Unused with the pseudo-inverse distribution ...
+        c.check_model(&model).unwrap();
+        // ... refused with the QP: HOAP-2's sole is 63 mm wide.
+        c.controller.distribution = rns_control::controller::Distribution::Qp;
+        let e = c.check_model(&model).unwrap_err();
+        assert_eq!(e.key(), Some("controller.qp.cop_margin"), "{e}");
+        assert!(e.to_string().contains("0 ≤ cop_margin < 0.0315"), "{e}");
+        c.controller.qp.cop_margin = 0.01;
+        c.check_model(&model).unwrap();
+    }
+
+    #[test]
     fn range_errors_name_key_value_and_range() {
         reject(
             |c| c.controller.k_pv[1] = -3.0,
@@ -353,6 +541,7 @@ mod tests {
         reject(|c| c.simulation.solver_iterations = 0, "simulation.solver_iterations", &["1 ..= 1000"]);
         reject(|c| c.render.msaa = 2, "render.msaa", &["= 2", "1 or 4"]);
         reject(|c| c.render.width = 8, "render.width", &["16 ..= 4096"]);
+        reject(|c| c.render.shadow_map_size = 100, "render.shadow_map_size", &["= 100", "256 ..= 4096"]);
         reject(|c| c.render.fps = 0, "render.fps", &["1 ..= 240"]);
         reject(|c| c.simulation.dt = 1e-300, "simulation.dt", &["1e-5 ≤ dt ≤ 0.01 s"]);
         reject(
@@ -372,13 +561,50 @@ mod tests {
             "render.fps",
             &["≤ 1 / simulation.dt = 100 frames/s"],
         );
-        reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[7]", &["= 13", "0 ..= 12 s"]);
+        reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[9]", &["= 13", "0 ..= 12 s"]);
         reject(|c| c.output.log_every = 0, "output.log_every", &["≥ 1"]);
         reject(|c| c.wall.stiffness = 0.0, "wall.stiffness", &["> 0"]);
         reject(|c| c.simulation.duration = -1.0, "simulation.duration", &["= -1"]);
         reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
         reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
         reject(|c| c.robot.initial_posture.left_arm[0] = 4.0, "robot.initial_posture.left_arm[0]", &["rad"]);
+        reject(
+            |c| {
+                c.simulation.engine = Engine::Exact;
+                c.wall.model = WallModel::RapierContact;
+            },
+            "wall.model",
+            &["wall.model = \"rapier-contact\" is not supported by simulation.engine = \"exact\"", "\"spring\""],
+        );
+        reject(
+            |c| {
+                c.simulation.engine = Engine::Exact;
+                c.feet.model = FeetModel::Contact;
+            },
+            "feet.model",
+            &["feet.model = \"contact\" is not supported by simulation.engine = \"exact\"", "\"welded\""],
+        );
+        reject(
+            |c| {
+                c.simulation.engine = Engine::Exact;
+                c.perturbation.friction.viscous_per_joint = vec![0.0; N_JOINTS];
+                c.perturbation.friction.viscous_per_joint[3] = 0.01;
+            },
+            "perturbation.friction.viscous_per_joint",
+            &["= 0.01 is not supported by simulation.engine = \"exact\""],
+        );
+        reject(
+            |c| c.controller.qp.friction_coefficient = 0.0,
+            "controller.qp.friction_coefficient",
+            &["= 0 is out of range; allowed: 0 < μ ≤ 10"],
+        );
+        reject(|c| c.controller.qp.min_normal_force = -0.1, "controller.qp.min_normal_force", &["0 ≤ f_min ≤ 1000 N"]);
+        reject(|c| c.controller.qp.moment_weight = 0.0, "controller.qp.moment_weight", &["0 < weight"]);
+        reject(
+            |c| c.controller.qp.left_sole = vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]],
+            "controller.qp.left_sole",
+            &["not strictly convex"],
+        );
         reject(
             |c| c.task.right_hand.position.z[0].start = 0.5,
             "task.right_hand.position.z[0]",

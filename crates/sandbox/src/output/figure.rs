@@ -166,8 +166,13 @@ fn data_range(values: impl Iterator<Item = f64>, zero: bool, pad: f64) -> (f64, 
     (lo - pad * span, hi + pad * span)
 }
 
+/// An error of drawing the figure at `path` (feasibility.png draws with plotters directly).
+pub(crate) fn plot_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> io::Error + '_ {
+    move |e| io::Error::other(format!("drawing {}: {e}", path.display()))
+}
+
 /// Decimals that tell apart the ~6 labels over a span.
-fn decimals(span: f64) -> usize {
+pub(crate) fn decimals(span: f64) -> usize {
     let step = span / 6.0;
     if step.is_nan() || step <= 0.0 {
         return 2;

@@ -19,6 +19,7 @@
 //! the push force of the right hand on the wall (positive = pressing along +x), so the force
 //! error is `push_des_x − push_x`.
 
+mod feasibility_fig;
 mod fig2;
 mod figure;
 mod glyphs;
@@ -30,13 +31,14 @@ mod summary;
 pub mod table;
 pub mod units;
 
+pub use feasibility_fig::{write_feasibility_png, FEASIBILITY_HEIGHT, FEASIBILITY_WIDTH};
 pub use fig2::{
     fig2_table, metric_plot_labels, register_fonts, write_fig2, write_metric_plot, FIG2_HEIGHT, FIG2_WIDTH,
 };
 pub use figure::PanelGeometry;
 pub use glyphs::GlyphBackend;
 pub use record::{PlotSeries, Recorder, RunRecord, PLOT_PERIOD_S};
-pub use summary::RunSummary;
+pub use summary::{write_outcome_json, RunOutcome, RunSummary};
 
 /// Names of the logged channels that depend on the robot model.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -134,6 +136,11 @@ pub struct Sample<'a> {
     pub foot_drift: f64,
     /// Number of joints beyond their position limit at this step.
     pub joint_limit_margin_violations: u32,
+    /// The feasibility report's values at this step (CoP, margins, normal forces, friction use,
+    /// torque and speed ratios; `crate::feasibility`).
+    pub feasibility: crate::feasibility::FeasibilityRow,
+    /// What the contact QP did at this step (default with the pseudo-inverse distribution).
+    pub qp: rns_control::controller::QpStepReport,
 }
 
 #[cfg(test)]

@@ -16,7 +16,9 @@
 //! * one scalar series per `timeseries.csv` column (the time column is the timeline), under the
 //!   paths of [`channel_path`]: `errors/hand/x`, `errors/com/y`, `momentum/angular_about_com/z`,
 //!   `joints/RARM1/velocity`, `joints/RARM1/torque`, `joints/RARM1/position`, `hand/position/x`,
-//!   `feet/right/force/z`, …; each series is named with its unit (`x [mm]`).
+//!   `feet/right/force/z`, `feet/right/cop/x`, `feasibility/torque_ratio_max`, `qp/iterations`,
+//!   …; each series is named with its unit (`x [mm]`). The values are those of the CSV row,
+//!   bit for bit: they are parsed back from the CSV's own row formatter.
 //!
 //! Per step: [`RerunRecording::record`] returns at once on steps that are not logged; on a
 //! logged step it copies numbers into buffers reserved up front (no allocation of ours), and
@@ -38,7 +40,7 @@ use re_sdk_types::components::FillMode;
 use re_sdk_types::datatypes::Quaternion;
 use rns_control::{Geometry, Model};
 
-use super::summary::Errors;
+use super::record::row_values;
 use super::units::split_unit;
 use super::{Channels, Sample};
 use crate::frames::{stripe_point, WallGeometry, ARROW_M_PER_N, WIPING_FORCE_N};
@@ -51,15 +53,13 @@ pub const TIMELINE: &str = "sim_time";
 pub const APPLICATION_ID: &str = "hoap2_rns_sandbox";
 
 /// The entity path of a `timeseries.csv` column, e.g. `hand_err_x_mm` → `errors/hand/x`,
-/// `dq_RARM1_rad_s` → `joints/RARM1/velocity`, `foot_l_mz_nm` → `feet/left/moment/z`.
+/// `dq_RARM1_rad_s` → `joints/RARM1/velocity`, `foot_l_mz_nm` → `feet/left/moment/z`,
+/// `foot_r_cop_x_mm` → `feet/right/cop/x` (sole frame), `qp_iterations` → `qp/iterations`.
 /// Columns of no known group go to `timeseries/<column>`. `joints` are the joint names.
 pub fn channel_path(column: &str, joints: &[String]) -> String {
     let (stem, _) = split_unit(column);
-    let axis = |prefix: &str| -> Option<&str> {
-        let a = stem.strip_prefix(prefix)?;
-        ["x", "y", "z"].contains(&a).then_some(a)
-    };
-    let groups: [(&str, &str); 15] = [
+    let axis = |rest: &str| ["x", "y", "z"].contains(&rest);
+    let groups: [(&str, &str); 13] = [
         ("hand_err_", "errors/hand"),
         ("com_err_", "errors/com"),
         ("lhand_err_", "errors/left_hand"),
@@ -73,23 +73,31 @@ pub fn channel_path(column: &str, joints: &[String]) -> String {
         ("hand_force_", "hand/push_force"),
         ("hand_", "hand/position"),
         ("com_", "com/position"),
-        ("foot_r_f", "feet/right/force"),
-        ("foot_r_m", "feet/right/moment"),
     ];
     for (prefix, path) in groups {
-        if let Some(a) = axis(prefix) {
+        if let Some(a) = stem.strip_prefix(prefix).filter(|a| axis(a)) {
             return format!("{path}/{a}");
         }
     }
-    for (prefix, path) in [("foot_l_f", "feet/left/force"), ("foot_l_m", "feet/left/moment")] {
-        if let Some(a) = axis(prefix) {
-            return format!("{path}/{a}");
+    // Per sole: the measured wrench, and the feasibility report (CoP in the sole frame, its
+    // margin, normal force, friction and torsion use).
+    for (prefix, side) in [("foot_r_", "right"), ("foot_l_", "left")] {
+        if let Some(rest) = stem.strip_prefix(prefix) {
+            for (quantity, name) in [("f", "force"), ("m", "moment"), ("cop_", "cop")] {
+                if let Some(a) = rest.strip_prefix(quantity).filter(|a| axis(a)) {
+                    return format!("feet/{side}/{name}/{a}");
+                }
+            }
+            return format!("feet/{side}/{rest}");
         }
     }
     match column {
         "hand_force_err_n" => return "errors/hand_force/x".into(),
         "foot_drift_mm" => return "feet/drift".into(),
         "joint_limit_violations" => return "joints/limit_violations".into(),
+        "torque_ratio_max" | "speed_ratio_max" | "torque_over_limit_joints" => return format!("feasibility/{column}"),
+        "qp_relaxed" => return "qp/relaxed".into(),
+        "qp_iterations" => return "qp/iterations".into(),
         _ => {}
     }
     for (prefix, quantity) in [("dq_", "velocity"), ("tau_", "torque"), ("q_", "position")] {
@@ -169,6 +177,9 @@ pub struct RerunRecording {
     stripe_entity: EntityPath,
     /// Logged steps so far.
     rows: usize,
+    /// Scratch space of [`row_values`].
+    line: String,
+    num: ryu::Buffer,
 }
 
 /// Errors name the file.
@@ -289,6 +300,9 @@ impl RerunRecording {
             stripe: Vec::with_capacity(rows_total),
             stripe_entity: path(&["world", "stripe"]),
             rows: 0,
+            // 25 bytes per number is the longest ryu output, plus a separator.
+            line: String::with_capacity(26 * (header.len() + 1)),
+            num: ryu::Buffer::new(),
         })
     }
 
@@ -315,39 +329,18 @@ impl RerunRecording {
         if !self.logs(step) {
             return Ok(());
         }
-        let e = Errors::of(sample);
-        let mut k = 0;
-        let mut put = |v: f64| {
-            if let Some(c) = self.scalars.get_mut(k) {
+        // The CSV row's values, time first: one per series after it.
+        let (mut k, scalars) = (0usize, &mut self.scalars);
+        row_values(&mut self.line, &mut self.num, sample, |v| {
+            if let Some(c) = k.checked_sub(1).and_then(|i| scalars.get_mut(i)) {
                 c.values.push(v);
             }
             k += 1;
-        };
-        // The order of the CSV header (checked against the CSV by the tests).
-        e.hand_mm.iter().for_each(|&v| put(v));
-        put(e.force_n);
-        e.com_mm.iter().for_each(|&v| put(v));
-        sample.angular_momentum_com.iter().for_each(|&v| put(v));
-        sample.joint_velocities.iter().for_each(|&v| put(v));
-        sample.joint_torques.iter().for_each(|&v| put(v));
-        sample.joint_positions.iter().for_each(|&v| put(v));
-        sample.hand_position_des.iter().for_each(|&v| put(v));
-        sample.com_des.iter().for_each(|&v| put(v));
-        sample.hand_push_force_des.iter().for_each(|&v| put(v));
-        sample.hand_force_ref.iter().for_each(|&v| put(v));
-        sample.momentum_rate_ref.iter().for_each(|&v| put(v));
-        sample.hand_position.iter().for_each(|&v| put(v));
-        sample.hand_push_force.iter().for_each(|&v| put(v));
-        sample.com.iter().for_each(|&v| put(v));
-        e.left_hand_mm.iter().for_each(|&v| put(v));
-        sample.foot_wrench_right.iter().for_each(|&v| put(v));
-        sample.foot_wrench_left.iter().for_each(|&v| put(v));
-        put(sample.foot_drift * 1e3);
-        put(f64::from(sample.joint_limit_margin_violations));
-        if k != self.scalars.len() {
+        });
+        if k != self.scalars.len() + 1 {
             return Err(rerun_err(
                 &self.settings.path,
-                format!("a sample gives {k} values for {} CSV columns", self.scalars.len()),
+                format!("a CSV row holds {k} values for {} columns", self.scalars.len() + 1),
             ));
         }
 
@@ -421,7 +414,10 @@ impl RerunRecording {
         send(&path_of("world/hand_force"), arrows.columns_of_unit_batches().map(Iterator::collect))?;
         send(
             &path_of("world/com"),
-            Points3D::update_fields().with_positions(s.com.iter().copied()).columns_of_unit_batches().map(Iterator::collect),
+            Points3D::update_fields()
+                .with_positions(s.com.iter().copied())
+                .columns_of_unit_batches()
+                .map(Iterator::collect),
         )?;
         send(
             &path_of("world/com_floor"),
@@ -525,6 +521,13 @@ mod tests {
         assert_eq!(find("ldot_ref_mx_nm"), "momentum/rate_ref/moment/x");
         assert_eq!(find("foot_l_fz_n"), "feet/left/force/z");
         assert_eq!(find("foot_r_my_nm"), "feet/right/moment/y");
+        assert_eq!(find("foot_r_cop_y_mm"), "feet/right/cop/y");
+        assert_eq!(find("foot_l_cop_margin_mm"), "feet/left/cop_margin");
+        assert_eq!(find("foot_l_normal_force_n"), "feet/left/normal_force");
+        assert_eq!(find("foot_r_torsion_use"), "feet/right/torsion_use");
+        assert_eq!(find("foot_drift_mm"), "feet/drift");
+        assert_eq!(find("speed_ratio_max"), "feasibility/speed_ratio_max");
+        assert_eq!(find("qp_relaxed"), "qp/relaxed");
         assert_eq!(find("new_thing_m"), "timeseries/new_thing_m");
     }
 }
