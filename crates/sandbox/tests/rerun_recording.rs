@@ -176,12 +176,12 @@ fn a_run_writes_a_recording_with_the_scene_and_every_csv_channel() {
 fn a_diverging_run_keeps_its_recording_and_says_where() {
     let d = dir("diverged");
     let rrd = d.join("run.rrd");
-    // A sole may not move 1 nm: the run stops within a few steps.
+    // A hand gain that tears the feet off the ground: the run stops within a few steps.
     let o = sandbox(&[
         "--no-render",
         "--quiet",
         "--set",
-        "simulation.foot_drift_limit=1e-9",
+        "controller.k_pv=[1e9,1e9,1e9]",
         "--out",
         d.to_str().unwrap(),
         "--rerun",
@@ -190,9 +190,14 @@ fn a_diverging_run_keeps_its_recording_and_says_where() {
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains(&format!("The Rerun recording up to that instant is in {}.", rrd.display())), "{err}");
+    assert!(err.contains("simulation.foot_drift_limit"), "{err}");
+    // The recording holds the CSV's rows up to that instant.
     let entities = read_recording(&rrd);
+    let (_, csv) = read_csv(&d.join("timeseries.csv"));
     let rows = entities["errors/hand/x"].rows.len();
     assert!(rows >= 1, "{rows}");
+    assert_eq!(rows, csv[0].len());
+    assert_eq!(entities["world/robot/ROOT"].rows.len(), rows);
 }
 
 #[test]

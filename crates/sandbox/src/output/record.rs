@@ -288,6 +288,7 @@ fn header(joint_names: &[String]) -> Vec<String> {
 /// CSV holds them (ryu's round-trip form parsed back: bit-identical, NaN included); `line` and
 /// `num` are scratch space. The Rerun recording takes its series from here, so they are the
 /// CSV's columns whatever columns are added. Allocates nothing once `line` has grown.
+#[cfg(feature = "rerun")]
 pub(super) fn row_values(line: &mut String, num: &mut ryu::Buffer, s: &Sample, mut put: impl FnMut(f64)) {
     line.clear();
     format_row(line, num, s, &Errors::of(s));
