@@ -305,6 +305,14 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
 /// like the config key, recorded in config_used.toml, and independent of `--out`.
 fn with_rerun(sets: &[SetArg], rerun: Option<&Path>) -> Result<Vec<SetArg>, SessionError> {
     let mut sets = sets.to_vec();
+    if let (Some(file), false) = (rerun, cfg!(feature = "rerun")) {
+        return Err(SessionError::Rerun(format!(
+            "--rerun {}: this sandbox was built without the `rerun` feature (output.rerun), so it cannot write \
+             Rerun recordings; build it with `cargo install --path crates/sandbox --features rerun` (Rust ≥ 1.95), \
+             or run without --rerun",
+            file.display()
+        )));
+    }
     if let Some(file) = rerun {
         let abs =
             std::path::absolute(file).map_err(|source| SessionError::Write { path: file.to_path_buf(), source })?;

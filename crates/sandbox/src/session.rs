@@ -41,6 +41,9 @@ pub enum SessionError {
     /// The job is larger than the user agreed to, or than the free disk.
     #[error("{0}")]
     TooLarge(String),
+    /// `--rerun` on a sandbox built without the `rerun` feature.
+    #[error("{0}")]
+    Rerun(String),
 }
 
 /// Command-line overrides applied on top of the loaded config.

@@ -190,6 +190,7 @@ fn real_run_columns_plot_against_time_and_each_other() {
         realistic(&mut f, k, 1e-3);
         rec.push(&f.sample()).unwrap();
     }
+    let columns = rec.csv_header().len();
     rec.finish(1.0).unwrap();
     let csv_s = csv.to_str().unwrap();
     for args in [
@@ -208,7 +209,8 @@ fn real_run_columns_plot_against_time_and_each_other() {
     let o = sandbox(&["plot", csv_s, "--list"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let list = stdout(&o);
-    assert!(list.starts_with(&format!("{csv_s}: 115 columns, 201 rows, t_s from 0 to 2 s\n")), "{list}");
+    assert!(list.starts_with(&format!("{csv_s}: {columns} columns, 201 rows, t_s from 0 to 2 s\n")), "{list}");
+    assert_eq!(list.lines().count(), 2 + columns, "{list}");
     for (column, unit) in
         [("t_s", "s"), ("dq_RARM1_rad_s", "rad/s"), ("lc_x_kgm2s", "kg·m²/s"), ("tau_LARM4_nm", "N·m")]
     {

@@ -25,7 +25,8 @@ const FOOT: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14)];
 const LIMIT: RGBColor = RGBColor(214, 39, 40);
 const OK_GREEN: RGBColor = RGBColor(30, 140, 60);
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+// Text through the glyph-placing backend, as in fig2.png (plotters' own spacing gives "tim e").
+type Area<'a> = DrawingArea<super::figure::Backend<'a>, Shift>;
 
 /// One curve; NaN values break it into pieces.
 struct Curve {
@@ -311,7 +312,8 @@ pub fn write_feasibility_png(path: &Path, r: &FeasibilityReport) -> io::Result<(
         ));
     }
     let err = plot_err(path);
-    let root = BitMapBackend::new(path, (FEASIBILITY_WIDTH, FEASIBILITY_HEIGHT)).into_drawing_area();
+    let root = super::glyphs::GlyphBackend::new(BitMapBackend::new(path, (FEASIBILITY_WIDTH, FEASIBILITY_HEIGHT)))
+        .into_drawing_area();
     root.fill(&WHITE).map_err(&err)?;
     let (head, body) = root.split_vertically(96);
     let (verdict, colour) =

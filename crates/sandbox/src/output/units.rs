@@ -1,9 +1,10 @@
 //! Units of logged channels and summary metrics, read from their names.
 //!
-//! Every column of `timeseries.csv` and every summary metric ends in its unit (`hand_err_x_mm`,
-//! `dq_RARM1_rad_s`, `rms_hand_force_error_n`): the writer names a channel
-//! `<quantity>_<Unit::suffix>`, and [`unit_of`] reads the unit back. The recorder's tests
-//! check that every CSV column it writes has a unit this module knows, so the plots
+//! Every column of `timeseries.csv` (counts, ratios and codes aside) and every summary metric
+//! ends in its unit (`hand_err_x_mm`, `dq_RARM1_rad_s`, `rms_hand_force_error_n`): the writer
+//! names a channel `<quantity>_<Unit::suffix>`, and [`unit_of`] reads the unit back. The
+//! recorder's tests check that every CSV column it writes has a unit this module knows (or is
+//! one of the known dimensionless ones), so the plots
 //! (`sandbox plot`, `fig2.png`, `sweep.png`) can label their axes from the header alone.
 
 /// A physical unit that a channel name can end in.
@@ -121,14 +122,24 @@ mod tests {
     }
 
     /// The writer's side: every column the recorder writes ends in a unit this module reads,
-    /// except the violation count; so does every column of the Fig. 2 table, which must be CSV
+    /// except the counts, ratios and codes; so does every column of the Fig. 2 table, which must be CSV
     /// columns (`sandbox plot` redraws Fig. 2's panels from the log).
     #[test]
     fn every_logged_channel_has_a_unit() {
         let rec = crate::output::Recorder::new(crate::output::Channels::hoap2(), None, 1).unwrap();
         let header = rec.csv_header();
+        // Counts, ratios and codes (the feasibility report's and the contact QP's columns).
+        let dimensionless = |name: &str| {
+            ["joint_limit_violations", "torque_ratio_max", "speed_ratio_max", "torque_over_limit_joints"]
+                .contains(&name)
+                || name.starts_with("qp_")
+                || name.ends_with("_friction_use")
+                || name.ends_with("_torsion_use")
+        };
         for name in &header {
-            if name != "joint_limit_violations" {
+            if dimensionless(name) {
+                assert_eq!(unit_of(name), None, "CSV column {name} is read as having a unit");
+            } else {
                 assert!(unit_of(name).is_some(), "CSV column {name} has no unit suffix");
             }
         }
