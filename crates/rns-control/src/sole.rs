@@ -149,6 +149,17 @@ impl SolePolygon {
         -best
     }
 
+    /// The polygon's axis-aligned bounding rectangle in the sole frame: its centre and its
+    /// half-lengths (X, Y), m. For a box sole (HOAP-2's) it is the polygon itself.
+    pub fn bounding_rectangle(&self) -> (Vector2<f64>, Vector2<f64>) {
+        let (mut lo, mut hi) = (self.vertices[0], self.vertices[0]);
+        for v in &self.vertices {
+            lo = lo.inf(v);
+            hi = hi.sup(v);
+        }
+        (0.5 * (lo + hi), 0.5 * (hi - lo))
+    }
+
     /// The largest margin the polygon can be shrunk by and keep a point: the radius of its
     /// largest inscribed circle (for HOAP-2's sole, half its 63 mm width), m.
     pub fn inradius(&self) -> f64 {
@@ -277,5 +288,120 @@ mod tests {
             })
             .collect();
         assert!(e(&star).contains("more than once"), "{}", e(&star));
+    }
+}
+
+/// The torsional rows of the contact wrench cone of a rectangular sole (Caron, Pham, Nakamura,
+/// "Stability of surface contacts for humanoid robots: closed-form formulae of the contact
+/// wrench cone for rectangular support areas", ICRA 2015, eq. (21)): the yaw moments that
+/// point contacts with friction `μ` at the four corners of a rectangle can exert, given the
+/// rest of the wrench. With the moment `τ` taken about the rectangle's centre O and (X, Y) its
+/// half-lengths,
+///
+/// ```text
+/// −μ(X+Y) f_z + |Y f_x − μ τ_x| + |X f_y − μ τ_y|  ≤  τ_z  ≤  μ(X+Y) f_z − |Y f_x + μ τ_x| − |X f_y + μ τ_y|
+/// ```
+///
+/// so the yaw capacity vanishes as the CoP reaches a corner (a sole pressing on one corner
+/// pivots about it), which a fixed `|n_z| ≤ γ f_z` does not see. Caron's corners carry friction
+/// pyramids `|f_x|, |f_y| ≤ μ f_z`; pass `μ/√2` (the pyramid inscribed in the cone) to stay
+/// inside true Coulomb cones.
+///
+/// Returns the 8 rows `a · y ≤ 0` on the sole-frame wrench `y = [f; n]` with the moment `n`
+/// about the sole frame origin (`τ = n − c × f`, `c` = the centre).
+pub fn rectangle_torsion_rows(centre: &Vector2<f64>, half: &Vector2<f64>, mu: f64) -> [[f64; 6]; 8] {
+    let (cx, cy, x, y) = (centre.x, centre.y, half.x, half.y);
+    // τ_x = n_x − c_y f_z, τ_y = n_y + c_x f_z, τ_z = n_z − c_x f_y + c_y f_x (as coefficient rows).
+    let tx = [0.0, 0.0, -cy, 1.0, 0.0, 0.0];
+    let ty = [0.0, 0.0, cx, 0.0, 1.0, 0.0];
+    let tz = [cy, -cx, 0.0, 0.0, 0.0, 1.0];
+    let fx = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let fy = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+    let fz = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    let mut rows = [[0.0; 6]; 8];
+    let mut r = 0;
+    // side = −1: τ_min − τ_z ≤ 0 (the moment terms enter with −μ); side = +1: τ_z − τ_max ≤ 0.
+    for side in [-1.0, 1.0] {
+        for s1 in [-1.0, 1.0] {
+            for s2 in [-1.0, 1.0] {
+                for c in 0..6 {
+                    rows[r][c] = side * tz[c] - mu * (x + y) * fz[c]
+                        + s1 * (y * fx[c] + side * mu * tx[c])
+                        + s2 * (x * fy[c] + side * mu * ty[c]);
+                }
+                r += 1;
+            }
+        }
+    }
+    rows
+}
+
+#[cfg(test)]
+mod torsion_tests {
+    use super::*;
+
+    /// Net sole-frame wrench (moment about the sole origin) of point forces at the rectangle's
+    /// corners.
+    fn wrench(centre: &Vector2<f64>, half: &Vector2<f64>, forces: &[[f64; 3]; 4]) -> [f64; 6] {
+        let mut w = [0.0; 6];
+        for (i, f) in forces.iter().enumerate() {
+            let (sx, sy) = ([-1.0, 1.0, 1.0, -1.0][i], [-1.0, -1.0, 1.0, 1.0][i]);
+            let p = [centre.x + sx * half.x, centre.y + sy * half.y, 0.0];
+            w[0] += f[0];
+            w[1] += f[1];
+            w[2] += f[2];
+            w[3] += p[1] * f[2] - p[2] * f[1];
+            w[4] += p[2] * f[0] - p[0] * f[2];
+            w[5] += p[0] * f[1] - p[1] * f[0];
+        }
+        w
+    }
+
+    fn dot(a: &[f64; 6], w: &[f64; 6]) -> f64 {
+        a.iter().zip(w).map(|(a, w)| a * w).sum()
+    }
+
+    /// Every wrench that friction pyramids at the four corners can give satisfies the 8 rows, and
+    /// the rows are tight: a pure yaw at the centre reaches μ (X + Y) f_z exactly, and with every
+    /// corner force but one zero (the CoP at that corner) no yaw moment is left.
+    #[test]
+    fn rectangle_rows_hold_every_corner_wrench_and_are_tight() {
+        let (c, h, mu) = (Vector2::new(0.009, 0.0), Vector2::new(0.049, 0.0315), 0.4);
+        let rows = rectangle_torsion_rows(&c, &h, mu);
+        let mut state = 12345u64;
+        let mut rand = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64) / ((1u64 << 53) as f64)
+        };
+        for _ in 0..2000 {
+            let mut forces = [[0.0; 3]; 4];
+            for f in &mut forces {
+                let fz = rand() * 10.0;
+                // Often on the pyramid's boundary, where the rows are tight.
+                let (a, b) = (2.0 * rand() - 1.0, 2.0 * rand() - 1.0);
+                let (a, b) = if rand() < 0.5 { (a.signum(), b.signum()) } else { (a, b) };
+                *f = [a * mu * fz, b * mu * fz, fz];
+            }
+            let w = wrench(&c, &h, &forces);
+            for a in &rows {
+                assert!(dot(a, &w) <= 1e-12, "row {a:?} on {w:?}: {}", dot(a, &w));
+            }
+        }
+        // Pure yaw: corner forces tangent to the rectangle's diagonal directions.
+        let fz = 1.0;
+        let t = mu * fz;
+        let forces = [[t, -t, fz], [t, t, fz], [-t, t, fz], [-t, -t, fz]];
+        let w = wrench(&c, &h, &forces);
+        let tau_z_centre = w[5] - c.x * w[1] + c.y * w[0];
+        assert!((tau_z_centre - mu * (h.x + h.y) * 4.0 * fz).abs() < 1e-12, "{tau_z_centre}");
+        assert!(rows.iter().map(|a| dot(a, &w)).fold(f64::MIN, f64::max).abs() < 1e-12);
+        // CoP at the corner (+X, +Y), no horizontal force: the yaw moment must be 0 exactly.
+        let forces = [[0.0; 3], [0.0; 3], [0.0, 0.0, fz], [0.0; 3]];
+        let mut w = wrench(&c, &h, &forces);
+        for a in &rows {
+            assert!(dot(a, &w).abs() < 1e-12 || dot(a, &w) < 0.0);
+        }
+        w[5] += 1e-6;
+        assert!(rows.iter().any(|a| dot(a, &w) > 0.0), "a yaw moment at a corner CoP is refused");
     }
 }

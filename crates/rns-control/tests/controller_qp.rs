@@ -7,8 +7,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rns_control::controller::{
     ContactQp, ContactQpInput, ControllerError, Distribution, Gains, MeasuredState, QpSettings, Relaxation,
-    RnsController, StepReport,
+    RnsController, StepReport, TorsionModel,
 };
+use rns_control::sole::rectangle_torsion_rows;
 use rns_control::task::TaskSpec;
 use rns_control::{frame_jacobian, Configuration, Data, Model, SolePolygon};
 
@@ -87,7 +88,8 @@ fn contact(rotation: &Matrix3<f64>, w: &Vector6<f64>, polygon: &SolePolygon) -> 
 }
 
 /// Checks the output against every constraint that `relaxed` keeps, to the solver's tolerance:
-/// 1e-6 N on forces and 1e-6 N·m on the CoP and torsion rows (the interior point stops at 1e-8
+/// 1e-6 N on forces (2e-6 N on the friction cone, which the soft stage meets to ~1.1e-6 N at
+/// f_z = f_min) and 1e-6 N·m on the CoP and torsion rows (the interior point stops at 1e-8
 /// relative on data of size ≤ 1e2), and the equality to 1e-9 relative (it is projected exactly).
 fn assert_constraints(
     s: &QpSettings,
@@ -100,17 +102,33 @@ fn assert_constraints(
         let c = contact(&input.sole_rotation[k], &w[k], &p[k]);
         assert!(c.fz >= s.min_normal_force - 1e-6, "foot {k}: f_z = {} < f_min ({relaxed:?})", c.fz);
         assert!(
-            c.friction_use <= s.friction_coefficient + 1e-6,
-            "foot {k}: friction use {} ({relaxed:?})",
-            c.friction_use
+            (c.friction_use - s.friction_coefficient) * c.fz <= 2e-6,
+            "foot {k}: friction use {} at f_z = {} ({relaxed:?})",
+            c.friction_use,
+            c.fz
         );
         // CoP and torsion in moment units (N·m): at f_z = f_min the CoP itself is ill-defined.
         let margin = if relaxed >= Relaxation::CopMargin { 0.0 } else { s.cop_margin };
         let cop = (c.cop_margin - margin) * c.fz;
         assert!(cop >= -1e-6, "foot {k}: CoP {} m inside, needs {margin} (f_z = {}, {relaxed:?})", c.cop_margin, c.fz);
         if s.torsional_friction {
-            let excess = (c.torsion - s.torsion_coefficient) * c.fz;
-            assert!(excess <= 1e-6, "foot {k}: |n_z|/f_z = {} ({relaxed:?})", c.torsion);
+            match s.torsion_model {
+                TorsionModel::Coefficient => {
+                    let excess = (c.torsion - s.torsion_coefficient) * c.fz;
+                    assert!(excess <= 1e-6, "foot {k}: |n_z|/f_z = {} ({relaxed:?})", c.torsion);
+                }
+                TorsionModel::Rectangle => {
+                    let r = input.sole_rotation[k].transpose();
+                    let (f, n) = (r * w[k].fixed_rows::<3>(0), r * w[k].fixed_rows::<3>(3));
+                    let y = [f.x, f.y, f.z, n.x, n.y, n.z];
+                    let (centre, half) = p[k].bounding_rectangle();
+                    let mu = s.friction_coefficient / std::f64::consts::SQRT_2;
+                    for a in rectangle_torsion_rows(&centre, &half, mu) {
+                        let v: f64 = a.iter().zip(&y).map(|(a, y)| a * y).sum();
+                        assert!(v <= 1e-6, "foot {k}: torsion row {a:?} = {v} > 0 ({relaxed:?})");
+                    }
+                }
+            }
         }
     }
     let mut sum = -input.feet_wrench;

@@ -44,15 +44,17 @@ fn harder_variant_the_qp_keeps_the_cop_in_the_soles() {
     // The margin is dropped where even 5 mm cannot hold: the CoP then sits on the edge, to the
     // solver's tolerance (1e-6 N·m over ~20 N is far below 1 µm).
     within("qp: min CoP margin [mm]", q.reference.min_cop_mm, -1e-3, 1e-3);
-    within("qp: max friction use", q.reference.max_friction, 0.105, 0.12);
+    // The rectangle's torsion rows leave a sole on its edge little yaw: the QP makes the yaw with
+    // opposed tangential forces on the two soles instead, using most of the friction cone.
+    within("qp: max friction use", q.reference.max_friction, 0.44, 0.455);
     within("qp: min f_z [N]", q.reference.min_fz, 19.5, 20.3);
-    within("qp: max |n_z|/f_z [mm]", 1e3 * q.reference.max_torsion_m, 9.99, 10.0 + 1e-6);
-    within("qp: solved steps", q.solved as f64, 4100.0, 4320.0);
+    within("qp: max |n_z|/f_z [mm]", 1e3 * q.reference.max_torsion_m, 8.5, 8.75);
+    within("qp: solved steps", q.solved as f64, 4300.0, 4500.0);
     within("qp: margin dropped", q.relaxed[1] as f64, 1500.0, 1700.0);
     assert_eq!(q.relaxed[2] + q.relaxed[3], 0);
     // The welds give slightly different wrenches than the references ((5) does not impose the
     // feet's constraint on the accelerations).
-    within("qp, welds: min CoP margin [mm]", q.welded.min_cop_mm, -1.2, -0.8);
+    within("qp, welds: min CoP margin [mm]", q.welded.min_cop_mm, -0.9, -0.55);
     // With welded feet the task is tracked the same way.
     assert!((q.peak_hand_mm - p.peak_hand_mm).abs() < 1e-3 && (q.peak_com_mm - p.peak_com_mm).abs() < 1e-3);
     within("peak CoM error [mm]", q.peak_com_mm, 1.4, 1.48);

@@ -154,6 +154,45 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
     assert!(rows > 300, "{rows} lines");
 }
 
+/// The paper's future work on the edge scenario: where the pseudo-inverse tips a sole on the
+/// floor (above), the contact QP keeps every contact margin positive on the same floor, the soles
+/// stay put and the task is tracked as well as with welded feet. With the fixed torsional
+/// coefficient instead of the rectangle's contact wrench cone a sole pivots about its corner.
+#[test]
+fn the_contact_qp_completes_the_edge_scenario_on_a_floor() {
+    use rns_control::controller::{Distribution, TorsionModel};
+    let mut c = edge();
+    c.feet.model = FeetModel::Contact;
+    c.controller.distribution = Distribution::Qp;
+    let dir = out_dir("edge_contact_qp");
+    let s = run(&c, &opts(&dir), None).expect("the qp run on contact feet completes");
+    assert_eq!(s.steps, 12001);
+    assert!(s.feasible, "{}", reasons(&s));
+    let q = &c.controller.qp;
+    // Every margin positive: the QP's 5 mm CoP margin is met to within 1.5 mm by the floor's
+    // contact forces (README: 3.61 mm), f_z far above f_min, friction use far below μ.
+    let m = s.min_cop_margin_mm.unwrap();
+    assert!(m > 3.0 && m < q.cop_margin * 1e3, "min CoP margin {m} mm");
+    assert!(s.min_foot_normal_force_n > 19.0, "{}", s.min_foot_normal_force_n);
+    assert!(s.max_friction_ratio.unwrap() < 0.1, "{:?}", s.max_friction_ratio);
+    assert!(s.max_foot_drift_mm < 0.01, "the soles moved {} mm", s.max_foot_drift_mm);
+    assert_eq!(s.qp_relaxed_steps, 0);
+    assert!(s.qp_solved_steps > 4000, "{}", s.qp_solved_steps);
+    // Tracked as with welded feet (README: 0.11 mm, the welded run's too).
+    assert!(s.final_hand_position_error_mm < 0.2 && s.final_com_error_mm < 0.01 && s.final_hand_force_error_n < 0.05);
+    assert!(s.max_joint_speed_last_second_rad_s < 1e-2);
+
+    c.controller.qp.torsion_model = TorsionModel::Coefficient;
+    let dir = out_dir("edge_contact_qp_coefficient");
+    match run(&c, &opts(&dir), None) {
+        Err(RunError::Diverged { t, quantity, .. }) => {
+            assert!(quantity.contains("sole `RLEGEE` tilted"), "{quantity}");
+            assert!(t > 4.0 && t < 5.0, "{t}");
+        }
+        other => panic!("with the fixed torsion coefficient the right sole pivots: {other:?}"),
+    }
+}
+
 #[test]
 fn without_the_joint_damper_the_report_flags_torque_and_the_joint_limit_before_the_run_stops() {
     let mut c = shipped();

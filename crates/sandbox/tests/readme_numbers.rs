@@ -45,6 +45,26 @@ const RUNS: &[(&str, &[&str])] = &[
     ("contact1000", &["feet.model=contact", "feet.contact_frequency=1000"]),
     ("edge", &["task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]"]),
     ("edgecontact", &["task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]", "feet.model=contact"]),
+    // The contact QP on the edge scenario with contact feet, and on the shipped scenario (README
+    // "Foot force distribution").
+    (
+        "edgeqp",
+        &[
+            "task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]",
+            "feet.model=contact",
+            "controller.distribution=qp",
+        ],
+    ),
+    (
+        "edgeqp_coefficient",
+        &[
+            "task.com.y=[{start=0.0,end=5.0,to=0.04},{start=5.0,end=10.0,to=0.0}]",
+            "feet.model=contact",
+            "controller.distribution=qp",
+            "controller.qp.torsion_model=coefficient",
+        ],
+    ),
+    ("qp", &["controller.distribution=qp"]),
     ("exact", &["simulation.engine=exact"]),
     ("exact_contact", &["simulation.engine=exact", "wall.model=rapier-contact"]),
 ];

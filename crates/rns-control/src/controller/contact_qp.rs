@@ -14,8 +14,16 @@
 //!            ‖(f'_x, f'_y)‖ ≤ μ f'_z                         (Coulomb cone, exact second-order cone)
 //!            a_i · p ≤ b_i − margin, p = (−n'_y, n'_x) / f'_z  (CoP in the sole polygon shrunk by the margin,
 //!                                                             written a_i·(−n'_y, n'_x) ≤ (b_i − margin) f'_z)
-//!            |n'_z| ≤ γ f'_z                                 (torsional friction about the sole origin, optional)
+//!            τ_min(y_k) ≤ τ'_z ≤ τ_max(y_k)                   (torsional friction, optional: see below)
 //! ```
+//! The torsional limit (`torsion_model`) is by default the yaw part of the contact wrench cone
+//! of the sole's rectangle with point friction at its corners (Caron et al., ICRA 2015;
+//! [`rectangle_torsion_rows`]: 8 linear rows, with the pyramid μ/√2 inscribed in the cone): the
+//! yaw moment about the rectangle's centre a sole can take shrinks to zero as its CoP nears a
+//! corner. The alternative `coefficient` model is `|n'_z| ≤ γ f'_z` about the sole origin. On
+//! the edge scenario with contact feet, that fixed limit (γ = 1 cm) let the QP ask a sole whose
+//! CoP sat 3 mm from its inner heel corner for a yaw moment it could not take: the sole pivoted
+//! about the corner and the run stopped (README "Foot force distribution").
 //! The weights are the same for the three axes, so the objective does not depend on the sole
 //! orientation: `w_f` (`force_weight`, 1/N²) and `w_m` (`moment_weight`, 1/(N·m)²; the default
 //! `1/(0.05 m)²` prices a moment like the force that makes it at 5 cm). The objective is strictly
@@ -51,8 +59,8 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
 
-use super::{ControllerError, QpSettings};
-use crate::sole::{Edge, SolePolygon};
+use super::{ControllerError, QpSettings, TorsionModel};
+use crate::sole::{rectangle_torsion_rows, Edge, SolePolygon};
 
 /// Iteration limit of one solve. The problems here converge in 8–20 iterations; the limit only
 /// bounds the time of a pathological step (then the next stage is tried).
@@ -165,6 +173,8 @@ pub struct ContactQp {
 struct Geometry {
     settings: QpSettings,
     edges: [Vec<Edge>; 2],
+    /// Per sole, the torsion rows of [`TorsionModel::Rectangle`] (all `a · y ≤ 0`).
+    torsion_rows: [[[f64; 6]; 8]; 2],
 }
 
 /// `B_k` of the module docs: sole-frame wrench → wrench on B about the waist origin.
@@ -197,14 +207,24 @@ impl Geometry {
             put([0.0, 0.0, -(e.offset - margin), e.normal.y, -e.normal.x, 0.0], 0.0);
         }
         if torsion {
-            let g = s.torsion_coefficient;
-            put([0.0, 0.0, -g, 0.0, 0.0, 1.0], 0.0);
-            put([0.0, 0.0, -g, 0.0, 0.0, -1.0], 0.0);
+            match s.torsion_model {
+                TorsionModel::Rectangle => self.torsion_rows[k].iter().for_each(|a| put(*a, 0.0)),
+                TorsionModel::Coefficient => {
+                    let g = s.torsion_coefficient;
+                    put([0.0, 0.0, -g, 0.0, 0.0, 1.0], 0.0);
+                    put([0.0, 0.0, -g, 0.0, 0.0, -1.0], 0.0);
+                }
+            }
         }
     }
 
     fn n_foot_rows(&self, k: usize, torsion: bool) -> usize {
-        1 + self.edges[k].len() + if torsion { 2 } else { 0 }
+        let torsion_rows = match (torsion, self.settings.torsion_model) {
+            (false, _) => 0,
+            (true, TorsionModel::Rectangle) => 8,
+            (true, TorsionModel::Coefficient) => 2,
+        };
+        1 + self.edges[k].len() + torsion_rows
     }
 
     /// Writes A (dense), b and q of `st` for the given margin and input.
@@ -286,7 +306,12 @@ impl ContactQp {
             }
         }
         let edges = [polygons[0].edges().collect(), polygons[1].edges().collect()];
-        let geometry = Geometry { settings: settings.clone(), edges };
+        let mu_pyramid = settings.friction_coefficient / std::f64::consts::SQRT_2;
+        let torsion_rows = [0, 1].map(|k| {
+            let (centre, half) = polygons[k].bounding_rectangle();
+            rectangle_torsion_rows(&centre, &half, mu_pyramid)
+        });
+        let geometry = Geometry { settings: settings.clone(), edges, torsion_rows };
         let mut qp = Self { geometry, polygons, structures: Vec::new(), stages: Vec::new() };
         let torsion = settings.torsional_friction;
         let margin = settings.cop_margin;

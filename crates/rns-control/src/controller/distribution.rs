@@ -30,6 +30,19 @@ impl Distribution {
     }
 }
 
+/// The torsional friction limit of the contact QP (`controller.qp.torsion_model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorsionModel {
+    /// The yaw rows of the contact wrench cone of the sole polygon's bounding rectangle, with
+    /// point friction at its corners ([`crate::sole::rectangle_torsion_rows`], pyramid μ/√2
+    /// inscribed in the cone): the yaw capacity shrinks to zero as the CoP nears a corner.
+    #[default]
+    Rectangle,
+    /// `|n_z| ≤ torsion_coefficient · f_n` about the sole frame origin, whatever the CoP.
+    Coefficient,
+}
+
 /// `[controller.qp]`: the contact constraints and weights of the QP distribution. Used only with
 /// `distribution = "qp"`, checked always.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,10 +57,12 @@ pub struct QpSettings {
     /// The sole polygons are shrunk by this distance before the CoP must lie inside, m,
     /// 0 ≤ margin < the polygon's inradius (31.5 mm for HOAP-2).
     pub cop_margin: f64,
-    /// Enforce the torsional friction limit `|n_z| ≤ torsion_coefficient · f_n` (moment about the
-    /// sole normal through the sole frame origin).
+    /// Enforce a torsional friction limit on each sole's yaw moment (see `torsion_model`).
     pub torsional_friction: bool,
-    /// The torsional friction length of that limit, m, ≥ 0.
+    /// Which torsional limit: the contact wrench cone of the sole's rectangle (the default), or
+    /// a fixed `|n_z| ≤ torsion_coefficient · f_n` about the sole frame origin.
+    pub torsion_model: TorsionModel,
+    /// The torsional friction length of the `coefficient` model, m, ≥ 0.
     pub torsion_coefficient: f64,
     /// Weight of a foot force change in the objective, 1/N², > 0.
     pub force_weight: f64,
@@ -71,6 +86,7 @@ impl Default for QpSettings {
             min_normal_force: 1e-3,
             cop_margin: 0.005,
             torsional_friction: true,
+            torsion_model: TorsionModel::Rectangle,
             torsion_coefficient: 0.01,
             force_weight: 1.0,
             moment_weight: 400.0,

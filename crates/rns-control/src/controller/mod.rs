@@ -13,7 +13,7 @@ mod report;
 mod rns;
 
 pub use contact_qp::{ContactQp, ContactQpInput, ContactQpOutput, Relaxation};
-pub use distribution::{Distribution, QpSettings};
+pub use distribution::{Distribution, QpSettings, TorsionModel};
 pub use error::ControllerError;
 pub use gains::{Gains, HandGains, MIN_PINV_RTOL};
 pub use report::{QpStepReport, StepReport};
