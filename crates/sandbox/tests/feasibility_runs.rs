@@ -120,8 +120,12 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
     assert_eq!(s.min_cop_margin_foot, "RLEGEE");
     let predicted = first_time(right);
     assert!((predicted - 3.34).abs() < 0.01, "{right}");
-    // Nothing else is wrong: friction, normal forces, torques and speeds are fine.
-    assert_eq!(s.infeasible_reasons.len(), 2, "{text}");
+    // Then the right sole, its CoP past the edge, has no yaw capacity left either (the
+    // rectangle's contact wrench cone); nothing else is wrong: friction, normal forces, torques
+    // and speeds are fine.
+    assert_eq!(s.infeasible_reasons.len(), 3, "{text}");
+    let torsion = &s.infeasible_reasons[2];
+    assert!(torsion.starts_with("torsional friction use of sole RLEGEE") && first_time(torsion) > predicted, "{text}");
 
     // On a floor it fails the way the report predicted: the right sole, whose CoP the report saw
     // leave first, tips once the CoP reaches its edge.
@@ -188,6 +192,12 @@ fn the_contact_qp_completes_the_edge_scenario_on_a_floor() {
         Err(RunError::Diverged { t, quantity, .. }) => {
             assert!(quantity.contains("sole `RLEGEE` tilted"), "{quantity}");
             assert!(t > 4.0 && t < 5.0, "{t}");
+            // The report (the same rectangle cone) saw the yaw capacity run out before the stop.
+            let s = RunSummary::read_summary_json(&dir.join("summary.json")).unwrap();
+            let text = reasons(&s);
+            let torsion = s.infeasible_reasons.iter().find(|r| r.starts_with("torsional friction use of sole RLEGEE"));
+            let torsion = torsion.expect(&text);
+            assert!(first_time(torsion) < t - 0.1, "{torsion} (stop at {t} s)");
         }
         other => panic!("with the fixed torsion coefficient the right sole pivots: {other:?}"),
     }

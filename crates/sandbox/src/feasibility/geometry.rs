@@ -13,13 +13,17 @@
 //!   the polygon, so a negative margin is a wrench no floor can give.
 //! - Friction use `|f_t| / f_n` with `f_t = (f_x, f_y)`: Coulomb friction holds it while it is
 //!   at most μ.
-//! - Torsional friction use `|n_z^CoP| / (μ f_n r_max)`: the free moment about the CoP against
-//!   the largest one Coulomb friction can give, `n_z^CoP = n_z − (p_x f_y − p_y f_x)`. Pointwise
-//!   Coulomb friction under a pressure `σ ≥ 0` with total `f_n` gives at most
-//!   `∫ μ σ |x − p| dA ≤ μ f_n r_max`, `r_max` the farthest polygon vertex from `p` (the farthest
-//!   point of a convex polygon from any point is a vertex). So a use above 1 is certainly
-//!   infeasible; below 1 is necessary, not sufficient (the bound ignores the share of friction
-//!   that `f_t` already takes).
+//! - Torsional friction use: the yaw moment against the largest one friction can give with the
+//!   rest of the wrench as it is, from the contact wrench cone of the polygon's bounding
+//!   rectangle (Caron, Pham, Nakamura, ICRA 2015): with `τ` the moment about the rectangle's
+//!   centre and (X, Y) its half-lengths, `τ_min ≤ τ_z ≤ τ_max` where
+//!   `τ_max = μ(X+Y) f_z − |Y f_x + μ τ_x| − |X f_y + μ τ_y|` and
+//!   `τ_min = −μ(X+Y) f_z + |Y f_x − μ τ_x| + |X f_y − μ τ_y|`. The use is `τ_z / τ_max` (or
+//!   `τ_z / τ_min` for a negative yaw). Any pressure and friction distribution over the rectangle
+//!   with pointwise friction pyramids of μ gives a wrench in that cone, and the Coulomb cone lies
+//!   inside the pyramid, so a use above 1 is certainly infeasible: the sole would spin. The
+//!   capacity shrinks to 0 as the CoP nears a corner, and with it the moment a sole can take
+//!   (a sole on one corner pivots about it), which a bound of the moment alone would miss.
 
 use nalgebra::{Isometry3, Vector2, Vector3, Vector6};
 use rns_control::SolePolygon;
@@ -77,17 +81,23 @@ pub fn moment_about_cop(w: &SoleWrench, cop: &Vector2<f64>) -> f64 {
     w.moment.z - (cop.x * w.force.y - cop.y * w.force.x)
 }
 
-/// Torsional friction use `|n_z^CoP| / (μ f_n r_max)` (module docs); 0 without free moment,
-/// `INFINITY` with a free moment and `μ f_n r_max = 0`.
-pub fn torsion_use(w: &SoleWrench, cop: &Vector2<f64>, polygon: &SolePolygon, mu: f64) -> f64 {
-    let m = moment_about_cop(w, cop).abs();
-    if m == 0.0 {
+/// Torsional friction use `τ_z / τ_max` (or `τ_z / τ_min`) of the contact wrench cone of
+/// `polygon`'s bounding rectangle (module docs); 0 without yaw moment, `INFINITY` with a yaw
+/// moment the wrench leaves no capacity for.
+pub fn torsion_use(w: &SoleWrench, polygon: &SolePolygon, mu: f64) -> f64 {
+    let (c, half) = polygon.bounding_rectangle();
+    let (f, n) = (&w.force, &w.moment);
+    let (tx, ty, tz) = (n.x - c.y * f.z, n.y + c.x * f.z, n.z - c.x * f.y + c.y * f.x);
+    let (x, y) = (half.x, half.y);
+    let bound = if tz > 0.0 {
+        mu * (x + y) * f.z - (y * f.x + mu * tx).abs() - (x * f.y + mu * ty).abs()
+    } else if tz < 0.0 {
+        -mu * (x + y) * f.z + (y * f.x - mu * tx).abs() + (x * f.y - mu * ty).abs()
+    } else {
         return 0.0;
-    }
-    let r_max = polygon.vertices().iter().map(|v| (v - cop).norm()).fold(0.0, f64::max);
-    let capacity = mu * w.force.z * r_max;
-    if capacity > 0.0 {
-        m / capacity
+    };
+    if tz / bound > 0.0 {
+        tz / bound
     } else {
         f64::INFINITY
     }
@@ -157,15 +167,38 @@ mod tests {
     }
 
     #[test]
-    fn torsion_use_against_the_farthest_vertex() {
+    fn torsion_use_from_the_rectangle_contact_wrench_cone() {
         let poly = sole();
-        // At the sole centre (9 mm, 0) the farthest vertices are the four corners, at
-        // hypot(49, 31.5) mm. 30 N with μ = 0.5 resists at most 0.5 · 30 · 0.05825 N·m.
-        let w = at(0.009, 0.0, Vector3::new(0.0, 0.0, 30.0), 0.2);
-        let p = centre_of_pressure(&w).unwrap();
-        let cap = 0.5 * 30.0 * 0.049f64.hypot(0.0315);
-        assert!((torsion_use(&w, &p, &poly, 0.5) - 0.2 / cap).abs() < 1e-12);
-        assert_eq!(torsion_use(&at(0.009, 0.0, Vector3::new(0.0, 0.0, 30.0), 0.0), &p, &poly, 0.5), 0.0);
+        // CoP at the sole centre (9 mm, 0), no horizontal force: friction pyramids at the four
+        // corners resist a yaw of at most μ (X + Y) f_z = 0.5 · 0.0805 m · 30 N, either way.
+        let cap = 0.5 * (0.049 + 0.0315) * 30.0;
+        for mz in [0.2, -0.2] {
+            let w = at(0.009, 0.0, Vector3::new(0.0, 0.0, 30.0), mz);
+            assert!((torsion_use(&w, &poly, 0.5) - 0.2 / cap).abs() < 1e-12, "{mz}");
+        }
+        assert_eq!(torsion_use(&at(0.009, 0.0, Vector3::new(0.0, 0.0, 30.0), 0.0), &poly, 0.5), 0.0);
+        // Halfway to the (+x, +y) corner the capacity has halved; at the corner nothing is left.
+        let w = at(0.009 + 0.0245, 0.01575, Vector3::new(0.0, 0.0, 30.0), 0.2);
+        assert!((torsion_use(&w, &poly, 0.5) - 0.2 / (0.5 * cap)).abs() < 1e-9, "{}", torsion_use(&w, &poly, 0.5));
+        let w = at(0.058, 0.0315, Vector3::new(0.0, 0.0, 30.0), 1e-6);
+        assert_eq!(torsion_use(&w, &poly, 0.5), f64::INFINITY);
+        // The same limit as the contact QP's rows (rns-control), with the same μ.
+        let rows = rns_control::sole::rectangle_torsion_rows(
+            &nalgebra::Vector2::new(0.009, 0.0),
+            &nalgebra::Vector2::new(0.049, 0.0315),
+            0.5,
+        );
+        for (px, py, fx, fy, mz) in [(0.02, -0.01, 3.0, -2.0, 0.3), (-0.03, 0.02, -4.0, 1.0, -0.25)] {
+            let w = at(px, py, Vector3::new(fx, fy, 30.0), mz);
+            let y = [w.force.x, w.force.y, w.force.z, w.moment.x, w.moment.y, w.moment.z];
+            let worst = rows.iter().map(|a| a.iter().zip(&y).map(|(a, y)| a * y).sum::<f64>()).fold(f64::MIN, f64::max);
+            assert_eq!(
+                torsion_use(&w, &poly, 0.5) > 1.0,
+                worst > 0.0,
+                "({px}, {py}): use {}",
+                torsion_use(&w, &poly, 0.5)
+            );
+        }
     }
 
     #[test]

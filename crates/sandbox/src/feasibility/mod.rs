@@ -141,7 +141,7 @@ impl Feasibility {
                 let pw = pose * nalgebra::Point3::new(p.x, p.y, 0.0);
                 foot.cop_world = [pw.x, pw.y, pw.z];
                 foot.cop_margin = geometry::cop_margin(&self.polygons[k], &Vector2::new(p.x, p.y));
-                foot.torsion_use = geometry::torsion_use(&w, &p, &self.polygons[k], self.friction);
+                foot.torsion_use = geometry::torsion_use(&w, &self.polygons[k], self.friction);
             }
         }
         let (ratio, joint, over) = worst_ratio(tau, &self.effort);

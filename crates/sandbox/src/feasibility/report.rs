@@ -497,6 +497,13 @@ impl FeasibilityRecorder {
                 since(e.first_t),
                 l.friction
             ),
+            Kind::Torsion if w.value.is_infinite() => format!(
+                "sole {} has a yaw moment and no torsional friction capacity left at t = {:.3} s{} (its CoP at an \
+                 edge or corner: the foot would spin)",
+                SOLE_FRAMES[e.at],
+                w.t,
+                since(e.first_t)
+            ),
             Kind::Torsion => format!(
                 "torsional friction use of sole {} reaches {:.3} at t = {:.3} s{} (> 1: the foot would spin)",
                 SOLE_FRAMES[e.at],

@@ -1,0 +1,20 @@
+#!/bin/bash
+# bench/all.sh: every benchmark row of the README's Performance table, in one run, one after the
+# other (run it on an otherwise idle machine). Criterion medians go to target/criterion; this
+# prints each benchmark's summary line. Takes about 15 minutes on the 2-core machine.
+#   bench/all.sh [--quick]   (--quick: 1 s warm-up, 5 s measurement per benchmark)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+args=()
+[ "${1:-}" = "--quick" ] && args=(-- --warm-up-time 1 --measurement-time 5)
+date -u +"%F %T UTC"; uptime
+run() { echo "== cargo bench $*"; cargo bench -q "$@" 2>&1 | grep -E "time:|^[a-z_/]+ +time|instructions|steps|adapter|^\|" || true; }
+run -p rns-control --bench model_update "${args[@]}"
+run -p rns-control --bench controller_step "${args[@]}"
+run -p sandbox --bench plant_step "${args[@]}"
+run -p sandbox --bench exact_step "${args[@]}"
+run -p sandbox --bench feet "${args[@]}"
+run -p sandbox --bench render "${args[@]}"
+echo "== cargo bench -p sandbox --bench render_costs"; cargo bench -q -p sandbox --bench render_costs 2>&1 | tail -30
+echo "== cargo bench -p sandbox --bench default_run"; cargo bench -q -p sandbox --bench default_run 2>&1 | tail -15
+uptime
