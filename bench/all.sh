@@ -11,6 +11,11 @@ date -u +"%F %T UTC"; uptime
 run() { echo "== cargo bench $*"; cargo bench -q "$@" 2>&1 | grep -E "time:|^[a-z_/]+ +time|instructions|steps|adapter|^\|" || true; }
 run -p rns-control --bench model_update "${args[@]}"
 run -p rns-control --bench controller_step "${args[@]}"
+if [ -x target/pinocchio/model_update ]; then
+  echo "== Pinocchio C++ (bench/pinocchio/run.sh built it)"; target/pinocchio/model_update assets/hoap2.urdf
+else
+  echo "== Pinocchio C++: not built (run bench/pinocchio/run.sh once; it needs PyPI)"
+fi
 run -p sandbox --bench plant_step "${args[@]}"
 run -p sandbox --bench exact_step "${args[@]}"
 run -p sandbox --bench feet "${args[@]}"
