@@ -120,8 +120,12 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
     assert_eq!(s.min_cop_margin_foot, "RLEGEE");
     let predicted = first_time(right);
     assert!((predicted - 3.34).abs() < 0.01, "{right}");
-    // Nothing else is wrong: friction, normal forces, torques and speeds are fine.
-    assert_eq!(s.infeasible_reasons.len(), 2, "{text}");
+    // Then the right sole, its CoP past the edge, has no yaw capacity left either (the
+    // rectangle's contact wrench cone); nothing else is wrong: friction, normal forces, torques
+    // and speeds are fine.
+    assert_eq!(s.infeasible_reasons.len(), 3, "{text}");
+    let torsion = &s.infeasible_reasons[2];
+    assert!(torsion.starts_with("torsional friction use of sole RLEGEE") && first_time(torsion) > predicted, "{text}");
 
     // On a floor it fails the way the report predicted: the right sole, whose CoP the report saw
     // leave first, tips once the CoP reaches its edge.
@@ -152,6 +156,51 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
     // The time series up to the stop is there.
     let rows = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap().lines().count();
     assert!(rows > 300, "{rows} lines");
+}
+
+/// The paper's future work on the edge scenario: where the pseudo-inverse tips a sole on the
+/// floor (above), the contact QP keeps every contact margin positive on the same floor, the soles
+/// stay put and the task is tracked as well as with welded feet. With the fixed torsional
+/// coefficient instead of the rectangle's contact wrench cone a sole pivots about its corner.
+#[test]
+fn the_contact_qp_completes_the_edge_scenario_on_a_floor() {
+    use rns_control::controller::{Distribution, TorsionModel};
+    let mut c = edge();
+    c.feet.model = FeetModel::Contact;
+    c.controller.distribution = Distribution::Qp;
+    let dir = out_dir("edge_contact_qp");
+    let s = run(&c, &opts(&dir), None).expect("the qp run on contact feet completes");
+    assert_eq!(s.steps, 12001);
+    assert!(s.feasible, "{}", reasons(&s));
+    let q = &c.controller.qp;
+    // Every margin positive: the QP's 5 mm CoP margin is met to within 1.5 mm by the floor's
+    // contact forces (README: 3.61 mm), f_z far above f_min, friction use far below μ.
+    let m = s.min_cop_margin_mm.unwrap();
+    assert!(m > 3.0 && m < q.cop_margin * 1e3, "min CoP margin {m} mm");
+    assert!(s.min_foot_normal_force_n > 19.0, "{}", s.min_foot_normal_force_n);
+    assert!(s.max_friction_ratio.unwrap() < 0.1, "{:?}", s.max_friction_ratio);
+    assert!(s.max_foot_drift_mm < 0.01, "the soles moved {} mm", s.max_foot_drift_mm);
+    assert_eq!(s.qp_relaxed_steps, 0);
+    assert!(s.qp_solved_steps > 4000, "{}", s.qp_solved_steps);
+    // Tracked as with welded feet (README: 0.11 mm, the welded run's too).
+    assert!(s.final_hand_position_error_mm < 0.2 && s.final_com_error_mm < 0.01 && s.final_hand_force_error_n < 0.05);
+    assert!(s.max_joint_speed_last_second_rad_s < 1e-2);
+
+    c.controller.qp.torsion_model = TorsionModel::Coefficient;
+    let dir = out_dir("edge_contact_qp_coefficient");
+    match run(&c, &opts(&dir), None) {
+        Err(RunError::Diverged { t, quantity, .. }) => {
+            assert!(quantity.contains("sole `RLEGEE` tilted"), "{quantity}");
+            assert!(t > 4.0 && t < 5.0, "{t}");
+            // The report (the same rectangle cone) saw the yaw capacity run out before the stop.
+            let s = RunSummary::read_summary_json(&dir.join("summary.json")).unwrap();
+            let text = reasons(&s);
+            let torsion = s.infeasible_reasons.iter().find(|r| r.starts_with("torsional friction use of sole RLEGEE"));
+            let torsion = torsion.expect(&text);
+            assert!(first_time(torsion) < t - 0.1, "{torsion} (stop at {t} s)");
+        }
+        other => panic!("with the fixed torsion coefficient the right sole pivots: {other:?}"),
+    }
 }
 
 #[test]
