@@ -8,7 +8,11 @@ cd "$(dirname "$0")/.."
 args=()
 [ "${1:-}" = "--quick" ] && args=(-- --warm-up-time 1 --measurement-time 5)
 date -u +"%F %T UTC"; uptime
-run() { echo "== cargo bench $*"; cargo bench -q "$@" 2>&1 | grep -E "time:|^[a-z_/]+ +time|instructions|steps|adapter|^\|" || true; }
+# Criterion prints a long benchmark name on its own line before "time:"; keep the two together.
+run() {
+  echo "== cargo bench $*"
+  cargo bench -q "$@" 2>&1 | awk '/^Benchmarking|^Found|^  [0-9]+ \(|^$|change:|Performance has|No change|Change within|thrpt:/ {next} /time:/ {sub(/^ +/, ""); print (name != "" ? name " " : "") $0; name=""; next} /instructions|steps|adapter|^\|/ {print; next} {name=$0}'
+}
 run -p rns-control --bench model_update "${args[@]}"
 run -p rns-control --bench controller_step "${args[@]}"
 if [ -x target/pinocchio/model_update ]; then
@@ -20,6 +24,6 @@ run -p sandbox --bench plant_step "${args[@]}"
 run -p sandbox --bench exact_step "${args[@]}"
 run -p sandbox --bench feet "${args[@]}"
 run -p sandbox --bench render "${args[@]}"
-echo "== cargo bench -p sandbox --bench render_costs"; cargo bench -q -p sandbox --bench render_costs 2>&1 | tail -30
+echo "== cargo bench -p sandbox --bench render_costs"; cargo bench -q -p sandbox --bench render_costs 2>&1 | grep -v XDG_RUNTIME_DIR
 echo "== cargo bench -p sandbox --bench default_run"; cargo bench -q -p sandbox --bench default_run 2>&1 | tail -15
 uptime

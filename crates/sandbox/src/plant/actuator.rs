@@ -46,6 +46,27 @@ impl TorqueLimiter {
         Ok(Self { mode, limits, applied: DVector::zeros(n), saturated_steps: 0, saturated_joints: 0 })
     }
 
+    /// The limiter a plant of `model` applies: [`PlantSettings::torque_limits`] with
+    /// [`PlantSettings::effort_limits`], or the model's URDF `effort` when those are empty.
+    ///
+    /// # Errors
+    /// Effort limits of the wrong length ([`PlantError::Configuration`]) or out of range.
+    pub fn for_model(model: &rns_control::Model, settings: &super::PlantSettings) -> Result<Self, PlantError> {
+        let n = model.n_joints();
+        let effort = if settings.effort_limits.is_empty() {
+            model.effort_limits().to_vec()
+        } else if settings.effort_limits.len() == n {
+            settings.effort_limits.clone()
+        } else {
+            return Err(PlantError::Configuration(format!(
+                "{} effort limits given, model {} has {n} joints",
+                settings.effort_limits.len(),
+                model.source()
+            )));
+        };
+        Self::new(settings.torque_limits, effort)
+    }
+
     /// The mode.
     pub fn mode(&self) -> TorqueLimitMode {
         self.mode

@@ -84,7 +84,7 @@
 
 mod tree_factor;
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 use rns_control::{Configuration, Data, FrameId, Model};
 
 use super::{
@@ -223,7 +223,11 @@ impl ExactPlant {
             f64::NAN
         };
 
-        let damper_limits = damper_limits(&model, &data, settings, &soles);
+        let damper_limits = {
+            let mut data = data.clone();
+            rns_control::mass_matrix(&model, &mut data);
+            super::joint_damper_limits(&model, &data, settings, &soles)
+        };
         if settings.joint_damper_kd > 0.0 {
             let (k, &limit) =
                 damper_limits.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).expect("at least one joint");
@@ -237,18 +241,7 @@ impl ExactPlant {
             }
         }
 
-        let effort = if settings.effort_limits.is_empty() {
-            model.effort_limits().to_vec()
-        } else if settings.effort_limits.len() == n {
-            settings.effort_limits.clone()
-        } else {
-            return Err(PlantError::Configuration(format!(
-                "{} effort limits given, model {} has {n} joints",
-                settings.effort_limits.len(),
-                model.source()
-            )));
-        };
-        let limiter = TorqueLimiter::new(settings.torque_limits, effort)?;
+        let limiter = TorqueLimiter::for_model(&model, settings)?;
 
         let waist_com = model.bodies()[0].com;
         let mut plant = ExactPlant {
@@ -746,48 +739,10 @@ fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
     Ok(())
 }
 
-/// Per joint `2 I_eff,j / (dt M_jj)` at the initial state, with `1 / I_eff,j` the joint's
-/// diagonal entry of `M⁻¹` projected on the foot welds (see
-/// [`super::RapierPlant::max_stable_joint_damper`] for the derivation). Construction only.
-fn damper_limits(model: &Model, data: &Data, settings: &PlantSettings, soles: &[FrameId; 2]) -> Vec<f64> {
-    let nv = model.nv();
-    let mut data = data.clone();
-    rns_control::mass_matrix(model, &mut data);
-    let m = &data.mass_matrix;
-    let Some(minv) = m.clone().cholesky().map(|c| c.inverse()) else {
-        return vec![f64::NAN; model.n_joints()];
-    };
-    let p = if settings.feet_fixed {
-        let mut j = DMatrix::zeros(NC, nv);
-        let mut jf = Matrix6xX::zeros(nv);
-        for (i, f) in soles.iter().enumerate() {
-            rns_control::frame_jacobian(model, &data, *f, &mut jf);
-            j.view_mut((6 * i, 0), (6, nv)).copy_from(&jf);
-        }
-        let mj = &minv * j.transpose();
-        match (&j * &mj).cholesky() {
-            Some(c) => &minv - &mj * c.solve(&mj.transpose()),
-            None => minv,
-        }
-    } else {
-        minv
-    };
-    (0..model.n_joints())
-        .map(|k| {
-            let c = 6 + k;
-            let rho = m[(c, c)] * p[(c, c)];
-            if rho > 0.0 {
-                2.0 / (settings.dt * rho)
-            } else {
-                f64::INFINITY
-            }
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DMatrix;
 
     fn hoap2() -> Model {
         Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap()

@@ -11,12 +11,14 @@ mod actuator;
 pub mod exact;
 mod friction;
 pub mod rapier;
+mod stability;
 mod wall;
 
 pub use actuator::{TorqueLimitMode, TorqueLimiter};
 pub use exact::ExactPlant;
 pub use friction::{friction_torque, JointFriction};
 pub use rapier::RapierPlant;
+pub(crate) use stability::joint_damper_limits;
 pub use wall::{spring_push, WallModel, WallSettings, HAND_RADIUS};
 
 use nalgebra::{DVector, Vector3, Vector6};

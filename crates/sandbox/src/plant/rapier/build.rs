@@ -1,6 +1,6 @@
 //! Construction of the Rapier world from the `rns_control` model.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::glamx::DVec3;
 use rapier3d_f64::prelude::*;
 use rns_control::{Configuration, Data, JointKind, Model};
@@ -359,20 +359,9 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
     if contact_feet {
         contact_parameters(&mut params, settings);
     }
-    let effort = if settings.effort_limits.is_empty() {
-        model.effort_limits().to_vec()
-    } else if settings.effort_limits.len() == n {
-        settings.effort_limits.clone()
-    } else {
-        return Err(PlantError::Configuration(format!(
-            "{} effort limits given, model {} has {n} joints",
-            settings.effort_limits.len(),
-            model.source()
-        )));
-    };
-    let limiter = TorqueLimiter::new(settings.torque_limits, effort)?;
+    let limiter = TorqueLimiter::for_model(model, settings)?;
 
-    let damper_limits = damper_limits(model, &data, settings, &sole_frames);
+    let damper_limits = crate::plant::joint_damper_limits(model, &data, settings, &sole_frames);
     if settings.joint_damper_kd > 0.0 {
         let (k, &limit) =
             damper_limits.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).expect("at least one joint");
@@ -428,41 +417,6 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         plant.push = plant.spring_force_now();
     }
     Ok(plant)
-}
-
-/// Per joint `2 I_eff,j / (dt M_jj)` (see `RapierPlant::max_stable_joint_damper`), with
-/// `1 / I_eff,j` the joint's diagonal entry of `M⁻¹` projected on the foot welds.
-fn damper_limits(model: &Model, data: &Data, settings: &PlantSettings, soles: &[rns_control::FrameId; 2]) -> Vec<f64> {
-    let nv = model.nv();
-    let m = &data.mass_matrix;
-    let minv = m.clone().cholesky().map(|c| c.inverse()).unwrap_or_else(|| DMatrix::from_element(nv, nv, f64::NAN));
-    let p = if settings.feet_fixed {
-        let mut j = DMatrix::zeros(12, nv);
-        let mut jf = Matrix6xX::zeros(nv);
-        for (i, f) in soles.iter().enumerate() {
-            rns_control::frame_jacobian(model, data, *f, &mut jf);
-            j.view_mut((6 * i, 0), (6, nv)).copy_from(&jf);
-        }
-        let mj = &minv * j.transpose();
-        let s = &j * &mj;
-        match s.cholesky() {
-            Some(c) => &minv - &mj * c.solve(&mj.transpose()),
-            None => minv,
-        }
-    } else {
-        minv
-    };
-    (0..model.n_joints())
-        .map(|k| {
-            let c = 6 + k;
-            let rho = m[(c, c)] * p[(c, c)];
-            if rho > 0.0 {
-                2.0 / (settings.dt * rho)
-            } else {
-                f64::INFINITY
-            }
-        })
-        .collect()
 }
 
 /// Half size of the floor's top face, m (the robot stands at its centre).
