@@ -39,7 +39,7 @@ pub struct FootRow {
     pub normal_force: f64,
     /// `|f_t| / f_n`.
     pub friction_use: f64,
-    /// `|n_z^CoP| / (μ f_n r_max)`.
+    /// `τ_z / τ_max` (or `τ_z / τ_min`) of the sole rectangle's contact wrench cone ([`geometry::torsion_use`]).
     pub torsion_use: f64,
 }
 

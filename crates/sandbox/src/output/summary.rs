@@ -147,7 +147,9 @@ pub struct RunSummary {
     /// The friction coefficient μ the friction use is judged against (`feet.friction`).
     #[serde(default)]
     pub friction_coefficient: Option<f64>,
-    /// Largest torsional friction use `|n_z^CoP| / (μ f_n r_max)` of either sole.
+    /// Largest torsional friction use of either sole (`τ_z / τ_max` of the sole rectangle's contact
+    /// wrench cone, see `feasibility::geometry`; infinite, so `null` in summary.json, when a yaw
+    /// moment met no capacity).
     #[serde(default)]
     pub max_torsion_ratio: Option<f64>,
     /// Its sole.
