@@ -28,8 +28,12 @@ pub const SECONDS_PER_STEP: f64 = 150e-6;
 pub const SECONDS_PER_FRAME_640X480: f64 = 0.031;
 /// Bytes of one CSV row.
 pub const CSV_ROW_BYTES: f64 = 2300.0;
-/// `fig2.png`, `summary.json`, `config_used.toml`, the contact sheet: a bound, bytes.
-const FIXED_BYTES: f64 = 3e6;
+/// `summary.json` and `config_used.toml`, which every run writes: a bound, bytes.
+const RUN_BYTES: f64 = 50e3;
+/// `fig2.png` and `feasibility.png` (`output.plot`): a bound, bytes.
+const PLOT_BYTES: f64 = 1.5e6;
+/// The contact sheet and `preview.gif` of a rendering run: a bound, bytes.
+const SHEET_BYTES: f64 = 2e6;
 
 /// The estimated cost of a job.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,7 +63,11 @@ pub fn run_estimate(config: &SandboxConfig) -> Estimate {
     let msaa_scale = if r.msaa == 4 { 1.0 } else { 0.5 };
     let csv_rows = if o.csv { steps / f64::from(o.log_every.max(1)) + 2.0 } else { 0.0 };
     Estimate {
-        bytes: FIXED_BYTES + frames * frame_bytes(r.width, r.height) + csv_rows * CSV_ROW_BYTES,
+        bytes: RUN_BYTES
+            + if o.plot { PLOT_BYTES } else { 0.0 }
+            + if o.frames { SHEET_BYTES } else { 0.0 }
+            + frames * frame_bytes(r.width, r.height)
+            + csv_rows * CSV_ROW_BYTES,
         seconds: steps * SECONDS_PER_STEP + frames * SECONDS_PER_FRAME_640X480 * px_scale * msaa_scale,
         frames,
     }

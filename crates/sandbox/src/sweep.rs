@@ -332,10 +332,11 @@ where
     let count = n_variants.saturating_mul(opts.seeds);
     if count <= MAX_VARIANTS {
         let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-        // Variants write neither frames nor the CSV.
         let mut variant = base.clone();
+        // For the estimate only: what a sweep's run writes: its summary and config_used.toml, no CSV, frames or plots.
         variant.output.csv = false;
         variant.output.frames = false;
+        variant.output.plot = false;
         let share = opts.shard.map_or(count, |s| s.len(count));
         let estimate = crate::budget::sweep_estimate(&variant, share, opts.jobs.map_or(cores, |j| j.min(share.max(1))));
         let what = if opts.seeds > 1 || opts.shard.is_some() {
