@@ -576,10 +576,11 @@ impl Plant for ExactPlant {
         Ok(())
     }
 
-    /// Steps under the holding torque like [`RapierPlant::settle`](super::RapierPlant::settle).
-    /// The welds hold exactly from the first step, so this only lets the robot sag onto its
-    /// joints' compliance-free tree; it is done so that the t = 0 sample carries a measured foot
-    /// reaction on both plants alike.
+    /// Steps under the holding torque like [`RapierPlant::settle`](super::RapierPlant::settle),
+    /// then zeroes the velocities and the clock. The welds hold exactly from the first step, so
+    /// there is no start-up transient to settle here (the state barely moves under the holding
+    /// torque); it is done so that both plants start from the same kind of state and the t = 0
+    /// sample carries a measured foot reaction.
     fn settle(&mut self, tau: &DVector<f64>, steps: usize) -> Result<(), PlantError> {
         for _ in 0..steps {
             self.step(tau)?;
