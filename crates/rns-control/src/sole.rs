@@ -293,7 +293,7 @@ mod tests {
 
 /// The torsional rows of the contact wrench cone of a rectangular sole (Caron, Pham, Nakamura,
 /// "Stability of surface contacts for humanoid robots: closed-form formulae of the contact
-/// wrench cone for rectangular support areas", ICRA 2015, eq. (21)): the yaw moments that
+/// wrench cone for rectangular support areas", ICRA 2015, its torsion bounds): the yaw moments that
 /// point contacts with friction `μ` at the four corners of a rectangle can exert, given the
 /// rest of the wrench. With the moment `τ` taken about the rectangle's centre O and (X, Y) its
 /// half-lengths,
