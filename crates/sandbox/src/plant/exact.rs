@@ -684,58 +684,31 @@ fn cholesky_solve(l: &Mat12, b: &mut Vec12) {
     }
 }
 
+/// What the exact plant cannot simulate, on top of [`PlantSettings::check_shared`].
 fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
-    let bad = |key, value: f64, allowed| Err(PlantError::Setting { key, value, allowed });
-    if !(s.dt.is_finite() && s.dt > 0.0) {
-        return bad("simulation.dt", s.dt, "a finite step > 0 s");
-    }
-    if s.substeps == 0 {
-        return bad("simulation.substeps", 0.0, "an integer ≥ 1");
-    }
-    if !s.gravity.is_finite() {
-        return bad("simulation.gravity", s.gravity, "a finite value, m/s²");
-    }
-    if !(s.foot_drift_limit.is_finite() && s.foot_drift_limit > 0.0) {
-        return bad("simulation.foot_drift_limit", s.foot_drift_limit, "a finite distance > 0 m");
-    }
-    if !(s.joint_damper_kd.is_finite() && s.joint_damper_kd >= 0.0) {
-        return bad("controller.k_d", s.joint_damper_kd, "a finite gain ≥ 0 1/s");
-    }
+    s.check_shared()?;
+    let unsupported =
+        |key, value: &str, allowed| Err(PlantError::Unsupported { engine: "exact", key, value: value.into(), allowed });
     if s.feet.model != FootModel::Welded {
-        return Err(PlantError::Unsupported {
-            engine: "exact",
-            key: "feet.model",
-            value: "\"contact\"".into(),
-            allowed: "\"welded\" (standing on a floor needs a collision engine: use simulation.engine = \"rapier\")",
-        });
+        return unsupported(
+            "feet.model",
+            "\"contact\"",
+            "\"welded\" (standing on a floor needs a collision engine: use simulation.engine = \"rapier\")",
+        );
     }
     if s.joint_friction.iter().any(|f| f.coulomb != 0.0 || f.viscous != 0.0) {
-        return Err(PlantError::Unsupported {
-            engine: "exact",
-            key: "perturbation.friction",
-            value: "a non-zero joint friction".into(),
-            allowed: "none (the exact plant has no implicit friction solve: use simulation.engine = \"rapier\")",
-        });
+        return unsupported(
+            "perturbation.friction",
+            "a non-zero joint friction",
+            "none (the exact plant has no implicit friction solve: use simulation.engine = \"rapier\")",
+        );
     }
-    let w = &s.wall;
-    if w.enabled {
-        if w.model != WallModel::Spring {
-            return Err(PlantError::Unsupported {
-                engine: "exact",
-                key: "wall.model",
-                value: "\"rapier-contact\"".into(),
-                allowed: "\"spring\" (a contact needs a collision engine: use simulation.engine = \"rapier\")",
-            });
-        }
-        if !w.offset.is_finite() {
-            return bad("wall.offset", w.offset, "a finite distance, m");
-        }
-        if !(w.stiffness.is_finite() && w.stiffness >= 0.0) {
-            return bad("wall.stiffness", w.stiffness, "a finite stiffness ≥ 0 N/m");
-        }
-        if !(w.damping.is_finite() && w.damping >= 0.0) {
-            return bad("wall.damping", w.damping, "a finite damping ≥ 0 N·s/m");
-        }
+    if s.wall.enabled && s.wall.model != WallModel::Spring {
+        return unsupported(
+            "wall.model",
+            "\"rapier-contact\"",
+            "\"spring\" (a contact needs a collision engine: use simulation.engine = \"rapier\")",
+        );
     }
     Ok(())
 }

@@ -181,6 +181,48 @@ impl Default for PlantSettings {
     }
 }
 
+impl PlantSettings {
+    /// The checks every plant makes of its settings: the step, substeps, gravity, the drift
+    /// limit, the joint damper and the wall's numbers. Each plant adds its own.
+    ///
+    /// # Errors
+    /// [`PlantError::Setting`] naming the config key of the first bad value.
+    pub fn check_shared(&self) -> Result<(), PlantError> {
+        let bad = |key, value: f64, allowed| Err(PlantError::Setting { key, value, allowed });
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad("simulation.dt", self.dt, "a finite step > 0 s");
+        }
+        if self.substeps == 0 {
+            return bad("simulation.substeps", 0.0, "an integer ≥ 1");
+        }
+        if !self.gravity.is_finite() {
+            return bad("simulation.gravity", self.gravity, "a finite value, m/s²");
+        }
+        if !(self.foot_drift_limit.is_finite() && self.foot_drift_limit > 0.0) {
+            return bad("simulation.foot_drift_limit", self.foot_drift_limit, "a finite distance > 0 m");
+        }
+        if !(self.joint_damper_kd.is_finite() && self.joint_damper_kd >= 0.0) {
+            return bad("controller.k_d", self.joint_damper_kd, "a finite gain ≥ 0 1/s");
+        }
+        let w = &self.wall;
+        if w.enabled {
+            if !w.offset.is_finite() {
+                return bad("wall.offset", w.offset, "a finite distance, m");
+            }
+            if !(w.stiffness.is_finite() && w.stiffness >= 0.0) {
+                return bad("wall.stiffness", w.stiffness, "a finite stiffness ≥ 0 N/m");
+            }
+            if !(w.damping.is_finite() && w.damping >= 0.0) {
+                return bad("wall.damping", w.damping, "a finite damping ≥ 0 N·s/m");
+            }
+            if let Some(&h) = w.half_extents.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
+                return bad("wall.half_extents", h, "three finite half extents > 0 m");
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Why the plant could not be built or stepped.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum PlantError {

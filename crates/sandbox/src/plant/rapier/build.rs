@@ -15,25 +15,12 @@ use super::{RapierPlant, Sole, Wall};
 /// distance (m) / angle (rad): both compose the same f64 isometries, so only rounding differs.
 const BUILD_POSE_TOL: f64 = 1e-9;
 
+/// Rapier's own settings on top of [`PlantSettings::check_shared`].
 fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
+    s.check_shared()?;
     let bad = |key, value: f64, allowed| Err(PlantError::Setting { key, value, allowed });
-    if !(s.dt.is_finite() && s.dt > 0.0) {
-        return bad("simulation.dt", s.dt, "a finite step > 0 s");
-    }
-    if s.substeps == 0 {
-        return bad("simulation.substeps", 0.0, "an integer ≥ 1");
-    }
     if s.solver_iterations == 0 {
         return bad("simulation.solver_iterations", 0.0, "an integer ≥ 1");
-    }
-    if !s.gravity.is_finite() {
-        return bad("simulation.gravity", s.gravity, "a finite value, m/s²");
-    }
-    if !(s.foot_drift_limit.is_finite() && s.foot_drift_limit > 0.0) {
-        return bad("simulation.foot_drift_limit", s.foot_drift_limit, "a finite distance > 0 m");
-    }
-    if !(s.joint_damper_kd.is_finite() && s.joint_damper_kd >= 0.0) {
-        return bad("controller.k_d", s.joint_damper_kd, "a finite gain ≥ 0 1/s");
     }
     if !(s.joint_friction.is_empty() || s.joint_friction.iter().all(|f| f.is_valid())) {
         let bad = s.joint_friction.iter().find(|f| !f.is_valid()).expect("an invalid entry");
@@ -56,21 +43,6 @@ fn check_settings(s: &PlantSettings) -> Result<(), PlantError> {
     }
     if !(f.contact_damping_ratio.is_finite() && f.contact_damping_ratio >= 0.0) {
         return bad("feet.contact_damping_ratio", f.contact_damping_ratio, "a finite damping ratio ≥ 0");
-    }
-    let w = &s.wall;
-    if w.enabled {
-        if !w.offset.is_finite() {
-            return bad("wall.offset", w.offset, "a finite distance, m");
-        }
-        if !(w.stiffness.is_finite() && w.stiffness >= 0.0) {
-            return bad("wall.stiffness", w.stiffness, "a finite stiffness ≥ 0 N/m");
-        }
-        if !(w.damping.is_finite() && w.damping >= 0.0) {
-            return bad("wall.damping", w.damping, "a finite damping ≥ 0 N·s/m");
-        }
-        if let Some(&h) = w.half_extents.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
-            return bad("wall.half_extents", h, "three finite half extents > 0 m");
-        }
     }
     Ok(())
 }
