@@ -3,43 +3,15 @@
 //! push) and the foot wrenches, over 3 s of the shipped scenario (the wall push and the motion
 //! both active). A single test in this binary, so that the counting allocator sees only it.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting_alloc;
 
 use nalgebra::Vector3;
 use rns_control::controller::MeasuredState;
 use sandbox::config::{load_config, Engine};
 use sandbox::scenario::setup;
 
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    // Const-initialised Cell: reading it never allocates, so it is safe inside the allocator.
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 #[test]
 fn closed_loop_step_on_the_exact_plant_allocates_nothing() {
@@ -52,18 +24,19 @@ fn closed_loop_step_on_the_exact_plant_allocates_nothing() {
     let mut pushed = 0.0_f64;
     let mut check = 0.0;
     for k in 0..steps {
-        ARMED.with(|a| a.set(true));
-        s.plant.state(&mut s.q, &mut s.v);
-        let push = s.plant.hand_push_force();
-        let state = MeasuredState { q: &s.q, v: &s.v, hand_push_force: [push, Vector3::zeros()] };
-        let r = s.controller.step(&s.model, &mut s.data, k as f64 * dt, &state).unwrap();
-        s.plant.step(&r.tau_ref).unwrap();
-        let feet = s.plant.foot_wrenches();
-        check += feet[0][2] + s.plant.foot_drift();
-        ARMED.with(|a| a.set(false));
+        let push = counting_alloc::counted(|| {
+            s.plant.state(&mut s.q, &mut s.v);
+            let push = s.plant.hand_push_force();
+            let state = MeasuredState { q: &s.q, v: &s.v, hand_push_force: [push, Vector3::zeros()] };
+            let r = s.controller.step(&s.model, &mut s.data, k as f64 * dt, &state).unwrap();
+            s.plant.step(&r.tau_ref).unwrap();
+            let feet = s.plant.foot_wrenches();
+            check += feet[0][2] + s.plant.foot_drift();
+            push
+        });
         pushed = pushed.max(push.x);
     }
-    assert_eq!(ALLOCS.load(Ordering::Relaxed), 0, "allocations in {steps} closed-loop steps");
+    assert_eq!(counting_alloc::allocations(), 0, "allocations in {steps} closed-loop steps");
     assert!(pushed > 1.0, "the wall pushed ({pushed} N)");
     assert!(check.is_finite());
 }
