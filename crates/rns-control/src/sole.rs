@@ -43,7 +43,7 @@ fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
 }
 
 /// Convex hull (Andrew's monotone chain), counter-clockwise, collinear points dropped.
-fn convex_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
+pub fn convex_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
     let mut p: Vec<Vector2<f64>> = points.to_vec();
     p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     p.dedup();

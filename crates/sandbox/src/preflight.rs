@@ -189,7 +189,7 @@ fn check_com(
             points.push(Vector2::new(w.x, w.y));
         }
     }
-    let hull = convex_hull(&points);
+    let hull = rns_control::sole::convex_hull(&points);
     if hull.len() < 3 {
         return Ok(());
     }
@@ -387,33 +387,6 @@ fn extent(hull: &[Vector2<f64>]) -> String {
     format!("x ∈ [{}, {}] m, y ∈ [{}, {}] m", fmt_m(lo.x), fmt_m(hi.x), fmt_m(lo.y), fmt_m(hi.y))
 }
 
-fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
-    (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
-}
-
-/// Convex hull, counter-clockwise (Andrew's monotone chain).
-fn convex_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
-    let mut p = points.to_vec();
-    p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    p.dedup();
-    if p.len() < 3 {
-        return p;
-    }
-    let mut hull: Vec<Vector2<f64>> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let ordered: Vec<&Vector2<f64>> = if pass == 0 { p.iter().collect() } else { p.iter().rev().collect() };
-        for q in ordered {
-            while hull.len() >= start + 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], q) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(*q);
-        }
-        hull.pop();
-    }
-    hull
-}
-
 /// Distance from `p` to the boundary of the convex counter-clockwise polygon: positive outside
 /// (the distance to the polygon), negative inside.
 fn signed_distance(hull: &[Vector2<f64>], p: &Vector2<f64>) -> f64 {
@@ -467,6 +440,7 @@ fn chord(hull: &[Vector2<f64>], axis: usize, other: f64) -> Option<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rns_control::sole::convex_hull;
 
     fn square() -> Vec<Vector2<f64>> {
         convex_hull(&[
