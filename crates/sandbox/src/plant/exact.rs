@@ -176,20 +176,7 @@ impl ExactPlant {
         check_settings(settings)?;
         let n = model.n_joints();
         let nv = model.nv();
-        if q0.joints.len() != n {
-            return Err(PlantError::Configuration(format!(
-                "{} joint angles given, model {} has {n}",
-                q0.joints.len(),
-                model.source()
-            )));
-        }
-        if let Some(k) = q0.joints.iter().position(|x| !x.is_finite()) {
-            return Err(PlantError::Configuration(format!("joint `{}` = {}", model.joint_names()[k], q0.joints[k])));
-        }
-        let (t, r) = (q0.base.translation.vector, q0.base.rotation);
-        if !(t.iter().all(|x| x.is_finite()) && r.coords.iter().all(|x| x.is_finite())) {
-            return Err(PlantError::Configuration("the base pose is not finite".into()));
-        }
+        super::check_initial_configuration(model, q0)?;
         let frame = |name: &'static str, why: &'static str| {
             model.frame_id(name).ok_or_else(|| PlantError::MissingFrame {
                 model: model.source().to_string(),
@@ -491,17 +478,7 @@ impl ExactPlant {
         }
         if self.settings.feet_fixed {
             for (s, name) in SOLE_FRAMES.iter().enumerate() {
-                let d = self.sole_drift(s);
-                if d.is_nan() || d > self.settings.foot_drift_limit {
-                    return Err(PlantError::Diverged {
-                        t: self.t,
-                        quantity: format!(
-                            "sole `{name}` moved {:.3} mm from its initial pose (simulation.foot_drift_limit = {} mm)",
-                            d * 1e3,
-                            self.settings.foot_drift_limit * 1e3
-                        ),
-                    });
-                }
+                self.settings.check_sole_drift(self.t, name, self.sole_drift(s))?;
             }
         }
         Ok(())

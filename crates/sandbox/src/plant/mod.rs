@@ -182,6 +182,25 @@ impl Default for PlantSettings {
 }
 
 impl PlantSettings {
+    /// A sole `drift` m from its t = 0 pose (NaN: unknown) beyond `foot_drift_limit` stops the
+    /// run at `t`.
+    ///
+    /// # Errors
+    /// [`PlantError::Diverged`] naming the sole and the distance.
+    pub fn check_sole_drift(&self, t: f64, sole: &str, drift: f64) -> Result<(), PlantError> {
+        if drift.is_nan() || drift > self.foot_drift_limit {
+            return Err(PlantError::Diverged {
+                t,
+                quantity: format!(
+                    "sole `{sole}` moved {:.3} mm from its initial pose (simulation.foot_drift_limit = {} mm)",
+                    drift * 1e3,
+                    self.foot_drift_limit * 1e3
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// The checks every plant makes of its settings: the step, substeps, gravity, the drift
     /// limit, the joint damper and the wall's numbers. Each plant adds its own.
     ///
@@ -221,6 +240,30 @@ impl PlantSettings {
         }
         Ok(())
     }
+}
+
+/// Checks an initial configuration for a plant of `model`: one finite angle per joint and a
+/// finite base pose.
+///
+/// # Errors
+/// [`PlantError::Configuration`] saying what does not fit.
+pub fn check_initial_configuration(model: &rns_control::Model, q0: &Configuration) -> Result<(), PlantError> {
+    let n = model.n_joints();
+    if q0.joints.len() != n {
+        return Err(PlantError::Configuration(format!(
+            "{} joint angles given, model {} has {n}",
+            q0.joints.len(),
+            model.source()
+        )));
+    }
+    if let Some(k) = q0.joints.iter().position(|x| !x.is_finite()) {
+        return Err(PlantError::Configuration(format!("joint `{}` = {}", model.joint_names()[k], q0.joints[k])));
+    }
+    let (t, r) = (q0.base.translation.vector, q0.base.rotation);
+    if !(t.iter().all(|x| x.is_finite()) && r.coords.iter().all(|x| x.is_finite())) {
+        return Err(PlantError::Configuration("the base pose is not finite".into()));
+    }
+    Ok(())
 }
 
 /// Why the plant could not be built or stepped.

@@ -83,21 +83,7 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
             model.source()
         )));
     }
-    if q0.joints.len() != n {
-        return Err(PlantError::Configuration(format!(
-            "{} joint angles given, model {} has {n}",
-            q0.joints.len(),
-            model.source()
-        )));
-    }
-    if let Some(k) = q0.joints.iter().position(|x| !x.is_finite()) {
-        return Err(PlantError::Configuration(format!("joint `{}` = {}", model.joint_names()[k], q0.joints[k])));
-    }
-    let t = q0.base.translation.vector;
-    let r = q0.base.rotation;
-    if !(t.iter().all(|x| x.is_finite()) && r.coords.iter().all(|x| x.is_finite())) {
-        return Err(PlantError::Configuration("the base pose is not finite".into()));
-    }
+    crate::plant::check_initial_configuration(model, q0)?;
     for b in model.bodies().iter().skip(1) {
         if b.kind != JointKind::Revolute {
             return Err(PlantError::UnsupportedJoint {

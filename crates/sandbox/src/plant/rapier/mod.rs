@@ -352,17 +352,7 @@ impl RapierPlant {
             if sole.joint.is_none() && sole.collider.is_none() {
                 continue;
             }
-            let d = self.sole_drift(sole);
-            if d.is_nan() || d > self.settings.foot_drift_limit {
-                return Err(PlantError::Diverged {
-                    t: self.t,
-                    quantity: format!(
-                        "sole `{name}` moved {:.3} mm from its initial pose (simulation.foot_drift_limit = {} mm)",
-                        d * 1e3,
-                        self.settings.foot_drift_limit * 1e3
-                    ),
-                });
-            }
+            self.settings.check_sole_drift(self.t, name, self.sole_drift(sole))?;
             if sole.collider.is_some() {
                 let tilt = self.sole_tilt(sole);
                 if tilt > self.settings.feet.tilt_limit {
