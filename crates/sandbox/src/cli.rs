@@ -2,7 +2,8 @@
 //!
 //! Bad input (config, URDF, flags) is rejected before anything runs, with a message naming the
 //! file, line, column, key and what is allowed. Exit status (`--help`, README): 0 done, 1 the
-//! configuration or the run failed, 2 the command line is malformed. Nothing is printed with
+//! configuration or the run failed, 2 the command line is malformed, 130 a run stopped by Ctrl-C
+//! or SIGTERM ([`crate::interrupt`]). Nothing is printed with
 //! `println!`: see [`crate::console`].
 
 use std::io::Write;
@@ -42,7 +43,9 @@ Exit status:
   1  the configuration, the model or the task is invalid (in the file or in a --set/--vary
      value), the output folder cannot be used, the job is too large (--yes), or the run failed
   2  the command line is malformed: unknown flag, missing value, a --set/--vary that is not
-     KEY=VALUE with a TOML value";
+     KEY=VALUE with a TOML value
+  130  a run stopped by Ctrl-C or SIGTERM (its CSV and a failed summary.json are kept; a second
+     Ctrl-C ends the process at once)";
 
 /// HOAP-2 under the Reaction Null-Space motion/force controller, simulated in Rapier.
 ///
@@ -234,7 +237,11 @@ pub fn main() -> ExitCode {
         Err(e) => {
             let _ = std::io::stdout().flush();
             crate::console::err(format!("error: {}", crate::console::error_text(&e.to_string())));
-            ExitCode::FAILURE
+            if crate::interrupt::interrupted() {
+                ExitCode::from(crate::interrupt::EXIT_STATUS)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }
@@ -373,7 +380,7 @@ fn run_once(path: &Path, sets: &[SetArg], overrides: &Overrides, quiet: bool, ye
         write_csv: config.output.csv,
         write_plot: config.output.plot,
     };
-    let summary = match scenario::run(&config, &opts, None) {
+    let summary = match scenario::run(&config, &opts, Some(crate::interrupt::install())) {
         Ok(s) => s,
         Err(scenario::RunError::Infeasible { summary }) => {
             crate::console::out_raw(summary.print_table(None));

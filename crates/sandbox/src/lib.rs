@@ -44,6 +44,7 @@ pub mod render;
 pub mod budget;
 pub mod config;
 pub mod console;
+pub mod interrupt;
 pub mod outdir;
 pub mod preflight;
 pub mod session;

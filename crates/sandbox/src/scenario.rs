@@ -43,8 +43,9 @@ pub struct RunOptions {
 /// Why a run did not complete.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The cancel flag was raised (a `--watch` restart).
-    #[error("the run was cancelled")]
+    /// The cancel flag was raised: Ctrl-C or SIGTERM ([`crate::interrupt`]), or a `--watch`
+    /// restart.
+    #[error("the run was interrupted (Ctrl-C or SIGTERM) or cancelled")]
     Cancelled,
     /// The URDF could not be loaded.
     #[error("robot model: {0}")]
@@ -352,7 +353,8 @@ fn simulate(
     for step in 0..=steps {
         let t = step as f64 * dt;
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Err(Stop::Error(RunError::Cancelled));
+            // Like a failed output: what was logged so far is kept and the summary says when.
+            return Err(Stop::Sink { t, error: RunError::Cancelled });
         }
         plant.state(q, v);
         let push = plant.hand_push_force();

@@ -260,6 +260,54 @@ fn a_second_run_into_a_busy_folder_refuses_at_once_and_a_killed_run_leaves_no_lo
     assert_eq!(summary(&out)["status"], "ok");
 }
 
+/// Ctrl-C (SIGINT) or SIGTERM stops a run at the next control step: exit status 130 at once,
+/// the CSV flushed up to that instant, a `summary.json` that says failed and when, the lock gone.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_run_cleanly_and_says_when() {
+    for signal in ["-INT", "-TERM"] {
+        let dir = scratch(&format!("interrupt{signal}"));
+        let out = dir.join("out");
+        let mut guard = KillOnDrop(
+            sandbox(&dir, &["--no-render", "--quiet", "--set", "simulation.duration=300", "--out", "out"])
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap(),
+        );
+        let child = &mut guard.0;
+        wait_for_lock(&out, child);
+        // Let it log a few rows first.
+        let csv = out.join("timeseries.csv");
+        let start = Instant::now();
+        while std::fs::metadata(&csv).map_or(0, |m| m.len()) < 100_000 && start.elapsed() < Duration::from_secs(60) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let sent = Instant::now();
+        let kill = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+        assert!(kill.success());
+        let status = wait_at_most(child, Duration::from_secs(10), "an interrupted run");
+        assert!(sent.elapsed() < Duration::from_secs(5), "stopped at once, not at the end");
+        let mut e = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut e).unwrap();
+        assert_eq!(status.code(), Some(130), "{signal}: {e}");
+        assert!(e.contains("the run was interrupted (Ctrl-C or SIGTERM)") && e.contains("is kept in"), "{e}");
+        let s = summary(&out);
+        assert_eq!(s["status"], "failed", "{s}");
+        let t = s["stopped_at_t_s"].as_f64().unwrap();
+        assert!(t > 0.0 && t < 300.0, "{t}");
+        // Every row up to the stop is in the CSV, whole.
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let width = text.lines().next().unwrap().split(',').count();
+        assert!(text.lines().all(|l| l.split(',').count() == width), "no torn rows");
+        let last: f64 = text.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
+        assert!((last - t).abs() < 0.011, "the CSV ends at the stop: {last} against {t}");
+        // The folder is free for the next run.
+        let o = run(&dir, &["--no-render", "--quiet", "--set", "simulation.duration=0.1", "--out", "out"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+}
+
 #[test]
 fn a_runs_config_is_reproduced_beside_its_folder() {
     let dir = scratch("rerun");
