@@ -624,3 +624,42 @@ fn shipped_antialiasing_looks_like_4x_msaa_at_640x480() {
         assert!(c.passes(), "t = {t} s, shipped vs 4x MSAA: {c:?}");
     }
 }
+
+/// `sandbox` draws the frames of a run incrementally (`Renderer::set_incremental`): each frame
+/// redraws only the tiles around what moved — the robot, its shadow, the arrow, the stripe —
+/// and keeps the rest of the frame before. They must be bit for bit the frames a full redraw
+/// gives, at the shipped settings and camera, over the first 4 s of the closed loop (the robot
+/// sways; from 0.667 s on the arrow and the stripe appear and grow), and most of each frame
+/// must be kept (else it saves nothing).
+#[test]
+fn incremental_frames_are_full_redraws_bit_for_bit() {
+    let f = fixture();
+    let (settings, camera) = sandbox::scenario::render_settings(&f.config);
+    let mut inc = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
+    inc.set_incremental(true);
+    let frames = (4.0 * FPS) as usize;
+    let mut redrawn = Vec::new();
+    let mut img = RgbaImage::new(1, 1);
+    let check = |k: usize, img: &RgbaImage| {
+        let full = render_shipped(&f.closed_loop(k as f64 / FPS));
+        let differing = img.pixels().zip(full.pixels()).filter(|(a, b)| a != b).count();
+        if differing > 0 {
+            let path = write_failure(&format!("incremental_frame_{k:03}"), &full, img);
+            panic!("frame {k}: {differing} pixels differ from a full redraw; {path}");
+        }
+    };
+    for k in 0..=frames {
+        let scene = f.closed_loop(k as f64 / FPS);
+        if inc.render_pipelined(&scene, &camera, &mut img).unwrap_or_else(|e| panic!("{e}")) {
+            check(k - 1, &img);
+        }
+        redrawn.push(inc.last_frame_redrawn());
+    }
+    assert!(inc.finish_pipelined(&mut img).unwrap_or_else(|e| panic!("{e}")));
+    check(frames, &img);
+    let mean = redrawn[1..].iter().sum::<f32>() / frames as f32;
+    let max = redrawn[1..].iter().cloned().fold(0.0, f32::max);
+    eprintln!("incremental frames redrew {:.0} % of the image on average, at most {:.0} %", 100.0 * mean, 100.0 * max);
+    assert_eq!(redrawn[0], 1.0, "the first frame is drawn whole");
+    assert!(max < 0.6, "a frame redrew {max} of the image");
+}

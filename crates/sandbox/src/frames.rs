@@ -308,7 +308,10 @@ struct Job {
 }
 
 fn recycle(image: Arc<RgbaImage>, spare: &SyncSender<RgbaImage>) {
-    if let Ok(img) = Arc::try_unwrap(image) {
+    // `into_inner`, not `try_unwrap`: when two writers let go of a frame at the same time,
+    // both `try_unwrap`s can fail and the frame is freed instead of reused (then the render
+    // thread allocates and page-faults a fresh 1.2 MB image); exactly one `into_inner` wins.
+    if let Some(img) = Arc::into_inner(image) {
         // Full (the renderer has enough spares) or gone: just drop it.
         let _ = spare.try_send(img);
     }
@@ -488,6 +491,8 @@ fn render_thread(
             return Err("no renderer".into());
         }
     };
+    // Consecutive frames differ only around the robot: redraw that (bit for bit the same frames).
+    renderer.set_incremental(true);
     let info = renderer.info();
     let adapter = renderer.adapter_info();
 

@@ -2,7 +2,23 @@
 
 fn main() -> std::process::ExitCode {
     quiet_mesa_runtime_dir();
+    keep_freed_memory();
     sandbox::cli::main()
+}
+
+/// Mesa's software Vulkan driver allocates and frees several megabytes per frame (command
+/// storage, bins). glibc's defaults give such memory back to the kernel at every free (heap
+/// trimming, or a fresh `mmap` per block) and page-fault it back in on the next frame: measured
+/// 7 % of the CPU time of a rendering run, all of it in the kernel. Keeping up to 128 MiB of
+/// freed memory in the process removes that. glibc only; elsewhere the allocator's defaults
+/// stay.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `mallopt` only sets allocator parameters; called before any other thread exists.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 128 << 20);
+    }
 }
 
 /// Mesa's software Vulkan driver prints "error: XDG_RUNTIME_DIR is invalid or not set" on

@@ -14,6 +14,10 @@
 //! costs 20 ms a frame at 640×480 (its SIMD blocks run the edge search as long as their slowest
 //! pixel, with gathers for every tap); this code costs about 3 ms (README, "Rendering costs").
 //! On a real GPU it is still cheap beside the readback. Deterministic: same input, same output.
+//! In a frame sequence only the pixels near what changed are filtered again
+//! ([`Fxaa::apply_frame`], see `dirty.rs`).
+
+use super::dirty::{TileMask, TILE};
 
 /// Smallest contrast treated as an edge, absolute and relative to the local maximum luma
 /// (Lottes' "high quality" values).
@@ -21,7 +25,7 @@ const EDGE_THRESHOLD_MIN: f32 = 0.0625;
 const EDGE_THRESHOLD_MAX: f32 = 0.125;
 /// Amount of sub-pixel blending (0 = off, 1 = softer); Lottes' default.
 const SUBPIXEL_QUALITY: f32 = 0.75;
-/// Steps along the edge, pixels (preset 12).
+/// Steps along the edge, pixels (preset 12); they add up to less than [`REACH_PX`].
 const STEPS: [f32; 5] = [1.0, 1.5, 2.0, 4.0, 12.0];
 
 /// Reusable buffers of [`Fxaa::apply`] (no allocation per frame once sized).
@@ -34,6 +38,23 @@ pub struct Fxaa {
     changes: Vec<(u32, [u8; 3])>,
     to_linear: Vec<f32>,
     to_srgb: Vec<u8>,
+    /// Incremental frames ([`Fxaa::apply_frame`]): the last output and the frame it is of
+    /// (`luma` then holds that frame's input luma).
+    prev: Vec<u8>,
+    prev_frame: Option<u64>,
+    /// Pixels to filter this frame (the changed tiles grown by the filter's reach).
+    reach: TileMask,
+    spans: Vec<(usize, usize)>,
+}
+
+/// How far (pixels) the output of a pixel depends on the input: the 3×3 neighbourhood, the
+/// edge search (20.5 px along the edge, bilinear: 22) and the neighbour it blends with.
+pub(crate) const REACH_PX: u32 = 22;
+
+/// Rec. 601 luma of the sRGB values, weights out of 256 (integer, so that the passes over it
+/// vectorise).
+fn luma_of(p: &[u8]) -> u8 {
+    ((77 * u32::from(p[0]) + 150 * u32::from(p[1]) + 29 * u32::from(p[2]) + 128) >> 8) as u8
 }
 
 /// Entries of the linear → sRGB table (12 bits: finer than 8-bit sRGB steps everywhere).
@@ -65,46 +86,127 @@ impl Fxaa {
     /// Antialiases the RGBA8 (sRGB) image `rgba` of `width × height` in place; alpha is kept.
     pub fn apply(&mut self, rgba: &mut [u8], width: usize, height: usize) {
         assert_eq!(rgba.len(), 4 * width * height, "FXAA: buffer size");
+        self.prev_frame = None;
         if width < 3 || height < 3 {
             return;
         }
         self.tables();
-        // Rec. 601 luma of the sRGB values, weights out of 256 (integer: this pass and the edge
-        // test below vectorise).
         self.luma.clear();
-        self.luma.extend(
-            rgba.chunks_exact(4)
-                .map(|p| ((77 * u32::from(p[0]) + 150 * u32::from(p[1]) + 29 * u32::from(p[2]) + 128) >> 8) as u8),
-        );
+        self.luma.extend(rgba.chunks_exact(4).map(luma_of));
         self.changes.clear();
-        let (w, h) = (width, height);
-        // Thresholds in luma levels: range < max(MIN, MAX · local maximum) is no edge.
-        let min_level = (EDGE_THRESHOLD_MIN * 255.0).round() as u8;
-        let shift = (1.0 / EDGE_THRESHOLD_MAX).log2().round() as u32; // 1/8 → >> 3
-        for y in 0..h {
-            // The edge test of every pixel of the row (border pixels repeat their edge
-            // neighbour, as a clamped texture would).
-            let luma = &self.luma;
-            let row = |y: isize| &luma[y.clamp(0, h as isize - 1) as usize * w..][..w];
-            let (up, cur, down) = (row(y as isize - 1), row(y as isize), row(y as isize + 1));
-            let test = |c: u8, n: u8, s: u8, wl: u8, e: u8| {
-                let lo = c.min(n).min(s).min(wl).min(e);
-                let hi = c.max(n).max(s).max(wl).max(e);
-                u8::from(hi - lo >= min_level.max(hi >> shift))
-            };
-            self.edges.clear();
-            self.edges.push(test(cur[0], up[0], down[0], cur[0], cur[1]));
-            // Branch-free over the interior, so that it vectorises.
-            self.edges.extend((1..w - 1).map(|x| test(cur[x], up[x], down[x], cur[x - 1], cur[x + 1])));
-            self.edges.push(test(cur[w - 1], up[w - 1], down[w - 1], cur[w - 2], cur[w - 1]));
-            for x in 0..w {
-                if self.edges[x] != 0 {
-                    if let Some(c) = self.edge_pixel(rgba, w, h, x, y) {
-                        self.changes.push(((y * w + x) as u32, c));
-                    }
+        for y in 0..height {
+            self.filter_row(rgba, width, height, y, 0, width);
+        }
+        self.apply_changes(rgba);
+    }
+
+    /// [`Fxaa::apply`] to frame number `frame` of a sequence, filtering only what can differ
+    /// from the output of frame `base` when `changed = Some((tiles, base))` says that only
+    /// those tiles of the input differ from frame `base`'s input and `base` was the frame this
+    /// filter saw last; otherwise (and for the first frame) the whole image. The output is
+    /// bit for bit that of [`Fxaa::apply`]: outside the changed tiles grown by [`REACH_PX`]
+    /// every input a pixel depends on is the same, so is its output, copied from frame `base`.
+    pub(crate) fn apply_frame(
+        &mut self,
+        rgba: &mut [u8],
+        width: usize,
+        height: usize,
+        frame: u64,
+        changed: Option<(&TileMask, u64)>,
+    ) {
+        let incremental = match changed {
+            Some((_, base)) => self.prev_frame == Some(base) && self.prev.len() == rgba.len(),
+            None => false,
+        };
+        let (Some((dirty, _)), true, true) = (changed, incremental, width >= 3 && height >= 3) else {
+            self.apply(rgba, width, height);
+            self.prev.clear();
+            self.prev.extend_from_slice(rgba);
+            self.prev_frame = Some(frame);
+            return;
+        };
+        assert_eq!(rgba.len(), 4 * width * height, "FXAA: buffer size");
+        // The input luma changes only in the changed tiles.
+        for y in 0..height {
+            dirty.row_spans(y as u32, &mut self.spans);
+            for &(a, b) in &self.spans {
+                let (luma, px) =
+                    (&mut self.luma[y * width + a..y * width + b], &rgba[4 * (y * width + a)..4 * (y * width + b)]);
+                for (l, p) in luma.iter_mut().zip(px.chunks_exact(4)) {
+                    *l = luma_of(p);
                 }
             }
         }
+        let mut reach = std::mem::take(&mut self.reach);
+        reach.dilate_from(dirty, REACH_PX.div_ceil(TILE));
+        self.changes.clear();
+        let mut spans = std::mem::take(&mut self.spans);
+        for y in 0..height {
+            reach.row_spans(y as u32, &mut spans);
+            for &(a, b) in &spans {
+                self.filter_row(rgba, width, height, y, a, b);
+            }
+        }
+        self.apply_changes(rgba);
+        // Filtered spans are the new output; the rest is frame `base`'s output.
+        for y in 0..height {
+            reach.row_spans(y as u32, &mut spans);
+            let row = 4 * y * width..4 * (y + 1) * width;
+            let (out, prev) = (&mut rgba[row.clone()], &mut self.prev[row]);
+            let mut x = 0;
+            for &(a, b) in spans.iter().chain(std::iter::once(&(width, width))) {
+                out[4 * x..4 * a].copy_from_slice(&prev[4 * x..4 * a]);
+                prev[4 * a..4 * b].copy_from_slice(&out[4 * a..4 * b]);
+                x = b;
+            }
+        }
+        self.spans = spans;
+        self.reach = reach;
+        self.prev_frame = Some(frame);
+    }
+
+    /// Edge test of pixels `x0..x1` of row `y` and, for each edge pixel that changes, its new
+    /// colour pushed to `changes` (the image itself is changed after the last row, so every
+    /// pixel reads the unfiltered input).
+    fn filter_row(&mut self, rgba: &[u8], w: usize, h: usize, y: usize, x0: usize, x1: usize) {
+        // Thresholds in luma levels: range < max(MIN, MAX · local maximum) is no edge.
+        let min_level = (EDGE_THRESHOLD_MIN * 255.0).round() as u8;
+        let shift = (1.0 / EDGE_THRESHOLD_MAX).log2().round() as u32; // 1/8 → >> 3
+                                                                      // Border pixels repeat their edge neighbour, as a clamped texture would.
+        let luma = &self.luma;
+        let row = |y: isize| &luma[y.clamp(0, h as isize - 1) as usize * w..][..w];
+        let (up, cur, down) = (row(y as isize - 1), row(y as isize), row(y as isize + 1));
+        let test = |c: u8, n: u8, s: u8, wl: u8, e: u8| {
+            let lo = c.min(n).min(s).min(wl).min(e);
+            let hi = c.max(n).max(s).max(wl).max(e);
+            u8::from(hi - lo >= min_level.max(hi >> shift))
+        };
+        self.edges.clear();
+        let (first, last) = (x0.max(1), x1.min(w - 1));
+        if x0 == 0 {
+            self.edges.push(test(cur[0], up[0], down[0], cur[0], cur[1]));
+        }
+        // Branch-free over the interior, on zipped slices (no bounds checks), so that it
+        // vectorises.
+        if first < last {
+            let (c, n, s) = (&cur[first..last], &up[first..last], &down[first..last]);
+            let (wl, e) = (&cur[first - 1..last - 1], &cur[first + 1..last + 1]);
+            self.edges
+                .extend(c.iter().zip(n).zip(s).zip(wl).zip(e).map(|((((&c, &n), &s), &wl), &e)| test(c, n, s, wl, e)));
+        }
+        if x1 == w {
+            self.edges.push(test(cur[w - 1], up[w - 1], down[w - 1], cur[w - 2], cur[w - 1]));
+        }
+        for x in x0..x1 {
+            if self.edges[x - x0] != 0 {
+                if let Some(c) = self.edge_pixel(rgba, w, h, x, y) {
+                    self.changes.push(((y * w + x) as u32, c));
+                }
+            }
+        }
+    }
+
+    fn apply_changes(&self, rgba: &mut [u8]) {
         for &(p, c) in &self.changes {
             let i = 4 * p as usize;
             rgba[i..i + 3].copy_from_slice(&c);
@@ -228,6 +330,55 @@ mod tests {
         // Far from the edge nothing changed.
         assert_eq!(&img[..4 * w * 4], &before[..4 * w * 4]);
         assert!(img.chunks_exact(4).all(|p| p[3] == 255), "alpha kept");
+    }
+
+    /// `apply_frame` filters only near the changed tiles and copies the rest from the frame
+    /// before: the result must be exactly `apply` of the whole image, also for pixels outside
+    /// the changed tiles whose edge search runs into them (a long, shallow edge that the change
+    /// moves).
+    #[test]
+    fn incremental_frames_equal_whole_frames() {
+        let (w, h) = (160, 48);
+        // Slope 1/48: runs of 48 pixels, longer than the search (20.5 px); the change (x in
+        // 66..78, lifted 2 rows) lies in one 16-px tile column with its padding, and the run
+        // 48..96 crosses it, so pixels left of that tile search into it.
+        let edge = |lift: usize| {
+            let mut img = vec![0u8; 4 * w * h];
+            for y in 0..h {
+                for x in 0..w {
+                    let l = if (66..78).contains(&x) { lift as f32 } else { 0.0 };
+                    let white = (y as f32) < 0.5 * h as f32 + x as f32 / 48.0 - l;
+                    let v = if white { 230 } else { 20 };
+                    img[4 * (y * w + x)..4 * (y * w + x) + 4].copy_from_slice(&[v, v, v, 255]);
+                }
+            }
+            img
+        };
+        let (a, b) = (edge(0), edge(2));
+        // The tiles where b differs from a.
+        let mut dirty = TileMask::default();
+        dirty.reset(w as u32, h as u32);
+        for y in 0..h {
+            for x in 0..w {
+                if a[4 * (y * w + x)..][..4] != b[4 * (y * w + x)..][..4] {
+                    dirty.mark(x as f32, y as f32, x as f32, y as f32);
+                }
+            }
+        }
+        assert!(!dirty.is_full() && !dirty.is_empty());
+        let mut expected = b.clone();
+        Fxaa::default().apply(&mut expected, w, h);
+        let mut f = Fxaa::default();
+        let mut first = a.clone();
+        f.apply_frame(&mut first, w, h, 0, None);
+        let mut got = b.clone();
+        f.apply_frame(&mut got, w, h, 1, Some((&dirty, 0)));
+        let differing = got.chunks_exact(4).zip(expected.chunks_exact(4)).filter(|(p, q)| p != q).count();
+        assert_eq!(differing, 0, "{differing} pixels differ from filtering the whole frame");
+        // Relative to a frame the filter did not see last: filtered whole, still right.
+        let mut again = b.clone();
+        f.apply_frame(&mut again, w, h, 2, Some((&dirty, 0)));
+        assert!(again == expected);
     }
 
     #[test]

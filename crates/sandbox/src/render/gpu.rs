@@ -5,6 +5,7 @@ use std::sync::mpsc;
 use nalgebra::{Matrix4, Point3, Vector3};
 use wgpu::util::DeviceExt;
 
+use super::dirty::{mark_box_and_shadow, screen_box, TileMask};
 use super::fxaa::Fxaa;
 use super::meshes::{self, Mesh, Vertex};
 use super::scene::{InstanceLists, InstanceRaw, Lod, MESH_KINDS, N_KINDS};
@@ -20,10 +21,14 @@ const CHECKER_TILE: f32 = 0.1;
 const LIGHT_TOWARDS: [f32; 3] = [-0.45, -0.5, 1.0];
 /// Smallest instance-buffer capacity (instances): one robot with arrows and a stripe fits.
 const MIN_INSTANCE_CAPACITY: usize = 256;
+/// How far a shadow lookup reaches from a receiver, in shadow-map texels: normal offset
+/// (≤ 3.5 texels), four taps at ±0.75 texel, bilinear comparison (±1), a caster's rasterised
+/// footprint (≤ 1), with the offset counted twice (receiver and sample); see `scene.wgsl`.
+const SHADOW_REACH_TEXELS: f32 = 12.0;
 
 /// Uniforms shared by every pass (layout mirrored by `Globals` in the WGSL files).
 #[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[derive(Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 struct Globals {
     view_proj: [[f32; 4]; 4],
     inv_view_proj: [[f32; 4]; 4],
@@ -85,6 +90,7 @@ pub struct Renderer {
     /// Hidden parts of annotations, blended over what hides them.
     xray_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
+    shadow_clear_pipeline: wgpu::RenderPipeline,
     /// FXAA over the frame read back (when `settings.fxaa`), with its reusable buffers.
     fxaa: Option<Fxaa>,
     meshes: [GpuMesh; N_KINDS],
@@ -106,10 +112,48 @@ pub struct Renderer {
     /// readback slot and submission.
     pending: Option<(usize, wgpu::SubmissionIndex)>,
     padded_row_bytes: u32,
+    /// Incremental frames (`dirty.rs`): redraw only what changed since the frame before.
+    incremental: bool,
+    /// What the colour target holds (kept while `incremental`).
+    drawn: Option<Drawn>,
+    /// Number of the next frame submitted.
+    next_frame: u64,
+    /// The frame in each readback slot: its number and, when drawn incrementally, its changed
+    /// tiles and the frame they are relative to (for FXAA).
+    slots: [SlotFrame; 2],
+    /// This frame's changed tiles, scissor rectangles and the screen box of every instance (in
+    /// instance-buffer order), reused.
+    dirty: TileMask,
+    rects: Vec<[u32; 4]>,
+    screen_boxes: Vec<[f32; 4]>,
+    /// The same in the shadow map: changed texel tiles, their rectangles, every instance's
+    /// box in shadow-map texels.
+    shadow_dirty: TileMask,
+    shadow_rects: Vec<[u32; 4]>,
+    light_boxes: Vec<[f32; 4]>,
+    /// Fraction of the image the last frame redrew (1 when drawn whole).
+    last_redrawn: f32,
+}
+
+/// The frame in the colour target: its number, uniforms and instances.
+struct Drawn {
+    frame: u64,
+    globals: Globals,
+    staging: Vec<InstanceRaw>,
+    ranges: Ranges,
+}
+
+#[derive(Default)]
+struct SlotFrame {
+    frame: u64,
+    /// `Some(base)`: only the tiles of `changed` differ from frame `base`.
+    base: Option<u64>,
+    changed: TileMask,
 }
 
 /// Instance ranges in the instance buffer: the solid objects of each mesh kind, then the
 /// annotations of each mesh kind.
+#[derive(Clone, PartialEq, Eq)]
 struct Ranges {
     solids: [std::ops::Range<u32>; N_KINDS],
     annotations: [std::ops::Range<u32>; N_KINDS],
@@ -419,6 +463,24 @@ impl Renderer {
             multiview_mask: None,
             cache: None,
         });
+        // Resets the scissor rectangle of the shadow map to the clear value (depth 1) before an
+        // incremental frame redraws the casters there.
+        let shadow_clear_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow clear"),
+            layout: Some(&shadow_pl),
+            vertex: wgpu::VertexState {
+                module: &shadow_shader,
+                entry_point: Some("vs_clear"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(depth(true, wgpu::CompareFunction::Always)),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
 
         let xray_targets = [Some(wgpu::ColorTargetState {
             format: COLOR_FORMAT,
@@ -519,6 +581,7 @@ impl Renderer {
             mesh_pipeline,
             xray_pipeline,
             shadow_pipeline,
+            shadow_clear_pipeline,
             fxaa,
             meshes,
             instance_buffer,
@@ -534,7 +597,40 @@ impl Renderer {
             readback,
             pending: None,
             padded_row_bytes,
+            incremental: false,
+            drawn: None,
+            next_frame: 0,
+            slots: Default::default(),
+            dirty: TileMask::default(),
+            rects: Vec::new(),
+            screen_boxes: Vec::new(),
+            shadow_dirty: TileMask::default(),
+            shadow_rects: Vec::new(),
+            light_boxes: Vec::new(),
+            last_redrawn: 1.0,
         }
+    }
+
+    /// Incremental frames for sequences (off by default): each frame read back redraws, and
+    /// antialiases, only the tiles of the image where something changed since the frame
+    /// drawn before — where a changed instance is drawn now or was drawn then, or casts or
+    /// cast a shadow — and keeps the rest of the previous frame. The frames are bit for bit
+    /// those of full redraws; it saves most of the work when a small part of a still scene
+    /// moves (the robot in front of the floor, the wall and the sky). Frames whose camera,
+    /// light, floor, size or number of instances per mesh differ from the previous frame's, and
+    /// MSAA settings, are always drawn whole.
+    pub fn set_incremental(&mut self, on: bool) {
+        self.last_redrawn = 1.0;
+        self.incremental = on;
+        if !on {
+            self.drawn = None;
+        }
+    }
+
+    /// The fraction of the image the last frame submitted redrew: 1 for a frame drawn whole,
+    /// less for an incremental one ([`Renderer::set_incremental`]).
+    pub fn last_frame_redrawn(&self) -> f32 {
+        self.last_redrawn
     }
 
     /// The adapter in use: name, backend, device type and driver.
@@ -691,7 +787,9 @@ impl Renderer {
         let texel = texel_x.max(texel_y);
         // wgpu ortho: x, y to [-1, 1], view z in [max + margin, min - margin] (looking down -z)
         // to [0, 1].
-        let (near, far) = (-(ls_max.z + MARGIN), -(ls_min.z - MARGIN));
+        // Near and far on a 5 cm grid too: a frustum that stays the same from frame to frame
+        // lets incremental frames keep the unchanged part of the image (`dirty.rs`).
+        let (near, far) = ((-(ls_max.z + MARGIN) / 0.05).floor() * 0.05, (-(ls_min.z - MARGIN) / 0.05).ceil() * 0.05);
         #[rustfmt::skip]
         let ortho = Matrix4::new(
             1.0 / hx, 0.0, 0.0, -cx / hx,
@@ -752,6 +850,17 @@ impl Renderer {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         self.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         let ranges = self.upload_instances();
+        let frame = self.next_frame;
+        self.next_frame += 1;
+        // Some(frame before): only `self.dirty` is redrawn, the rest is kept.
+        let base = if copy_out.is_some() { self.changed_tiles(&globals, &ranges) } else { None };
+        self.last_redrawn = 1.0;
+        if base.is_some() {
+            self.dirty.scissor_rects(&mut self.rects);
+            self.shadow_dirty.scissor_rects(&mut self.shadow_rects);
+            let area: u32 = self.rects.iter().map(|r| r[2] * r[3]).sum();
+            self.last_redrawn = area as f32 / (self.settings.width * self.settings.height) as f32;
+        }
         let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
         if self.settings.shadows {
@@ -760,17 +869,33 @@ impl Renderer {
                 color_attachments: &[],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.shadow_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    depth_ops: Some(wgpu::Operations {
+                        load: if base.is_some() { wgpu::LoadOp::Load } else { wgpu::LoadOp::Clear(1.0) },
+                        store: wgpu::StoreOp::Store,
+                    }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.shadow_pipeline);
             pass.set_bind_group(0, &self.shadow_bind_group, &[]);
-            self.draw_meshes(&mut pass, &ranges.solids);
-            self.draw_meshes(&mut pass, &ranges.annotations);
+            if base.is_some() {
+                // Depth is a minimum over the casters, whatever their order: redrawing every
+                // caster that meets a cleared rectangle restores exactly the full map there.
+                for rect in &self.shadow_rects {
+                    pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
+                    pass.set_pipeline(&self.shadow_clear_pipeline);
+                    pass.draw(0..3, 0..1);
+                    pass.set_pipeline(&self.shadow_pipeline);
+                    self.draw_meshes_in(&mut pass, &ranges.solids, Some(rect), &self.light_boxes);
+                    self.draw_meshes_in(&mut pass, &ranges.annotations, Some(rect), &self.light_boxes);
+                }
+            } else {
+                pass.set_pipeline(&self.shadow_pipeline);
+                self.draw_meshes(&mut pass, &ranges.solids);
+                self.draw_meshes(&mut pass, &ranges.annotations);
+            }
         }
         {
             let (view, resolve_target) = match &self.msaa_view {
@@ -784,7 +909,7 @@ impl Renderer {
                     depth_slice: None,
                     resolve_target,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        load: if base.is_some() { wgpu::LoadOp::Load } else { wgpu::LoadOp::Clear(wgpu::Color::BLACK) },
                         // The multisampled image is only needed until it is resolved.
                         store: if resolve_target.is_some() { wgpu::StoreOp::Discard } else { wgpu::StoreOp::Store },
                     },
@@ -798,21 +923,37 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            // Front to back so early depth testing skips hidden fragments: meshes, then the
-            // floor behind them, then the sky only where nothing was drawn.
             pass.set_bind_group(0, &self.main_bind_group, &[]);
-            pass.set_pipeline(&self.mesh_pipeline);
-            self.draw_meshes(&mut pass, &ranges.solids);
-            self.draw_meshes(&mut pass, &ranges.annotations);
-            pass.set_pipeline(&self.floor_pipeline);
-            pass.draw(0..6, 0..1);
-            pass.set_pipeline(&self.sky_pipeline);
-            pass.draw(0..3, 0..1);
-            // Last, with the whole depth buffer: the annotations' hidden parts.
-            pass.set_pipeline(&self.xray_pipeline);
-            self.draw_meshes(&mut pass, &ranges.annotations);
+            if base.is_some() {
+                // The rectangles are disjoint: the blended x-ray pass touches a pixel once.
+                for rect in &self.rects {
+                    pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
+                    self.draw_main(&mut pass, &ranges, Some(rect));
+                }
+            } else {
+                self.draw_main(&mut pass, &ranges, None);
+            }
+        }
+        if self.incremental {
+            let mut drawn = self.drawn.take().unwrap_or_else(|| Drawn {
+                frame,
+                globals,
+                staging: Vec::new(),
+                ranges: ranges.clone(),
+            });
+            drawn.frame = frame;
+            drawn.globals = globals;
+            drawn.staging.clone_from(&self.staging);
+            drawn.ranges = ranges;
+            self.drawn = Some(drawn);
         }
         if let Some(slot) = copy_out {
+            let s = &mut self.slots[slot];
+            s.frame = frame;
+            s.base = base;
+            if base.is_some() {
+                s.changed.clone_from(&self.dirty);
+            }
             encoder.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {
                     texture: &self.color_texture,
@@ -838,18 +979,143 @@ impl Renderer {
         }
     }
 
+    /// The main pass's draws; with `rect`, only the instances whose screen box meets it.
+    fn draw_main(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &Ranges, rect: Option<&[u32; 4]>) {
+        // Front to back so early depth testing skips hidden fragments: meshes, then the
+        // floor behind them, then the sky only where nothing was drawn.
+        pass.set_pipeline(&self.mesh_pipeline);
+        self.draw_meshes_in(pass, &ranges.solids, rect, &self.screen_boxes);
+        self.draw_meshes_in(pass, &ranges.annotations, rect, &self.screen_boxes);
+        pass.set_pipeline(&self.floor_pipeline);
+        pass.draw(0..6, 0..1);
+        pass.set_pipeline(&self.sky_pipeline);
+        pass.draw(0..3, 0..1);
+        // Last, with the whole depth buffer: the annotations' hidden parts.
+        pass.set_pipeline(&self.xray_pipeline);
+        self.draw_meshes_in(pass, &ranges.annotations, rect, &self.screen_boxes);
+    }
+
     fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[std::ops::Range<u32>; N_KINDS]) {
+        self.draw_meshes_in(pass, ranges, None, &[]);
+    }
+
+    /// Instanced draws of `ranges`; with `rect`, only the runs of instances whose box in the
+    /// target (`boxes`, by instance) meets `rect` (the others cannot put a fragment in it),
+    /// in buffer order.
+    fn draw_meshes_in(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        ranges: &[std::ops::Range<u32>; N_KINDS],
+        rect: Option<&[u32; 4]>,
+        boxes: &[[f32; 4]],
+    ) {
+        let meets = |i: u32| match rect {
+            None => true,
+            Some(r) => {
+                let b = &boxes[i as usize];
+                b[2] >= r[0] as f32
+                    && b[0] <= (r[0] + r[2]) as f32
+                    && b[3] >= r[1] as f32
+                    && b[1] <= (r[1] + r[3]) as f32
+            }
+        };
         for kind in MESH_KINDS {
             let range = ranges[kind as usize].clone();
             if range.is_empty() {
                 continue;
             }
             let mesh = &self.meshes[kind as usize];
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_vertex_buffer(1, self.instance_buffer.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.index_count, 0, range);
+            let mut bound = false;
+            let mut i = range.start;
+            while i < range.end {
+                if !meets(i) {
+                    i += 1;
+                    continue;
+                }
+                let start = i;
+                while i < range.end && meets(i) {
+                    i += 1;
+                }
+                if !bound {
+                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                    pass.set_vertex_buffer(1, self.instance_buffer.slice(..));
+                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    bound = true;
+                }
+                pass.draw_indexed(0..mesh.index_count, 0, start..i);
+            }
         }
+    }
+
+    /// For an incremental frame: marks in `self.dirty` the tiles that can differ from the
+    /// frame in the colour target and fills `screen_boxes`; returns that frame's number, or
+    /// `None` when this frame must be drawn whole (see [`Renderer::set_incremental`]).
+    fn changed_tiles(&mut self, g: &Globals, ranges: &Ranges) -> Option<u64> {
+        if !self.incremental || self.settings.msaa != 1 {
+            return None;
+        }
+        let drawn = self.drawn.as_ref()?;
+        let light = Vector3::new(g.light_dir[0], g.light_dir[1], g.light_dir[2]);
+        // The shadow argument (`mark_box_and_shadow`) needs the eye above the floor and the
+        // light above the horizon.
+        if drawn.globals != *g || g.eye[2] <= g.floor[0] || light.z < 0.05 {
+            return None;
+        }
+        let (w, h) = (self.settings.width, self.settings.height);
+        let vp = Matrix4::from_fn(|r, c| g.view_proj[c][r]);
+        let margin = if self.settings.shadows { SHADOW_REACH_TEXELS * g.floor[3] } else { 0.0 };
+        // World box of an instance: every unit mesh lies in [-1, 1]³ (meshes.rs, tested), so
+        // the model matrix's image of that cube bounds it.
+        let world_box = |m: &[[f32; 4]; 4]| {
+            let c = Vector3::new(m[3][0], m[3][1], m[3][2]);
+            let e = Vector3::from_fn(|k, _| m[0][k].abs() + m[1][k].abs() + m[2][k].abs());
+            (c, e)
+        };
+        let lvp = Matrix4::from_fn(|r, c| g.light_view_proj[c][r]);
+        let n = self.shadow_map_size;
+        self.screen_boxes.clear();
+        self.light_boxes.clear();
+        for inst in &self.staging {
+            // Each instance's own boxes on screen and in the shadow map, for culling the draws
+            // per rectangle.
+            let (c, e) = world_box(&inst.model);
+            self.screen_boxes.push(screen_box(&vp, w, h, &c, &e)?);
+            self.light_boxes.push(screen_box(&lvp, n, n, &c, &e)?);
+        }
+        self.dirty.reset(w, h);
+        self.shadow_dirty.reset(n, n);
+        // List by list (mesh kind, solid or annotation): an instance that differs, or that
+        // only one of the two frames has (a longer stripe, a part that changed its level of
+        // detail), changes the image around its old and its new pose.
+        let lists = ranges
+            .solids
+            .iter()
+            .zip(&drawn.ranges.solids)
+            .chain(ranges.annotations.iter().zip(&drawn.ranges.annotations));
+        for (new, old) in lists {
+            let (new, old) = (
+                &self.staging[new.start as usize..new.end as usize],
+                &drawn.staging[old.start as usize..old.end as usize],
+            );
+            for k in 0..new.len().max(old.len()) {
+                let (a, b) = (new.get(k), old.get(k));
+                if let (Some(a), Some(b)) = (a, b) {
+                    if bytemuck::bytes_of(a) == bytemuck::bytes_of(b) {
+                        continue;
+                    }
+                }
+                for inst in [a, b].into_iter().flatten() {
+                    let (c, e) = world_box(&inst.model);
+                    if !mark_box_and_shadow(&mut self.dirty, &vp, w, h, &c, &e, margin, &light, g.floor[0]) {
+                        return None;
+                    }
+                    // Its footprint in the shadow map (orthographic: w = 1).
+                    let t = screen_box(&lvp, n, n, &c, &e)?;
+                    self.shadow_dirty.mark(t[0], t[1], t[2], t[3]);
+                }
+            }
+        }
+        Some(drawn.frame)
     }
 
     /// Waits for submission `index` only (a later frame may still be rendering) and copies
@@ -889,7 +1155,8 @@ impl Renderer {
         }
         readback.unmap();
         if let Some(fxaa) = &mut self.fxaa {
-            fxaa.apply(out, w as usize, h as usize);
+            let s = &self.slots[slot];
+            fxaa.apply_frame(out, w as usize, h as usize, s.frame, s.base.map(|b| (&s.changed, b)));
         }
         Ok(())
     }
@@ -898,7 +1165,7 @@ impl Renderer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::{FloorMarker, Instance, Shape};
+    use crate::render::{Arrow, FloorMarker, Instance, Polyline, Shape};
     use nalgebra::Isometry3;
 
     /// Three different frames: a box moving along y over a marker.
@@ -916,6 +1183,88 @@ mod tests {
                 s
             })
             .collect()
+    }
+
+    /// A small still scene (a wall-like slab, a floor marker) with a swinging "arm" above the
+    /// floor, a growing tube and an arrow that appears: what a run's frames do.
+    fn moving_scene(k: usize) -> Scene {
+        let a = 0.15 * k as f32;
+        let mut s = Scene { floor_height: -0.21, ..Scene::default() };
+        s.instances.push(Instance {
+            shape: Shape::Box { half_extents: Vector3::new(0.01, 0.2, 0.2) },
+            pose: Isometry3::translation(0.2, 0.0, 0.0),
+            color: [0.6, 0.6, 0.7, 1.0],
+        });
+        s.instances.push(Instance {
+            shape: Shape::Cylinder { radius: 0.015, half_length: 0.08 },
+            pose: Isometry3::new(Vector3::new(0.05, -0.05 + 0.02 * a.sin(), 0.0), Vector3::new(a, 0.3, 0.0)),
+            color: [0.8, 0.3, 0.2, 1.0],
+        });
+        s.floor_markers.push(FloorMarker { xy: [0.0, 0.0], radius: 0.015, color: [0.9, 0.7, 0.1, 1.0] });
+        if k >= 2 {
+            s.arrows.push(Arrow {
+                origin: nalgebra::Point3::new(0.18, 0.0, 0.05),
+                vector: Vector3::new(-0.05 - 0.01 * k as f32, 0.0, 0.0),
+                radius: 0.003,
+                color: [0.9, 0.1, 0.1, 1.0],
+            });
+        }
+        s.polylines.push(Polyline {
+            points: (0..k).map(|i| nalgebra::Point3::new(0.19, -0.05 + 0.01 * i as f32, 0.02)).collect(),
+            radius: 0.003,
+            color: [0.2, 0.4, 0.9, 1.0],
+        });
+        s
+    }
+
+    /// Incremental frames are bit for bit full redraws: a moving part, its shadow, instances
+    /// that appear, a camera that moves for one frame, a one-shot frame in between.
+    #[test]
+    fn incremental_frames_equal_full_redraws() {
+        let settings =
+            RenderSettings { width: 160, height: 120, msaa: 1, fxaa: true, shadows: true, shadow_map_size: 512 };
+        let mut full = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
+        let mut inc = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
+        inc.set_incremental(true);
+        let camera = |k: usize| {
+            let mut c = Camera::default();
+            if k == 6 {
+                c.eye.x += 0.01;
+            }
+            c
+        };
+        let n = 10;
+        let expected: Vec<image::RgbaImage> =
+            (0..n).map(|k| full.render(&moving_scene(k), &camera(k)).expect("render")).collect();
+        let mut got = Vec::new();
+        let mut redrawn = Vec::new();
+        let mut img = image::RgbaImage::new(1, 1);
+        for k in 0..n {
+            if inc.render_pipelined(&moving_scene(k), &camera(k), &mut img).expect("render_pipelined") {
+                got.push(img.clone());
+            }
+            redrawn.push(inc.last_frame_redrawn());
+            if k == 4 {
+                // Draws into the same targets: the next frame must not keep its pixels.
+                let other = inc.render(&moving_scene(0), &camera(0)).expect("render");
+                assert!(other == expected[0], "one-shot frame in between");
+            }
+        }
+        assert!(inc.finish_pipelined(&mut img).expect("finish"));
+        got.push(img);
+        for (k, (g, e)) in got.iter().zip(&expected).enumerate() {
+            let differing = g.pixels().zip(e.pixels()).filter(|(a, b)| a != b).count();
+            assert_eq!(differing, 0, "incremental frame {k}: {differing} pixels differ from a full redraw");
+        }
+        // Frame 0 and the moved camera (6, and 7 after it) are whole; the others redraw a part.
+        eprintln!("redrawn fractions: {redrawn:?}");
+        for (k, f) in redrawn.iter().enumerate() {
+            if [0, 6, 7].contains(&k) {
+                assert_eq!(*f, 1.0, "frame {k}");
+            } else {
+                assert!(*f < 0.8, "frame {k} redrew {f} of the image");
+            }
+        }
     }
 
     #[test]

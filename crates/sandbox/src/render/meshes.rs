@@ -193,4 +193,20 @@ mod tests {
         }
         assert_outward(&unit_cone(), Vector3::new(0.0, 0.0, 0.25));
     }
+
+    /// Incremental frames bound each instance by the image of the cube [-1, 1]³ under its model
+    /// matrix (`gpu.rs`, `changed_tiles`): every unit mesh must lie inside it.
+    #[test]
+    fn unit_meshes_lie_in_the_unit_cube() {
+        let mut meshes = vec![unit_box(), unit_cone()];
+        for n in [SEGMENTS, SEGMENTS_LOW] {
+            meshes.push(unit_cylinder(n));
+            meshes.push(unit_sphere(n));
+        }
+        for m in &meshes {
+            for v in &m.vertices {
+                assert!(v.pos.iter().all(|c| c.abs() <= 1.0), "vertex {:?} outside [-1, 1]³", v.pos);
+            }
+        }
+    }
 }

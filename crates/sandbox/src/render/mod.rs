@@ -23,6 +23,7 @@
 //! font, no system font), [`compare`] holds the tolerant image metric of the visual tests.
 
 pub mod compare;
+mod dirty;
 mod fxaa;
 pub use fxaa::Fxaa;
 mod gpu;
