@@ -61,95 +61,147 @@ struct CaseResult {
     foot_impulses: Vec<f64>,
 }
 
-/// HOAP-2 as a Rapier multibody at `q` with generalized velocity `nu` (Rapier's coordinates)
-/// and torque `tau` on each joint (`+τ a` on the child, `−τ a` on the parent), stepped once.
-fn one_step(model: &Model, q: &Configuration, nu: &[f64], tau: &[f64]) -> CaseResult {
-    let mut data = Data::new(model);
-    rns_control::forward_kinematics(model, &mut data, q, &DVector::zeros(model.nv()));
+/// HOAP-2 as a bare Rapier multibody (free root, sole welds) at `q` with generalized velocity
+/// `nu` (Rapier's coordinates), with what stepping it needs.
+struct Scene {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    handles: Vec<RigidBodyHandle>,
+    links: Vec<usize>,
+    mb_index: MultibodyIndex,
+    cols: Vec<usize>,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+}
 
-    let mut bodies = RigidBodySet::new();
-    let mut colliders = ColliderSet::new();
-    let mut impulse_joints = ImpulseJointSet::new();
-    let mut multibody_joints = MultibodyJointSet::new();
-    let handles: Vec<RigidBodyHandle> = model
-        .bodies()
-        .iter()
-        .enumerate()
-        .map(|(b, body)| {
-            let mprops = MassProperties::with_inertia_matrix(vec_r(&body.com), body.mass, mat_r(&body.inertia));
-            let rb = RigidBodyBuilder::dynamic()
-                .pose(pose_r(&data.body_pose[b]))
-                .additional_mass_properties(mprops)
-                .can_sleep(false);
-            bodies.insert(rb)
-        })
-        .collect();
-    for (b, body) in model.bodies().iter().enumerate().skip(1) {
-        let p = body.parent.expect("non-root body").index();
-        let mut joint: GenericJoint = RevoluteJointBuilder::new(vec_r(&body.axis)).contacts_enabled(false).into();
-        let c = Pose::from_rotation(joint.local_frame1.rotation);
-        joint.local_frame1 = pose_r(&body.joint_placement) * c;
-        joint.local_frame2 = c;
-        multibody_joints.insert(handles[p], handles[b], joint, true).expect("multibody joint");
-    }
-    let ground = bodies.insert(RigidBodyBuilder::fixed());
-    for name in ["RLEGEE", "LLEGEE"] {
-        let frame = model.frame(model.frame_id(name).expect("sole frame"));
-        let weld = FixedJointBuilder::new()
-            .local_frame1(pose_r(&data.frame_pose[model.frame_id(name).unwrap().index()]))
-            .local_frame2(pose_r(&frame.placement))
-            .contacts_enabled(false);
-        impulse_joints.insert(ground, handles[frame.body.index()], weld, true);
-    }
-    for &h in &handles {
-        bodies[h].recompute_mass_properties_from_colliders(&colliders);
-    }
+impl Scene {
+    fn new(model: &Model, q: &Configuration, nu: &[f64]) -> Scene {
+        let mut data = Data::new(model);
+        rns_control::forward_kinematics(model, &mut data, q, &DVector::zeros(model.nv()));
 
-    let links: Vec<usize> =
-        handles.iter().map(|&h| multibody_joints.rigid_body_link(h).expect("every body is a link").id).collect();
-    let mb_index = multibody_joints.rigid_body_link(handles[0]).expect("root link").multibody;
-    let cols: Vec<usize> = {
-        let mb = multibody_joints.get_multibody(mb_index).expect("multibody");
-        links[1..].iter().map(|&l| mb.link(l).unwrap().assembly_id()).collect()
-    };
-    {
-        let mb = multibody_joints.get_multibody_mut(mb_index).expect("multibody");
-        mb.set_self_contacts_enabled(false);
-        mb.forward_kinematics(&bodies, true);
-        let mut disp = vec![0.0; mb.ndofs()];
-        for (k, &c) in cols.iter().enumerate() {
-            disp[c] = q.joints[k];
+        let mut bodies = RigidBodySet::new();
+        let colliders = ColliderSet::new();
+        let mut impulse_joints = ImpulseJointSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let handles: Vec<RigidBodyHandle> = model
+            .bodies()
+            .iter()
+            .enumerate()
+            .map(|(b, body)| {
+                let mprops = MassProperties::with_inertia_matrix(vec_r(&body.com), body.mass, mat_r(&body.inertia));
+                let rb = RigidBodyBuilder::dynamic()
+                    .pose(pose_r(&data.body_pose[b]))
+                    .additional_mass_properties(mprops)
+                    .can_sleep(false);
+                bodies.insert(rb)
+            })
+            .collect();
+        for (b, body) in model.bodies().iter().enumerate().skip(1) {
+            let p = body.parent.expect("non-root body").index();
+            let mut joint: GenericJoint = RevoluteJointBuilder::new(vec_r(&body.axis)).contacts_enabled(false).into();
+            let c = Pose::from_rotation(joint.local_frame1.rotation);
+            joint.local_frame1 = pose_r(&body.joint_placement) * c;
+            joint.local_frame2 = c;
+            multibody_joints.insert(handles[p], handles[b], joint, true).expect("multibody joint");
         }
-        mb.apply_displacements(&disp);
-        mb.forward_kinematics(&bodies, false);
-        mb.update_rigid_bodies(&mut bodies, true);
-        mb.generalized_velocity_mut().copy_from_slice(nu);
-    }
-    for (k, body) in model.bodies().iter().enumerate().skip(1) {
-        let (child, parent) = (handles[k], handles[body.parent.unwrap().index()]);
-        let t = *bodies[child].rotation() * vec_r(&body.axis) * tau[body.dof.unwrap().index()];
-        bodies[child].add_torque(t, false);
-        bodies[parent].add_torque(-t, false);
+        let ground = bodies.insert(RigidBodyBuilder::fixed());
+        for name in ["RLEGEE", "LLEGEE"] {
+            let frame = model.frame(model.frame_id(name).expect("sole frame"));
+            let weld = FixedJointBuilder::new()
+                .local_frame1(pose_r(&data.frame_pose[model.frame_id(name).unwrap().index()]))
+                .local_frame2(pose_r(&frame.placement))
+                .contacts_enabled(false);
+            impulse_joints.insert(ground, handles[frame.body.index()], weld, true);
+        }
+        for &h in &handles {
+            bodies[h].recompute_mass_properties_from_colliders(&colliders);
+        }
+
+        let links: Vec<usize> =
+            handles.iter().map(|&h| multibody_joints.rigid_body_link(h).expect("every body is a link").id).collect();
+        let mb_index = multibody_joints.rigid_body_link(handles[0]).expect("root link").multibody;
+        let cols: Vec<usize> = {
+            let mb = multibody_joints.get_multibody(mb_index).expect("multibody");
+            links[1..].iter().map(|&l| mb.link(l).unwrap().assembly_id()).collect()
+        };
+        {
+            let mb = multibody_joints.get_multibody_mut(mb_index).expect("multibody");
+            mb.set_self_contacts_enabled(false);
+            mb.forward_kinematics(&bodies, true);
+            let mut disp = vec![0.0; mb.ndofs()];
+            for (k, &c) in cols.iter().enumerate() {
+                disp[c] = q.joints[k];
+            }
+            mb.apply_displacements(&disp);
+            mb.forward_kinematics(&bodies, false);
+            mb.update_rigid_bodies(&mut bodies, true);
+            mb.generalized_velocity_mut().copy_from_slice(nu);
+        }
+        Scene {
+            bodies,
+            colliders,
+            impulse_joints,
+            multibody_joints,
+            handles,
+            links,
+            mb_index,
+            cols,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+        }
     }
 
-    let params = IntegrationParameters { dt: DT, ..IntegrationParameters::default() };
-    PhysicsPipeline::new().step(
-        DVec3::new(0.0, 0.0, -9.81),
-        &params,
-        &mut IslandManager::new(),
-        &mut BroadPhaseBvh::new(),
-        &mut NarrowPhase::new(),
-        &mut bodies,
-        &mut colliders,
-        &mut impulse_joints,
-        &mut multibody_joints,
-        &mut SoftBodySet::new(),
-        &mut CCDSolver::new(),
-        &(),
-        &(),
-    );
+    /// Sets the torque `tau` on each joint (`+τ a` on the child, `−τ a` on the parent).
+    fn set_torques(&mut self, model: &Model, tau: &[f64]) {
+        for &h in &self.handles {
+            self.bodies[h].reset_torques(false);
+        }
+        for (k, body) in model.bodies().iter().enumerate().skip(1) {
+            let (child, parent) = (self.handles[k], self.handles[body.parent.unwrap().index()]);
+            let t = *self.bodies[child].rotation() * vec_r(&body.axis) * tau[body.dof.unwrap().index()];
+            self.bodies[child].add_torque(t, false);
+            self.bodies[parent].add_torque(-t, false);
+        }
+    }
 
-    let mb = multibody_joints.get_multibody(mb_index).expect("multibody");
+    fn step(&mut self) {
+        let params = IntegrationParameters { dt: DT, ..IntegrationParameters::default() };
+        self.pipeline.step(
+            DVec3::new(0.0, 0.0, -9.81),
+            &params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+}
+
+/// HOAP-2 as a Rapier multibody at `q` with generalized velocity `nu` (Rapier's coordinates)
+/// and torque `tau` on each joint, stepped once.
+fn one_step(model: &Model, q: &Configuration, nu: &[f64], tau: &[f64]) -> CaseResult {
+    let mut s = Scene::new(model, q, nu);
+    s.set_torques(model, tau);
+    s.step();
+
+    let mb = s.multibody_joints.get_multibody(s.mb_index).expect("multibody");
     // The LU of the last substep's augmented mass matrix (at the step's start configuration).
     let (perm, l, u) = mb.inv_augmented_mass().clone().unpack();
     let mut m = l * u;
@@ -159,9 +211,9 @@ fn one_step(model: &Model, q: &Configuration, nu: &[f64], tau: &[f64]) -> CaseRe
     CaseResult {
         mass_matrix: m.as_slice().to_vec(),
         velocity: mb.generalized_velocity().iter().copied().collect(),
-        joint_coords: links[1..].iter().map(|&l| mb.link(l).unwrap().joint().coords()[3]).collect(),
+        joint_coords: s.links[1..].iter().map(|&l| mb.link(l).unwrap().joint().coords()[3]).collect(),
         root_pose: vec![t.x, t.y, t.z, r.x, r.y, r.z, r.w],
-        foot_impulses: impulse_joints.iter().flat_map(|(_, j)| j.impulses).collect(),
+        foot_impulses: s.impulse_joints.iter().flat_map(|(_, j)| j.impulses).collect(),
     }
 }
 
@@ -271,4 +323,81 @@ fn explicit_coriolis_step_is_semi_implicit_euler_of_the_model() {
     // Rounding only: measured 8.5e-15. Rapier's semi-implicit default differs by O(dt |θ̇|),
     // measured 1.3e-3 here (with the `pristine-rapier` feature), so 1e-9 tells the two apart.
     assert!(e < 1e-9, "one explicit step is not dt M⁻¹ (τ − C − G): relative error {e:.3e}");
+}
+
+/// Everything a step leaves, as bits: the multibody's generalized velocity, joint coordinates,
+/// link poses and body jacobians, every link body's pose, next pose and world center of mass,
+/// and the LU of the augmented mass matrix.
+fn state_bits(s: &Scene) -> Vec<u64> {
+    let mb = s.multibody_joints.get_multibody(s.mb_index).expect("multibody");
+    let mut x: Vec<f64> = mb.generalized_velocity().iter().copied().collect();
+    let pose = |x: &mut Vec<f64>, p: &Pose| {
+        let (t, r) = (p.translation, p.rotation);
+        x.extend([t.x, t.y, t.z, r.x, r.y, r.z, r.w]);
+    };
+    for (k, &l) in s.links.iter().enumerate() {
+        let link = mb.link(l).unwrap();
+        x.extend(link.joint().coords().iter());
+        pose(&mut x, &link.local_to_world());
+        x.extend(mb.body_jacobian(l).iter());
+        let rb = &s.bodies[s.handles[k]];
+        pose(&mut x, rb.position());
+        pose(&mut x, &rb.next_position());
+        let c = rb.center_of_mass();
+        x.extend([c.x, c.y, c.z]);
+    }
+    let (_, l, u) = mb.inv_augmented_mass().clone().unpack();
+    x.extend(l.iter().chain(u.iter()));
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+/// The patch skips the forward kinematics at the start of a step when nothing they depend on
+/// changed since the previous step's. Scene `skipping` runs as the pipeline does; scene `full`
+/// takes a mutable borrow of the multibody before every step, which makes the pipeline re-run
+/// them every step as the published crate does. Both get the same user changes (the root body
+/// teleported, a link's mass changed, joint coordinates displaced through the multibody, a
+/// non-root link body moved), which the skipping scene must notice: their states stay
+/// bit-identical for 60 steps.
+#[test]
+fn step_start_kinematics_skip_changes_nothing() {
+    let model = model();
+    let q = q_init(&model);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let nu: Vec<f64> = (0..model.nv()).map(|_| rng.random_range(-0.3..0.3)).collect();
+    let tau: Vec<f64> = (0..model.n_joints()).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut skipping = Scene::new(&model, &q, &nu);
+    let mut full = Scene::new(&model, &q, &nu);
+    for k in 0..60 {
+        for s in [&mut skipping, &mut full] {
+            s.set_torques(&model, &tau);
+            match k {
+                10 => {
+                    let root = s.handles[0];
+                    let p = *s.bodies[root].position();
+                    let moved = Pose::from_parts(p.translation + DVec3::new(1e-3, -2e-3, 5e-4), p.rotation);
+                    s.bodies[root].set_position(moved, true);
+                }
+                20 => {
+                    let extra = MassProperties::new(DVec3::new(0.01, 0.0, -0.005), 0.05, DVec3::splat(1e-5));
+                    s.bodies[s.handles[5]].set_additional_mass_properties(extra, true);
+                }
+                30 => {
+                    let mb = s.multibody_joints.get_multibody_mut(s.mb_index).expect("multibody");
+                    let mut disp = vec![0.0; mb.ndofs()];
+                    disp[s.cols[3]] = 0.01;
+                    mb.apply_displacements(&disp);
+                }
+                40 => {
+                    let h = s.handles[s.handles.len() - 1];
+                    let p = *s.bodies[h].position();
+                    s.bodies[h].set_position(Pose::from_parts(p.translation + DVec3::new(0.0, 0.0, 1e-3), p.rotation), true);
+                }
+                _ => {}
+            }
+        }
+        full.multibody_joints.get_multibody_mut(full.mb_index).expect("multibody");
+        skipping.step();
+        full.step();
+        assert!(state_bits(&skipping) == state_bits(&full), "step {k}: skipping the step-start kinematics changed the state");
+    }
 }
