@@ -338,11 +338,11 @@ fn state_bits(s: &Scene) -> Vec<u64> {
     for (k, &l) in s.links.iter().enumerate() {
         let link = mb.link(l).unwrap();
         x.extend(link.joint().coords().iter());
-        pose(&mut x, &link.local_to_world());
+        pose(&mut x, link.local_to_world());
         x.extend(mb.body_jacobian(l).iter());
         let rb = &s.bodies[s.handles[k]];
         pose(&mut x, rb.position());
-        pose(&mut x, &rb.next_position());
+        pose(&mut x, rb.next_position());
         let c = rb.center_of_mass();
         x.extend([c.x, c.y, c.z]);
     }
@@ -390,7 +390,8 @@ fn step_start_kinematics_skip_changes_nothing() {
                 40 => {
                     let h = s.handles[s.handles.len() - 1];
                     let p = *s.bodies[h].position();
-                    s.bodies[h].set_position(Pose::from_parts(p.translation + DVec3::new(0.0, 0.0, 1e-3), p.rotation), true);
+                    s.bodies[h]
+                        .set_position(Pose::from_parts(p.translation + DVec3::new(0.0, 0.0, 1e-3), p.rotation), true);
                 }
                 _ => {}
             }
@@ -398,6 +399,9 @@ fn step_start_kinematics_skip_changes_nothing() {
         full.multibody_joints.get_multibody_mut(full.mb_index).expect("multibody");
         skipping.step();
         full.step();
-        assert!(state_bits(&skipping) == state_bits(&full), "step {k}: skipping the step-start kinematics changed the state");
+        assert!(
+            state_bits(&skipping) == state_bits(&full),
+            "step {k}: skipping the step-start kinematics changed the state"
+        );
     }
 }

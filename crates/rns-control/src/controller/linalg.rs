@@ -16,12 +16,43 @@ pub type Mat6xN = OMatrix<f64, U6, Dyn>;
 /// An n × 6 matrix.
 pub type MatNx6 = OMatrix<f64, Dyn, U6>;
 
+/// How a pseudo-inverse was computed (see [`pinv_6xn`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PinvPath {
+    /// Nothing would be truncated: the inverse of the Gram matrix by Cholesky.
+    Cholesky,
+    /// The truncated eigen-decomposition.
+    Eigen,
+}
+
 /// `out ← a⁺` for a 6 × n matrix `a` (truncated SVD through the Gram matrix, see module docs).
 /// Returns the numerical rank. `out` must be n × 6.
+///
+/// Fast path: when no singular value would be truncated, the truncated-SVD pseudo-inverse is
+/// `aᵀ G⁻¹` with `G = a aᵀ` (`Σ_k u_k u_kᵀ / λ_k` over all six eigenpairs is `G⁻¹`), computed by
+/// Cholesky. Whether nothing would be truncated is decided by a bound, not by eigenvalues:
+/// [`inverse_if_nothing_truncated`] takes the Cholesky path only when it proves
+/// `λ_min(G) > rtol² λ_max(G)`, i.e. `σ_min > rtol σ_max`; otherwise (or when Cholesky fails) the
+/// eigen path below runs and truncates as before.
 pub fn pinv_6xn(a: &Mat6xN, rtol: f64, out: &mut MatNx6) -> usize {
+    pinv_6xn_with_path(a, rtol, out).0
+}
+
+/// [`pinv_6xn`], also telling which path computed it.
+pub fn pinv_6xn_with_path(a: &Mat6xN, rtol: f64, out: &mut MatNx6) -> (usize, PinvPath) {
     debug_assert_eq!(out.nrows(), a.ncols());
+    let gram = gram_6xn(a);
+    if let Some(inv) = inverse_if_nothing_truncated(&gram, rtol * rtol) {
+        // out = aᵀ G⁻¹  (n × 6)
+        out.gemm_tr(1.0, a, &inv, 0.0);
+        return (6, PinvPath::Cholesky);
+    }
+    (pinv_from_gram_eigen(a, &gram, rtol, out), PinvPath::Eigen)
+}
+
+/// `a aᵀ`, written out to avoid a temporary.
+fn gram_6xn(a: &Mat6xN) -> Matrix6<f64> {
     let mut gram = Matrix6::<f64>::zeros();
-    // gram = a aᵀ, written out to avoid a temporary.
     for i in 0..6 {
         for j in i..6 {
             let s = a.row(i).dot(&a.row(j));
@@ -29,7 +60,12 @@ pub fn pinv_6xn(a: &Mat6xN, rtol: f64, out: &mut MatNx6) -> usize {
             gram[(j, i)] = s;
         }
     }
-    let eig = SymmetricEigen::new(gram);
+    gram
+}
+
+/// The eigen path of [`pinv_6xn`], from `gram = a aᵀ`.
+fn pinv_from_gram_eigen(a: &Mat6xN, gram: &Matrix6<f64>, rtol: f64, out: &mut MatNx6) -> usize {
+    let eig = SymmetricEigen::new(*gram);
     let lambda_max = eig.eigenvalues.iter().cloned().fold(0.0_f64, f64::max);
     // σ < rtol σ_max  ⇔  λ < rtol² λ_max.
     let cut = rtol * rtol * lambda_max;
@@ -48,10 +84,82 @@ pub fn pinv_6xn(a: &Mat6xN, rtol: f64, out: &mut MatNx6) -> usize {
     rank
 }
 
+/// `G⁻¹` for a symmetric 6×6 `g` whose eigenvalues provably all exceed `cut_ratio · λ_max(G)`,
+/// by Cholesky; `None` when that is not proven (or `g` is not numerically positive definite),
+/// and then a truncated eigen-decomposition with the cut `λ ≤ cut_ratio · λ_max` would keep every
+/// eigenvalue only possibly, so the caller takes it.
+///
+/// The bound: with `G = L Lᵀ`, `tr(G⁻¹) = tr(L⁻ᵀ L⁻¹) = ‖L⁻¹‖_F²`. For positive eigenvalues
+/// `λ_1 ≤ … ≤ λ_6`, `tr(G⁻¹) = Σ 1/λ_k ≥ 1/λ_1`, so `λ_min ≥ 1/tr(G⁻¹)`, and
+/// `tr(G) = Σ λ_k ≥ λ_6 = λ_max`. Hence `1/tr(G⁻¹) > cut_ratio · tr(G)` implies
+/// `λ_k ≥ λ_min > cut_ratio · λ_max` for every `k`: the truncated sum `Σ u_k u_kᵀ / λ_k` runs over
+/// all six eigenpairs and is `G⁻¹`, which Cholesky computes (`G⁻¹ = L⁻ᵀ L⁻¹`) without the
+/// eigen-decomposition. The bound is conservative by at most a factor 36 (`tr(G) ≤ 6 λ_max`,
+/// `tr(G⁻¹) ≤ 6/λ_min`): the fast path is taken whenever `λ_min > 36 cut_ratio λ_max`. It is
+/// decided on the exact eigenvalues of the `g` given; the eigen path decides on computed ones,
+/// within rounding (`~ε λ_max`) of those, so the two can differ only for an eigenvalue within
+/// rounding of the cut, where keeping or cutting it are equally valid answers.
+fn inverse_if_nothing_truncated(g: &Matrix6<f64>, cut_ratio: f64) -> Option<Matrix6<f64>> {
+    // g = L Lᵀ (lower triangle of `l`).
+    let mut l = Matrix6::<f64>::zeros();
+    for j in 0..6 {
+        let mut d = g[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let d = d.sqrt();
+        l[(j, j)] = d;
+        for i in (j + 1)..6 {
+            let mut s = g[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = s / d;
+        }
+    }
+    // m = L⁻¹ (lower triangular), column by column from L m = I.
+    let mut m = Matrix6::<f64>::zeros();
+    for c in 0..6 {
+        m[(c, c)] = 1.0 / l[(c, c)];
+        for i in (c + 1)..6 {
+            let mut s = 0.0;
+            for k in c..i {
+                s -= l[(i, k)] * m[(k, c)];
+            }
+            m[(i, c)] = s / l[(i, i)];
+        }
+    }
+    let trace_inv = m.norm_squared();
+    // 1/tr(G⁻¹) > cut_ratio · tr(G), written without the division; a NaN fails it.
+    if trace_inv * cut_ratio * g.trace() < 1.0 {
+        Some(m.tr_mul(&m))
+    } else {
+        None
+    }
+}
+
 /// Pseudo-inverse of a symmetric positive semi-definite 6×6 matrix (truncated eigen-decomposition:
 /// eigenvalues below `rtol · λ_max` count as zero). Used for `M_H = (J_H M_l⁻¹ J_Hᵀ)⁺`, which near
 /// an arm singularity keeps the well-conditioned directions instead of blowing up or vanishing.
+/// When no eigenvalue would be cut (proven by the bound of [`inverse_if_nothing_truncated`]),
+/// it is the inverse, by Cholesky.
 pub fn sym_pinv_6(a: &Matrix6<f64>, rtol: f64) -> Matrix6<f64> {
+    sym_pinv_6_with_path(a, rtol).0
+}
+
+/// [`sym_pinv_6`], also telling which path computed it.
+pub fn sym_pinv_6_with_path(a: &Matrix6<f64>, rtol: f64) -> (Matrix6<f64>, PinvPath) {
+    if let Some(inv) = inverse_if_nothing_truncated(a, rtol) {
+        return (inv, PinvPath::Cholesky);
+    }
+    (sym_pinv_6_eigen(a, rtol), PinvPath::Eigen)
+}
+
+/// The eigen path of [`sym_pinv_6`].
+fn sym_pinv_6_eigen(a: &Matrix6<f64>, rtol: f64) -> Matrix6<f64> {
     let eig = SymmetricEigen::new(*a);
     let lambda_max = eig.eigenvalues.iter().cloned().fold(0.0_f64, f64::max);
     let mut inv = Matrix6::<f64>::zeros();
@@ -159,6 +267,93 @@ mod tests {
         let p = sym_pinv_6(&c, 1e-9);
         assert!((c * p * c - c).amax() < 1e-9 * c.amax());
         assert!(p.amax() < 1e6);
+    }
+
+    /// A deterministic pseudo-random matrix with entries in [-1, 1) (splitmix64).
+    fn random_6xn(n: usize, seed: u64) -> Mat6xN {
+        let mut state = seed;
+        Mat6xN::from_fn(n, |_, _| {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        })
+    }
+
+    fn rel_diff<R: nalgebra::Dim, C: nalgebra::Dim, S1, S2>(
+        a: &nalgebra::Matrix<f64, R, C, S1>,
+        b: &nalgebra::Matrix<f64, R, C, S2>,
+    ) -> f64
+    where
+        S1: nalgebra::Storage<f64, R, C>,
+        S2: nalgebra::Storage<f64, R, C>,
+    {
+        a.iter().zip(b.iter()).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs())) / b.amax()
+    }
+
+    #[test]
+    fn cholesky_path_equals_eigen_path_when_well_conditioned() {
+        for (seed, n) in (0..40u64).zip([6, 7, 10, 26, 32].into_iter().cycle()) {
+            let a = random_6xn(n, seed);
+            let mut fast = MatNx6::zeros(n);
+            let (rank, path) = pinv_6xn_with_path(&a, 1e-6, &mut fast);
+            assert_eq!((rank, path), (6, PinvPath::Cholesky), "seed {seed}, n = {n}");
+            let mut slow = MatNx6::zeros(n);
+            assert_eq!(pinv_from_gram_eigen(&a, &gram_6xn(&a), 1e-6, &mut slow), 6);
+            let e = rel_diff(&fast, &slow);
+            assert!(e < 1e-12, "seed {seed}, n = {n}: Cholesky and eigen pseudo-inverses differ by {e:.2e}");
+            assert_eq!(pinv_6xn(&a, 1e-6, &mut slow), 6);
+            assert_eq!(slow, fast);
+
+            // Symmetric: a aᵀ + I/10 (condition number ≲ 1e3, below 1/(36 rtol) for rtol = 1e-6).
+            let g = gram_6xn(&a) + Matrix6::identity() * 0.1;
+            let (fast, path) = sym_pinv_6_with_path(&g, 1e-6);
+            assert_eq!(path, PinvPath::Cholesky, "seed {seed}");
+            let e = rel_diff(&fast, &sym_pinv_6_eigen(&g, 1e-6));
+            assert!(e < 1e-12, "seed {seed}: symmetric pseudo-inverses differ by {e:.2e}");
+            assert_eq!(sym_pinv_6(&g, 1e-6), fast);
+        }
+    }
+
+    #[test]
+    fn near_singular_matrices_take_the_eigen_path_and_truncate() {
+        // Row 5 = row 0 + 1e-9 × noise: σ_min ≈ 1e-9 σ_max < rtol σ_max, so it must be cut.
+        let mut a = random_6xn(12, 7);
+        let noise = random_6xn(12, 8);
+        let r = a.row(0) + noise.row(0) * 1e-9;
+        a.row_mut(5).copy_from(&r);
+        let mut p = MatNx6::zeros(12);
+        assert_eq!(pinv_6xn_with_path(&a, 1e-6, &mut p), (5, PinvPath::Eigen));
+        assert!((&a * &p * &a - &a).amax() < 1e-6);
+        // Exactly rank deficient: Cholesky may even succeed on the rounded Gram matrix; the bound
+        // still sends it to the eigen path.
+        let r0 = a.row(0).clone_owned();
+        a.row_mut(5).copy_from(&r0);
+        assert_eq!(pinv_6xn_with_path(&a, 1e-6, &mut p), (5, PinvPath::Eigen));
+        // σ_min / σ_max = 2e-6: kept by the eigen path (rank 6), but λ_min = 4e-12 is below the
+        // bound's 1e-12 · tr(G) = 5e-12, so nothing is proven: the eigen path computes it.
+        let b = Mat6xN::from_fn(6, |i, j| {
+            if i != j {
+                0.0
+            } else if i == 5 {
+                2e-6
+            } else {
+                1.0
+            }
+        });
+        assert_eq!(pinv_6xn_with_path(&b, 1e-6, &mut MatNx6::zeros(6)), (6, PinvPath::Eigen));
+        // Symmetric: rank 3; then one with an eigenvalue 1e-8 of the largest.
+        let c = random_6xn(3, 9);
+        let g = &c * c.transpose();
+        let (p, path) = sym_pinv_6_with_path(&g, 1e-6);
+        assert_eq!(path, PinvPath::Eigen);
+        assert!((g * p * g - g).amax() < 1e-9 * g.amax());
+        let d = Matrix6::from_diagonal(&nalgebra::Vector6::new(1.0, 1.0, 1.0, 1.0, 1.0, 1e-8));
+        let (p, path) = sym_pinv_6_with_path(&d, 1e-6);
+        assert_eq!(path, PinvPath::Eigen);
+        assert_eq!(p[(5, 5)], 0.0);
     }
 
     #[test]
