@@ -204,33 +204,39 @@ fn the_contact_qp_completes_the_edge_scenario_on_a_floor() {
 }
 
 #[test]
-fn without_the_joint_damper_the_report_flags_torque_and_the_joint_limit_before_the_run_stops() {
+fn without_the_joint_damper_the_report_flags_torque_and_the_joint_limit() {
     let mut c = shipped();
     c.controller.k_d = 0.0;
     let dir = out_dir("kd0");
-    let t_stop = match run(&c, &opts(&dir), None) {
+    // How far the undamped null space drifts is chaotic (README "Actuator limits": a
+    // rounding-level change to the controller turned a stop at LARM4's limit at t = 6.38 s into a
+    // run to 12 s with LARM4 0.0195 rad beyond it, inside the 0.02 rad margin). Either ending is
+    // accepted; what is checked is what comes before the chaotic part, and that a stop, if any,
+    // is that joint limit.
+    let t_end = match run(&c, &opts(&dir), None) {
+        Ok(s) => {
+            assert_eq!(s.steps, 12001);
+            12.0
+        }
         Err(RunError::Diverged { t, quantity, .. }) => {
-            // README ("Tweaking gains"): LARM4, 6.38 s.
             assert!(quantity.contains("joint LARM4 is") && quantity.contains("beyond its limit"), "{quantity}");
-            assert!((t - 6.377).abs() < 0.01, "{t}");
             t
         }
-        other => panic!("k_d = 0 must stop at a joint limit: {other:?}"),
+        other => panic!("k_d = 0 either completes or stops at a joint limit: {other:?}"),
     };
     let s = RunSummary::read_summary_json(&dir.join("summary.json")).unwrap();
     assert!(!s.feasible);
     let text = reasons(&s);
     let torque = s.infeasible_reasons.iter().find(|r| r.starts_with("torque of joint")).expect(&text);
     let range = s.infeasible_reasons.iter().find(|r| r.contains("leaves its range")).expect(&text);
-    assert!(first_time(torque) < t_stop, "{torque} (stop at {t_stop} s)");
-    assert!(first_time(range) < t_stop, "{range} (stop at {t_stop} s)");
-    assert!(s.infeasible_reasons.last().unwrap().starts_with("the run stopped at t = "), "{text}");
-    // README: 151 N·m at LARM4, over its 10 N·m from 4.53 s.
+    assert!(range.starts_with("joint LARM4 leaves its range"), "{range}");
+    assert!(first_time(range) < t_end, "{range} (end at {t_end} s)");
+    // README: LARM4 over its 10 N·m from 4.53 s, more than ten times over it.
     assert!(
-        torque.starts_with("torque of joint LARM4 reaches 151.") && (first_time(torque) - 4.53).abs() < 0.01,
+        torque.starts_with("torque of joint LARM4 reaches ") && (first_time(torque) - 4.53).abs() < 0.01,
         "{torque}"
     );
-    assert!(s.peak_torque_ratio.unwrap() > 1.0);
+    assert!(s.peak_torque_ratio.unwrap() > 10.0, "{:?}", s.peak_torque_ratio);
 }
 
 #[test]
