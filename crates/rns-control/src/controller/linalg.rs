@@ -8,6 +8,11 @@
 //! measurable, and the decomposition of a fixed-size 6×6 matrix needs no heap. The price: the
 //! Gram matrix resolves singular values only down to `√ε · σ_max ≈ 1.5e-8 σ_max`, so `rtol`
 //! must be larger than that (the controller requires ≥ 1e-7, default 1e-6).
+//!
+//! When a cheap bound proves that no singular value would be cut (see
+//! `inverse_if_nothing_truncated`), the Gram matrix is inverted by Cholesky instead, which equals
+//! the eigen path up to rounding at a fraction of its cost; the controller's matrices take that
+//! path in every step of the shipped scenario.
 
 use nalgebra::{DMatrix, Dyn, Matrix6, OMatrix, SymmetricEigen, U6};
 
@@ -31,7 +36,7 @@ pub enum PinvPath {
 /// Fast path: when no singular value would be truncated, the truncated-SVD pseudo-inverse is
 /// `aᵀ G⁻¹` with `G = a aᵀ` (`Σ_k u_k u_kᵀ / λ_k` over all six eigenpairs is `G⁻¹`), computed by
 /// Cholesky. Whether nothing would be truncated is decided by a bound, not by eigenvalues:
-/// [`inverse_if_nothing_truncated`] takes the Cholesky path only when it proves
+/// `inverse_if_nothing_truncated` takes the Cholesky path only when it proves
 /// `λ_min(G) > rtol² λ_max(G)`, i.e. `σ_min > rtol σ_max`; otherwise (or when Cholesky fails) the
 /// eigen path below runs and truncates as before.
 pub fn pinv_6xn(a: &Mat6xN, rtol: f64, out: &mut MatNx6) -> usize {
@@ -144,7 +149,7 @@ fn inverse_if_nothing_truncated(g: &Matrix6<f64>, cut_ratio: f64) -> Option<Matr
 /// Pseudo-inverse of a symmetric positive semi-definite 6×6 matrix (truncated eigen-decomposition:
 /// eigenvalues below `rtol · λ_max` count as zero). Used for `M_H = (J_H M_l⁻¹ J_Hᵀ)⁺`, which near
 /// an arm singularity keeps the well-conditioned directions instead of blowing up or vanishing.
-/// When no eigenvalue would be cut (proven by the bound of [`inverse_if_nothing_truncated`]),
+/// When no eigenvalue would be cut (proven by the bound of `inverse_if_nothing_truncated`),
 /// it is the inverse, by Cholesky.
 pub fn sym_pinv_6(a: &Matrix6<f64>, rtol: f64) -> Matrix6<f64> {
     sym_pinv_6_with_path(a, rtol).0
