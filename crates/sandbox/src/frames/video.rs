@@ -75,29 +75,48 @@ pub fn rgba_to_yuv420p(rgba: &[u8], width: usize, height: usize, yuv: &mut Vec<u
     yuv.resize(w2 * h2 + 2 * cw * ch, 128);
     let (luma, chroma) = yuv.split_at_mut(w2 * h2);
     let (cb, cr) = chroma.split_at_mut(cw * ch);
+    let y_of = |p: &[u8]| {
+        let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+        (((66 * r + 129 * g + 25 * b + 128) >> 8) + 16) as u8
+    };
+    // (r, g, b) sums of `n` pixels → Cb, Cr of their mean.
+    let chroma_of = |(r, g, b): (i32, i32, i32), n: i32| {
+        let mean = |v: i32| if n == 4 { (v + 2) >> 2 } else { (v + n / 2) / n };
+        let (r, g, b) = (mean(r), mean(g), mean(b));
+        (
+            (((-38 * r - 74 * g + 112 * b + 128) >> 8) + 128) as u8,
+            (((112 * r - 94 * g - 18 * b + 128) >> 8) + 128) as u8,
+        )
+    };
+    let sum = |a: (i32, i32, i32), p: &[u8]| (a.0 + i32::from(p[0]), a.1 + i32::from(p[1]), a.2 + i32::from(p[2]));
     for (y, row) in rgba.chunks_exact(4 * width).enumerate() {
-        let out = &mut luma[y * w2..y * w2 + width];
-        for (o, p) in out.iter_mut().zip(row.chunks_exact(4)) {
-            let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
-            *o = (((66 * r + 129 * g + 25 * b + 128) >> 8) + 16) as u8;
+        for (o, p) in luma[y * w2..y * w2 + width].iter_mut().zip(row.chunks_exact(4)) {
+            *o = y_of(p);
         }
     }
+    // Chroma block by block: two rows at a time, two pixels at a time; a last odd row or column
+    // makes blocks of two pixels (one at the corner).
     for cy in 0..height.div_ceil(2) {
+        let top = &rgba[4 * 2 * cy * width..][..4 * width];
+        let bottom = (2 * cy + 1 < height).then(|| &rgba[4 * (2 * cy + 1) * width..][..4 * width]);
+        let (cb_row, cr_row) = (&mut cb[cy * cw..][..cw], &mut cr[cy * cw..][..cw]);
         for cx in 0..width.div_ceil(2) {
-            // The block's pixels inside the image (an odd edge has a 1-pixel-wide block).
-            let (mut r, mut g, mut b, mut n) = (0, 0, 0, 0);
-            for y in 2 * cy..(2 * cy + 2).min(height) {
-                for x in 2 * cx..(2 * cx + 2).min(width) {
-                    let p = &rgba[4 * (y * width + x)..][..3];
-                    r += i32::from(p[0]);
-                    g += i32::from(p[1]);
-                    b += i32::from(p[2]);
+            let x1 = (2 * cx + 1 < width).then_some(2 * cx + 1);
+            let mut acc = sum((0, 0, 0), &top[8 * cx..]);
+            let mut n = 1;
+            if let Some(x1) = x1 {
+                acc = sum(acc, &top[4 * x1..]);
+                n += 1;
+            }
+            if let Some(bottom) = bottom {
+                acc = sum(acc, &bottom[8 * cx..]);
+                n += 1;
+                if let Some(x1) = x1 {
+                    acc = sum(acc, &bottom[4 * x1..]);
                     n += 1;
                 }
             }
-            let (r, g, b) = ((r + n / 2) / n, (g + n / 2) / n, (b + n / 2) / n);
-            cb[cy * cw + cx] = (((-38 * r - 74 * g + 112 * b + 128) >> 8) + 128) as u8;
-            cr[cy * cw + cx] = (((112 * r - 94 * g - 18 * b + 128) >> 8) + 128) as u8;
+            (cb_row[cx], cr_row[cx]) = chroma_of(acc, n);
         }
     }
 }

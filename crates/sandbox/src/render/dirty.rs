@@ -152,6 +152,23 @@ impl TileMask {
         out.sort_unstable_by_key(|r| (r[1], r[0]));
     }
 
+    /// The smallest rectangle `[x, y, width, height]` (pixels, inside the image) around every
+    /// marked tile; `None` when none is marked.
+    pub fn bounding_rect(&self) -> Option<[u32; 4]> {
+        let (mut c0, mut r0, mut c1, mut r1) = (u32::MAX, u32::MAX, 0, 0);
+        for r in 0..self.rows {
+            for c in 0..self.cols {
+                if self.get(c, r) {
+                    (c0, r0, c1, r1) = (c0.min(c), r0.min(r), c1.max(c + 1), r1.max(r + 1));
+                }
+            }
+        }
+        (c1 > 0).then(|| {
+            let (x, y) = (c0 * TILE, r0 * TILE);
+            [x, y, (c1 * TILE).min(self.width) - x, (r1 * TILE).min(self.height) - y]
+        })
+    }
+
     /// The pixel spans `[x0, x1)` of image row `y` that lie in marked tiles, appended to
     /// `out` left to right (adjacent tiles form one span).
     pub fn row_spans(&self, y: u32, out: &mut Vec<(usize, usize)>) {
@@ -172,9 +189,30 @@ impl TileMask {
     }
 }
 
-/// Where an axis-aligned world box can change pixels: marks on `mask` the screen rectangle
-/// around the box (centre `c`, half sizes `e`) grown by `margin` metres, together with its
-/// shadow, i.e. every point swept from the box along the light direction down to the floor.
+/// The corners of an instance's box: the image of the cube [-1, 1]³ under the model matrix
+/// `m` (columns), every axis lengthened by `margin` metres at both ends (so the box contains
+/// every point within `margin` of the instance).
+pub(crate) fn box_corners(m: &[[f32; 4]; 4], margin: f32) -> [Vector3<f32>; 8] {
+    let c = Vector3::new(m[3][0], m[3][1], m[3][2]);
+    let axis = |i: usize| {
+        let a = Vector3::new(m[i][0], m[i][1], m[i][2]);
+        let n = a.norm();
+        if n > 0.0 {
+            a * (1.0 + margin / n)
+        } else {
+            Vector3::zeros()
+        }
+    };
+    let (a, b, d) = (axis(0), axis(1), axis(2));
+    std::array::from_fn(|k| {
+        let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+        c + a * s(1) + b * s(2) + d * s(4)
+    })
+}
+
+/// Where an instance can change pixels: marks on `mask` the screen rectangle around its box
+/// `corners` ([`box_corners`], grown by the shadow lookup's reach), together with its shadow,
+/// i.e. every point swept from the box along the light direction down to the floor.
 ///
 /// Why that covers the shadow: the shadow map changes only in the light-space footprint of the
 /// box; a receiver in front of the box (nearer the light) is lit or shadowed by what is in
@@ -182,31 +220,25 @@ impl TileMask {
 /// visible receiver is on or above the floor (the eye is above the floor: checked by the
 /// caller). The swept set lies in the convex hull of the box's corners and of their projections
 /// onto the floor along the light, whose screen bounds are those of the 16 projected points.
-/// `margin` covers the shadow lookup's reach (filter taps, normal offset) in metres.
+/// The growth covers the shadow lookup's reach (filter taps, normal offset).
 ///
 /// `view_proj`: world → clip; `light`: unit vector towards the light, `light.z > 0`. Returns
 /// false (nothing marked) when a point is at or behind the eye plane, where the projection
 /// means nothing: the caller then redraws the whole frame.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn mark_box_and_shadow(
     mask: &mut TileMask,
     view_proj: &Matrix4<f32>,
     width: u32,
     height: u32,
-    c: &Vector3<f32>,
-    e: &Vector3<f32>,
-    margin: f32,
+    corners: &[Vector3<f32>; 8],
     light: &Vector3<f32>,
     floor_z: f32,
 ) -> bool {
-    let e = e.add_scalar(margin);
     let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
-    for corner in 0..8 {
-        let pick = |bit: usize, v: f32| if corner & bit == 0 { -v } else { v };
-        let p = c + Vector3::new(pick(1, e.x), pick(2, e.y), pick(4, e.z));
+    for p in corners {
         // Along −light to the floor; a point already below the floor casts on nothing visible.
         let s = ((p.z - floor_z) / light.z).max(0.0);
-        for q in [p, p - light * s] {
+        for q in [*p, p - light * s] {
             let Some((x, y)) = project(view_proj, width, height, &q) else { return false };
             lo_x = lo_x.min(x);
             hi_x = hi_x.max(x);
@@ -228,19 +260,17 @@ fn project(view_proj: &Matrix4<f32>, width: u32, height: u32, q: &Vector3<f32>) 
     Some(((clip.x / clip.w * 0.5 + 0.5) * width as f32, (0.5 - clip.y / clip.w * 0.5) * height as f32))
 }
 
-/// Pixel bounds `[x0, y0, x1, y1]`, padded by a pixel, of the world box (centre `c`, half sizes
-/// `e`) through `view_proj`; `None` when a corner cannot be projected.
+/// Pixel bounds `[x0, y0, x1, y1]`, padded by a pixel, of the points `corners` through
+/// `view_proj`; `None` when one cannot be projected.
 pub(crate) fn screen_box(
     view_proj: &Matrix4<f32>,
     width: u32,
     height: u32,
-    c: &Vector3<f32>,
-    e: &Vector3<f32>,
+    corners: &[Vector3<f32>],
 ) -> Option<[f32; 4]> {
     let mut b = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
-    for corner in 0..8 {
-        let pick = |bit: usize, v: f32| if corner & bit == 0 { -v } else { v };
-        let (x, y) = project(view_proj, width, height, &(c + Vector3::new(pick(1, e.x), pick(2, e.y), pick(4, e.z))))?;
+    for p in corners {
+        let (x, y) = project(view_proj, width, height, p)?;
         b = [b[0].min(x - 1.0), b[1].min(y - 1.0), b[2].max(x + 1.0), b[3].max(y + 1.0)];
     }
     Some(b)
@@ -293,6 +323,11 @@ mod tests {
         }
         // The tall run on the right is one rectangle, not one per tile row.
         assert!(rects.len() < 8, "{rects:?}");
+        assert_eq!(m.bounding_rect(), Some([0, 0, 100, 70]));
+        m.reset(w, h);
+        assert_eq!(m.bounding_rect(), None);
+        m.mark(40.0, 40.0, 41.0, 41.0);
+        assert_eq!(m.bounding_rect(), Some([32, 32, 16, 16]));
     }
 
     #[test]
@@ -335,16 +370,27 @@ mod tests {
         let mut with = mask(256, 256);
         let mut without = mask(256, 256);
         // A small box 0.5 m above the floor: its shadow is 0.5 m towards −x.
-        let (c, e) = (Vector3::new(0.0, 0.0, 0.5), Vector3::repeat(0.02));
-        assert!(mark_box_and_shadow(&mut with, &vp, 256, 256, &c, &e, 0.0, &light, 0.0));
-        let shadow = Vector3::new(-0.5, 0.0, 0.0);
-        assert!(mark_box_and_shadow(&mut without, &vp, 256, 256, &shadow, &e, 0.0, &light, 0.0));
+        let cube = |c: [f32; 3], h: f32| {
+            let mut m = [[0.0; 4]; 4];
+            for (i, col) in m.iter_mut().enumerate().take(3) {
+                col[i] = h;
+            }
+            m[3] = [c[0], c[1], c[2], 1.0];
+            m
+        };
+        let above = box_corners(&cube([0.0, 0.0, 0.5], 0.02), 0.0);
+        assert!(mark_box_and_shadow(&mut with, &vp, 256, 256, &above, &light, 0.0));
+        let shadow = box_corners(&cube([-0.5, 0.0, 0.0], 0.02), 0.0);
+        assert!(mark_box_and_shadow(&mut without, &vp, 256, 256, &shadow, &light, 0.0));
         // The shadow's own tiles are inside the swept mask.
         for (a, b) in without.bits.iter().zip(&with.bits) {
             assert!(!a || *b, "the shadow on the floor is not covered");
         }
         // A point behind the eye cannot be projected: the caller redraws everything.
-        let behind = Vector3::new(0.0, 0.0, 3.0);
-        assert!(!mark_box_and_shadow(&mut with, &vp, 256, 256, &behind, &e, 0.0, &light, 0.0));
+        let behind = box_corners(&cube([0.0, 0.0, 3.0], 0.02), 0.0);
+        assert!(!mark_box_and_shadow(&mut with, &vp, 256, 256, &behind, &light, 0.0));
+        // The margin grows every axis at both ends.
+        let grown = box_corners(&cube([0.0, 0.0, 0.0], 0.02), 0.01);
+        assert!(grown.iter().all(|p| p.iter().all(|v| (v.abs() - 0.03).abs() < 1e-6)));
     }
 }
