@@ -123,18 +123,7 @@ impl TileMask {
         for r in 0..=self.rows {
             runs.clear();
             if r < self.rows {
-                let mut c = 0;
-                while c < self.cols {
-                    if self.get(c, r) {
-                        let start = c;
-                        while c < self.cols && self.get(c, r) {
-                            c += 1;
-                        }
-                        runs.push((start, c));
-                    } else {
-                        c += 1;
-                    }
-                }
+                runs.extend(self.runs(r));
             }
             let mut k = 0;
             while k < open.len() {
@@ -173,19 +162,25 @@ impl TileMask {
     /// `out` left to right (adjacent tiles form one span).
     pub fn row_spans(&self, y: u32, out: &mut Vec<(usize, usize)>) {
         out.clear();
-        let r = y / TILE;
+        out.extend(self.runs(y / TILE).map(|(a, b)| ((a * TILE) as usize, ((b * TILE).min(self.width)) as usize)));
+    }
+
+    /// The runs of marked tiles of tile row `r`: `(first column, end column)`, left to right.
+    fn runs(&self, r: u32) -> impl Iterator<Item = (u32, u32)> + '_ {
         let mut c = 0;
-        while c < self.cols {
-            if self.get(c, r) {
-                let start = c;
-                while c < self.cols && self.get(c, r) {
-                    c += 1;
-                }
-                out.push(((start * TILE) as usize, ((c * TILE).min(self.width)) as usize));
-            } else {
+        std::iter::from_fn(move || {
+            while c < self.cols && !self.get(c, r) {
                 c += 1;
             }
-        }
+            if c == self.cols {
+                return None;
+            }
+            let start = c;
+            while c < self.cols && self.get(c, r) {
+                c += 1;
+            }
+            Some((start, c))
+        })
     }
 }
 
