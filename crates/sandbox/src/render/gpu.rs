@@ -1068,15 +1068,14 @@ impl Renderer {
         let (w, h) = (self.settings.width, self.settings.height);
         let vp = Matrix4::from_fn(|r, c| g.view_proj[c][r]);
         let margin = if self.settings.shadows { SHADOW_REACH_TEXELS * g.floor[3] } else { 0.0 };
-        // Every unit mesh lies in [-1, 1]³ (meshes.rs, tested): the model matrix's image of
-        // that cube bounds an instance.
         let lvp = Matrix4::from_fn(|r, c| g.light_view_proj[c][r]);
         let n = self.shadow_map_size;
         self.screen_boxes.clear();
         self.light_boxes.clear();
         for inst in &self.staging {
             // Each instance's own boxes on screen and in the shadow map, for culling the draws
-            // per rectangle.
+            // per rectangle. Every unit mesh lies in [-1, 1]³ (meshes.rs, tested): the model
+            // matrix's image of that cube bounds an instance.
             let corners = box_corners(&inst.model, 0.0);
             self.screen_boxes.push(screen_box(&vp, w, h, &corners)?);
             self.light_boxes.push(screen_box(&lvp, n, n, &corners)?);
