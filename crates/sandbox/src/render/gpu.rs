@@ -616,9 +616,9 @@ impl Renderer {
     /// drawn before — where a changed instance is drawn now or was drawn then, or casts or
     /// cast a shadow — and keeps the rest of the previous frame. The frames are bit for bit
     /// those of full redraws; it saves most of the work when a small part of a still scene
-    /// moves (the robot in front of the floor, the wall and the sky). Frames whose camera,
-    /// light, floor, size or number of instances per mesh differ from the previous frame's, and
-    /// MSAA settings, are always drawn whole.
+    /// moves (the robot in front of the floor, the wall and the sky). A frame whose camera,
+    /// light frustum or floor differ from the previous frame's is drawn whole, and so is every
+    /// frame with MSAA.
     pub fn set_incremental(&mut self, on: bool) {
         self.last_redrawn = 1.0;
         self.incremental = on;
