@@ -128,10 +128,16 @@ impl VideoWriter {
         // H.264 needs even dimensions for 4:2:0 chroma: `rgba_to_yuv420p` pads by one pixel
         // where odd.
         let (w2, h2) = ((width + 1) & !1, (height + 1) & !1);
+        // Encoder threads: the cores the simulation and the render thread leave (at least one).
+        // x264's default (1.5 per core) on a 2-core machine that the frames already keep busy
+        // spends 0.3 s of system time synchronising its threads over the shipped run, a fifth
+        // of its CPU time; one thread encodes those 361 frames in 1.1 s, well within the run.
+        let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+        let threads = cores.saturating_sub(2).max(1).to_string();
         let mut child = Command::new(&v.ffmpeg)
             .args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pixel_format", "yuv420p"])
             .args(["-video_size", &format!("{w2}x{h2}"), "-framerate", &format!("{fps}"), "-i", "pipe:0"])
-            .args(["-c:v", "libx264", "-preset", "veryfast", "-crf", "20"])
+            .args(["-c:v", "libx264", "-preset", "veryfast", "-crf", "20", "-threads", &threads])
             .args(["-pix_fmt", "yuv420p", "-movflags", "+faststart"])
             .arg(&v.path)
             .stdin(Stdio::piped())
