@@ -1090,9 +1090,9 @@ impl Renderer {
             .iter()
             .zip(&drawn.ranges.solids)
             .chain(ranges.annotations.iter().zip(&drawn.ranges.annotations));
-        for (new, old) in lists {
+        for (new_range, old) in lists {
             let (new, old) = (
-                &self.staging[new.start as usize..new.end as usize],
+                &self.staging[new_range.start as usize..new_range.end as usize],
                 &drawn.staging[old.start as usize..old.end as usize],
             );
             for k in 0..new.len().max(old.len()) {
@@ -1102,13 +1102,19 @@ impl Renderer {
                         continue;
                     }
                 }
-                for inst in [a, b].into_iter().flatten() {
+                // The new pose's shadow-map box is in `light_boxes` already; the old one's is not.
+                let new_light_box = a.map(|_| self.light_boxes[new_range.start as usize + k]);
+                for (inst, light_box) in [(a, new_light_box), (b, None)] {
+                    let Some(inst) = inst else { continue };
                     let grown = box_corners(&inst.model, margin);
                     if !mark_box_and_shadow(&mut self.dirty, &vp, w, h, &grown, &light, g.floor[0]) {
                         return None;
                     }
                     // Its footprint in the shadow map (orthographic: w = 1).
-                    let t = screen_box(&lvp, n, n, &box_corners(&inst.model, 0.0))?;
+                    let t = match light_box {
+                        Some(t) => t,
+                        None => screen_box(&lvp, n, n, &box_corners(&inst.model, 0.0))?,
+                    };
                     self.shadow_dirty.mark(t[0], t[1], t[2], t[3]);
                 }
             }
