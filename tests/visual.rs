@@ -625,6 +625,28 @@ fn shipped_antialiasing_looks_like_4x_msaa_at_640x480() {
     }
 }
 
+/// The renderer leaves out spheres that lie wholly inside another solid (`Renderer::
+/// set_enclosed_spheres_drawn`): on HOAP-2 the joint and bracket spheres inside the joint
+/// housings, 38 of its 90 spheres. They must change no pixel: the shipped run's frames, every
+/// half second over 10 s, are bit for bit the same with them drawn.
+#[test]
+fn spheres_inside_solids_change_no_pixel() {
+    let f = fixture();
+    let (settings, camera) = sandbox::scenario::render_settings(&f.config);
+    let mut all = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
+    all.set_enclosed_spheres_drawn(true);
+    for k in 0..=20 {
+        let t = 0.5 * k as f64;
+        let scene = f.closed_loop(t);
+        let (culled, full) = (render_shipped(&scene), all.render(&scene, &camera).unwrap_or_else(|e| panic!("{e}")));
+        let differing = culled.pixels().zip(full.pixels()).filter(|(a, b)| a != b).count();
+        if differing > 0 {
+            let path = write_failure(&format!("enclosed_spheres_t{t:04.1}"), &full, &culled);
+            panic!("t = {t} s: {differing} pixels differ with the enclosed spheres drawn; {path}");
+        }
+    }
+}
+
 /// `sandbox` draws the frames of a run incrementally (`Renderer::set_incremental`): each frame
 /// redraws only the tiles around what moved — the robot, its shadow, the arrow, the stripe —
 /// and keeps the rest of the frame before. They must be bit for bit the frames a full redraw

@@ -205,43 +205,131 @@ pub(crate) fn box_corners(m: &[[f32; 4]; 4], margin: f32) -> [Vector3<f32>; 8] {
     })
 }
 
+/// An axis-aligned box `[lo, hi]` in world coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Aabb {
+    pub lo: Vector3<f32>,
+    pub hi: Vector3<f32>,
+}
+
+impl Aabb {
+    /// The smallest box around `points`.
+    pub fn around(points: &[Vector3<f32>]) -> Aabb {
+        let mut b = Aabb { lo: Vector3::repeat(f32::MAX), hi: Vector3::repeat(f32::MIN) };
+        for p in points {
+            b.lo = b.lo.inf(p);
+            b.hi = b.hi.sup(p);
+        }
+        b
+    }
+
+    fn corners(&self) -> [Vector3<f32>; 8] {
+        std::array::from_fn(|k| {
+            let pick = |bit: usize, i: usize| if k & bit == 0 { self.lo[i] } else { self.hi[i] };
+            Vector3::new(pick(1, 0), pick(2, 1), pick(4, 2))
+        })
+    }
+
+    /// A box around the part of `receiver` that this box, swept along `−light` for every
+    /// distance in `[0, t_max]`, passes through; `None` when the sweep misses it.
+    ///
+    /// Per axis, the distances at which the moving interval overlaps the receiver's form an
+    /// interval (a slab test); over their common part `[t0, t1]` the moving box stays in the
+    /// box spanned by its positions at `t0` and `t1`, cut here to the receiver.
+    fn swept_into(&self, receiver: &Aabb, light: &Vector3<f32>, t_max: f32) -> Option<Aabb> {
+        let (mut t0, mut t1) = (0.0f32, t_max);
+        for i in 0..3 {
+            let l = light[i];
+            // Positions at t: [lo − t l, hi − t l]; overlap ⇔ lo − t l ≤ r.hi and hi − t l ≥ r.lo.
+            if l == 0.0 {
+                if self.lo[i] > receiver.hi[i] || self.hi[i] < receiver.lo[i] {
+                    return None;
+                }
+                continue;
+            }
+            let (a, b) = ((self.lo[i] - receiver.hi[i]) / l, (self.hi[i] - receiver.lo[i]) / l);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+        }
+        if t0 > t1 {
+            return None;
+        }
+        let (s0, s1) = (light * t0, light * t1);
+        let swept = Aabb { lo: self.lo - s0.sup(&s1), hi: self.hi - s0.inf(&s1) };
+        Some(Aabb { lo: swept.lo.sup(&receiver.lo), hi: swept.hi.inf(&receiver.hi) })
+    }
+}
+
+/// How shadows are cast in a frame, for [`mark_box_and_shadow`].
+pub(crate) struct Shadowing<'a> {
+    /// Unit vector towards the light, `z > 0`.
+    pub light: Vector3<f32>,
+    pub floor_z: f32,
+    /// Boxes around every shadowed instance that did not change since the frame before
+    /// (those that changed are redrawn wherever they are, shadow and all).
+    pub still_receivers: &'a [Aabb],
+}
+
 /// Where an instance can change pixels: marks on `mask` the screen rectangle around its box
-/// `corners` ([`box_corners`], grown by the shadow lookup's reach), together with its shadow,
-/// i.e. every point swept from the box along the light direction down to the floor.
+/// `corners` ([`box_corners`], grown by the shadow lookup's reach) and, with `shadowing`,
+/// around every place where its shadow falls or fell.
 ///
 /// Why that covers the shadow: the shadow map changes only in the light-space footprint of the
 /// box; a receiver in front of the box (nearer the light) is lit or shadowed by what is in
-/// front of it, so only receivers behind it, on the rays through it, can change, and every
-/// visible receiver is on or above the floor (the eye is above the floor: checked by the
-/// caller). The swept set lies in the convex hull of the box's corners and of their projections
-/// onto the floor along the light, whose screen bounds are those of the 16 projected points.
-/// The growth covers the shadow lookup's reach (filter taps, normal offset).
+/// front of it, so only receivers behind it, on the rays through it, can change: points of the
+/// set swept from the box along the light down to the floor (the eye is above the floor and
+/// every visible receiver is on or above it: checked by the caller). A pixel shows one of
 ///
-/// `view_proj`: world → clip; `light`: unit vector towards the light, `light.z > 0`. Returns
-/// false (nothing marked) when a point is at or behind the eye plane, where the projection
-/// means nothing: the caller then redraws the whole frame.
+/// * an instance that changed: redrawn around its old and its new pose anyway;
+/// * the floor: the swept set meets it in the projection of the box onto the floor along the
+///   light, the convex hull of its projected corners;
+/// * an instance that did not change (`still_receivers`): the swept set meets it inside
+///   [`Aabb::swept_into`];
+/// * the sky, which is not shadowed.
+///
+/// So the rectangles around those three sets bound every pixel the shadow can change, and they
+/// leave out the floor and the wall between an instance and its shadow, which the swept set's
+/// own screen rectangle would include. The growth covers the shadow lookup's reach (filter
+/// taps, normal offset).
+///
+/// `view_proj`: world → clip. Returns false (marking may be partial) when a point is at or
+/// behind the eye plane, where the projection means nothing: the caller then redraws the whole
+/// frame.
 pub(crate) fn mark_box_and_shadow(
     mask: &mut TileMask,
     view_proj: &Matrix4<f32>,
     width: u32,
     height: u32,
     corners: &[Vector3<f32>; 8],
-    light: &Vector3<f32>,
-    floor_z: f32,
+    shadowing: Option<&Shadowing<'_>>,
 ) -> bool {
-    let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
-    for p in corners {
-        // Along −light to the floor; a point already below the floor casts on nothing visible.
-        let s = ((p.z - floor_z) / light.z).max(0.0);
-        for q in [*p, p - light * s] {
-            let Some((x, y)) = project(view_proj, width, height, &q) else { return false };
-            lo_x = lo_x.min(x);
-            hi_x = hi_x.max(x);
-            lo_y = lo_y.min(y);
-            hi_y = hi_y.max(y);
+    let mut mark = |points: &[Vector3<f32>]| match screen_box(view_proj, width, height, points) {
+        Some(b) => {
+            mask.mark(b[0], b[1], b[2], b[3]);
+            true
+        }
+        None => false,
+    };
+    if !mark(corners) {
+        return false;
+    }
+    let Some(s) = shadowing else { return true };
+    let light = &s.light;
+    // Along −light to the floor; a point already below the floor casts on nothing visible.
+    let to_floor = |p: &Vector3<f32>| ((p.z - s.floor_z) / light.z).max(0.0);
+    let on_floor = corners.map(|p| p - light * to_floor(&p));
+    if !mark(&on_floor) {
+        return false;
+    }
+    let caster = Aabb::around(corners);
+    let t_max = to_floor(&caster.hi);
+    for receiver in s.still_receivers {
+        if let Some(part) = caster.swept_into(receiver, light, t_max) {
+            if !mark(&part.corners()) {
+                return false;
+            }
         }
     }
-    mask.mark(lo_x, lo_y, hi_x, hi_y);
     true
 }
 
@@ -354,38 +442,88 @@ mod tests {
         assert_eq!(d.count(), 9);
     }
 
-    #[test]
-    fn the_shadow_sweep_reaches_the_floor_along_the_light() {
-        // Looking straight down from 2 m: screen x = world x, screen y = −world y (scaled).
+    /// Looking straight down from 2 m: on a 512-px image, world (x, y) at height z shows at
+    /// pixel (256 + 443.4 x / (2 − z), 256 − 443.4 y / (2 − z)).
+    fn top_view() -> Matrix4<f32> {
         let view =
             Matrix4::look_at_rh(&nalgebra::Point3::new(0.0, 0.0, 2.0), &nalgebra::Point3::origin(), &Vector3::y());
-        let proj = Matrix4::new_perspective(1.0, 60f32.to_radians(), 0.1, 10.0);
-        let vp = proj * view;
-        let light = Vector3::new(1.0, 0.0, 1.0).normalize();
-        let mut with = mask(256, 256);
-        let mut without = mask(256, 256);
-        // A small box 0.5 m above the floor: its shadow is 0.5 m towards −x.
-        let cube = |c: [f32; 3], h: f32| {
-            let mut m = [[0.0; 4]; 4];
-            for (i, col) in m.iter_mut().enumerate().take(3) {
-                col[i] = h;
-            }
-            m[3] = [c[0], c[1], c[2], 1.0];
+        Matrix4::new_perspective(1.0, 60f32.to_radians(), 0.1, 10.0) * view
+    }
+
+    /// The model matrix of a cube of half side `h` centred at `c`.
+    fn cube(c: [f32; 3], h: f32) -> [[f32; 4]; 4] {
+        let mut m = [[0.0; 4]; 4];
+        for (i, col) in m.iter_mut().enumerate().take(3) {
+            col[i] = h;
+        }
+        m[3] = [c[0], c[1], c[2], 1.0];
+        m
+    }
+
+    fn covers(outer: &TileMask, inner: &TileMask) -> bool {
+        inner.bits.iter().zip(&outer.bits).all(|(i, o)| !i || *o)
+    }
+
+    #[test]
+    fn the_shadow_is_marked_where_it_falls_and_not_between() {
+        let vp = top_view();
+        // A still box at x = −0.5, 0.5 m up, in the way of the shadow.
+        let still = Aabb::around(&box_corners(&cube([-0.5, 0.0, 0.5], 0.03), 0.0));
+        fn shadowing(still_receivers: &[Aabb]) -> Shadowing<'_> {
+            Shadowing { light: Vector3::new(1.0, 0.0, 1.0).normalize(), floor_z: 0.0, still_receivers }
+        }
+        let mark = |corners: &[Vector3<f32>; 8], s: Option<&Shadowing>| {
+            let mut m = mask(512, 512);
+            assert!(mark_box_and_shadow(&mut m, &vp, 512, 512, corners, s));
             m
         };
-        let above = box_corners(&cube([0.0, 0.0, 0.5], 0.02), 0.0);
-        assert!(mark_box_and_shadow(&mut with, &vp, 256, 256, &above, &light, 0.0));
-        let shadow = box_corners(&cube([-0.5, 0.0, 0.0], 0.02), 0.0);
-        assert!(mark_box_and_shadow(&mut without, &vp, 256, 256, &shadow, &light, 0.0));
-        // The shadow's own tiles are inside the swept mask.
-        for (a, b) in without.bits.iter().zip(&with.bits) {
-            assert!(!a || *b, "the shadow on the floor is not covered");
-        }
+        // A small box 1 m above the floor: its shadow falls 1 m towards −x, and on the way it
+        // passes through the still box.
+        let above = box_corners(&cube([0.0, 0.0, 1.0], 0.02), 0.0);
+        let still = [still];
+        let with = mark(&above, Some(&shadowing(&still)));
+        let alone = mark(&above, None);
+        let floor = mark(&box_corners(&cube([-1.0, 0.0, 0.0], 0.02), 0.0), None);
+        let on_still = mark(&box_corners(&cube([-0.5, 0.0, 0.5], 0.02), 0.0), None);
+        assert!(covers(&with, &alone), "the box itself is not covered");
+        assert!(covers(&with, &floor), "the shadow on the floor is not covered");
+        assert!(covers(&with, &on_still), "the shadow on the still box is not covered");
+        // The floor between the still box and the shadow, at x = −0.85, receives nothing.
+        let between = mark(&box_corners(&cube([-0.85, 0.0, 0.0], 0.0), 0.0), None);
+        assert!(between.bits.iter().zip(&with.bits).all(|(b, w)| !(*b && *w)), "the floor between is marked");
+        // Without the still box, the tiles over it stay clear.
+        let without = mark(&above, Some(&shadowing(&[])));
+        assert!(with.count() > without.count());
+        assert!(!covers(&without, &on_still));
+        // A receiver beside the sweep (at y = 0.3) gets nothing.
+        let aside = [Aabb::around(&box_corners(&cube([-0.5, 0.3, 0.5], 0.03), 0.0))];
+        assert_eq!(mark(&above, Some(&shadowing(&aside))), without);
         // A point behind the eye cannot be projected: the caller redraws everything.
         let behind = box_corners(&cube([0.0, 0.0, 3.0], 0.02), 0.0);
-        assert!(!mark_box_and_shadow(&mut with, &vp, 256, 256, &behind, &light, 0.0));
+        let mut m = mask(512, 512);
+        assert!(!mark_box_and_shadow(&mut m, &vp, 512, 512, &behind, Some(&shadowing(&[]))));
         // The margin grows every axis at both ends.
         let grown = box_corners(&cube([0.0, 0.0, 0.0], 0.02), 0.01);
         assert!(grown.iter().all(|p| p.iter().all(|v| (v.abs() - 0.03).abs() < 1e-6)));
+    }
+
+    #[test]
+    fn a_swept_box_meets_a_receiver_in_the_slab_interval() {
+        let light = Vector3::new(1.0, 0.0, 1.0).normalize();
+        let caster = Aabb { lo: Vector3::new(-0.1, -0.1, 0.9), hi: Vector3::new(0.1, 0.1, 1.1) };
+        // A wall at x ∈ [−0.6, −0.5]: reached after sliding 0.4..0.7 in x (and as much down).
+        let wall = Aabb { lo: Vector3::new(-0.6, -1.0, 0.0), hi: Vector3::new(-0.5, 1.0, 2.0) };
+        let part = caster.swept_into(&wall, &light, 10.0).unwrap();
+        let close = |a: Vector3<f32>, b: [f32; 3]| (a - Vector3::from(b)).amax() < 1e-5;
+        assert!(close(part.lo, [-0.6, -0.1, 0.2]), "{part:?}");
+        assert!(close(part.hi, [-0.5, 0.1, 0.7]), "{part:?}");
+        // Sweeping stops at `t_max` (the floor): a wall farther away is not reached.
+        assert_eq!(caster.swept_into(&wall, &light, 0.3 * 2f32.sqrt()), None);
+        // Light parallel to an axis the boxes do not share: never met.
+        let up = Vector3::z();
+        assert_eq!(caster.swept_into(&wall, &up, 10.0), None);
+        let below = Aabb { lo: Vector3::new(-0.05, -0.05, 0.0), hi: Vector3::new(0.05, 0.05, 0.1) };
+        let part = caster.swept_into(&below, &up, 10.0).unwrap();
+        assert_eq!(part, below);
     }
 }

@@ -5,7 +5,7 @@ use std::sync::mpsc;
 use nalgebra::{Matrix4, Point3, Vector3};
 use wgpu::util::DeviceExt;
 
-use super::dirty::{box_corners, mark_box_and_shadow, screen_box, TileMask};
+use super::dirty::{box_corners, mark_box_and_shadow, screen_box, Aabb, Shadowing, TileMask};
 use super::fxaa::Fxaa;
 use super::meshes::{self, Mesh, Vertex};
 use super::scene::{InstanceLists, InstanceRaw, Lod, MESH_KINDS, N_KINDS};
@@ -87,6 +87,7 @@ pub struct Renderer {
     sky_pipeline: wgpu::RenderPipeline,
     floor_pipeline: wgpu::RenderPipeline,
     mesh_pipeline: wgpu::RenderPipeline,
+    depth_open_pipeline: wgpu::RenderPipeline,
     /// Hidden parts of annotations, blended over what hides them.
     xray_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
@@ -131,6 +132,11 @@ pub struct Renderer {
     shadow_dirty: TileMask,
     shadow_rects: Vec<[u32; 4]>,
     light_boxes: Vec<[f32; 4]>,
+    /// Instances that changed since the frame before: (index in the instance buffer now,
+    /// index in the frame before's), `None` where one of the two frames lacks it; and boxes
+    /// around the shadowed instances that did not change.
+    changed: Vec<(Option<u32>, Option<u32>)>,
+    still_receivers: Vec<Aabb>,
     /// Fraction of the image the last frame redrew (1 when drawn whole).
     last_redrawn: f32,
 }
@@ -404,7 +410,8 @@ impl Renderer {
                         fs: &str,
                         buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
                         cull: Option<wgpu::Face>,
-                        depth_state: wgpu::DepthStencilState| {
+                        depth_state: wgpu::DepthStencilState,
+                        targets: &[Option<wgpu::ColorTargetState>]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&main_pl),
@@ -421,17 +428,31 @@ impl Renderer {
                     module: &scene_shader,
                     entry_point: Some(fs),
                     compilation_options: Default::default(),
-                    targets: &color_targets,
+                    targets,
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         };
         let layouts = mesh_vertex_layouts();
-        let sky_pipeline =
-            pipeline("sky", "vs_sky", "fs_sky", &[], None, depth(false, wgpu::CompareFunction::LessEqual));
-        let floor_pipeline =
-            pipeline("floor", "vs_floor", "fs_floor", &[], None, depth(true, wgpu::CompareFunction::Less));
+        let sky_pipeline = pipeline(
+            "sky",
+            "vs_sky",
+            "fs_sky",
+            &[],
+            None,
+            depth(false, wgpu::CompareFunction::LessEqual),
+            &color_targets,
+        );
+        let floor_pipeline = pipeline(
+            "floor",
+            "vs_floor",
+            "fs_floor",
+            &[],
+            None,
+            depth(true, wgpu::CompareFunction::Less),
+            &color_targets,
+        );
         let mesh_pipeline = pipeline(
             "meshes",
             "vs_mesh",
@@ -439,6 +460,24 @@ impl Renderer {
             &layouts,
             Some(wgpu::Face::Back),
             depth(true, wgpu::CompareFunction::Less),
+            &color_targets,
+        );
+        // Writes the clear depth (1) and leaves the colour alone: an incremental frame clears
+        // its depth buffer to 0, which no fragment passes, and opens it again in its changed
+        // tiles only (see `encode`).
+        let keep_color = [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::empty(),
+        })];
+        let depth_open_pipeline = pipeline(
+            "depth open",
+            "vs_depth_open",
+            "fs_depth_open",
+            &[],
+            None,
+            depth(true, wgpu::CompareFunction::Always),
+            &keep_color,
         );
         let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow"),
@@ -579,6 +618,7 @@ impl Renderer {
             sky_pipeline,
             floor_pipeline,
             mesh_pipeline,
+            depth_open_pipeline,
             xray_pipeline,
             shadow_pipeline,
             shadow_clear_pipeline,
@@ -607,8 +647,19 @@ impl Renderer {
             shadow_dirty: TileMask::default(),
             shadow_rects: Vec::new(),
             light_boxes: Vec::new(),
+            changed: Vec::new(),
+            still_receivers: Vec::new(),
             last_redrawn: 1.0,
         }
+    }
+
+    /// Whether spheres that lie wholly inside another solid of the scene are drawn: off by
+    /// default, since they change no pixel (see `sphere_is_inside` in `scene.rs`; the robot's
+    /// joint and bracket spheres inside its joint housings are a third of its spheres). On is
+    /// for checking that claim.
+    pub fn set_enclosed_spheres_drawn(&mut self, on: bool) {
+        self.lists.keep_enclosed = on;
+        self.drawn = None;
     }
 
     /// Incremental frames for sequences (off by default): each frame read back redraws, and
@@ -920,7 +971,11 @@ impl Renderer {
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.depth_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                    depth_ops: Some(wgpu::Operations {
+                        // An incremental frame starts with a depth no fragment passes (see below).
+                        load: wgpu::LoadOp::Clear(if base.is_some() { 0.0 } else { 1.0 }),
+                        store: wgpu::StoreOp::Discard,
+                    }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: None,
@@ -928,14 +983,28 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &self.main_bind_group, &[]);
-            if base.is_some() {
-                // The rectangles are disjoint: the blended x-ray pass touches a pixel once.
+            if let Some(bounds) = self.dirty.bounding_rect().filter(|_| base.is_some()) {
+                // The changed tiles get the clear depth back; elsewhere every fragment fails
+                // the depth test ("less", and "less or equal" for the sky at the far plane),
+                // so the colour is kept. That way the opaque scene is drawn once, inside the
+                // rectangle around those tiles, instead of once per rectangle: a frame's
+                // vertices are processed as often as in a full redraw, not several times.
+                pass.set_pipeline(&self.depth_open_pipeline);
                 for rect in &self.rects {
                     pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
-                    self.draw_main(&mut pass, &ranges, Some(rect));
+                    pass.draw(0..3, 0..1);
                 }
-            } else {
-                self.draw_main(&mut pass, &ranges, None);
+                pass.set_scissor_rect(bounds[0], bounds[1], bounds[2], bounds[3]);
+                self.draw_opaque(&mut pass, &ranges, Some(&bounds));
+                // The x-ray test ("greater") would pass outside the changed tiles: per
+                // rectangle, which are disjoint so the blend touches a pixel once.
+                for rect in &self.rects {
+                    pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
+                    self.draw_xray(&mut pass, &ranges, Some(rect));
+                }
+            } else if base.is_none() {
+                self.draw_opaque(&mut pass, &ranges, None);
+                self.draw_xray(&mut pass, &ranges, None);
             }
         }
         if self.incremental {
@@ -983,8 +1052,8 @@ impl Renderer {
         }
     }
 
-    /// The main pass's draws; with `rect`, only the instances whose screen box meets it.
-    fn draw_main(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &Ranges, rect: Option<&[u32; 4]>) {
+    /// The main pass's opaque draws; with `rect`, only the instances whose screen box meets it.
+    fn draw_opaque(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &Ranges, rect: Option<&[u32; 4]>) {
         // Front to back so early depth testing skips hidden fragments: meshes, then the
         // floor behind them, then the sky only where nothing was drawn.
         pass.set_pipeline(&self.mesh_pipeline);
@@ -994,7 +1063,10 @@ impl Renderer {
         pass.draw(0..6, 0..1);
         pass.set_pipeline(&self.sky_pipeline);
         pass.draw(0..3, 0..1);
-        // Last, with the whole depth buffer: the annotations' hidden parts.
+    }
+
+    /// Last, with the whole depth buffer: the annotations' hidden parts.
+    fn draw_xray(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &Ranges, rect: Option<&[u32; 4]>) {
         pass.set_pipeline(&self.xray_pipeline);
         self.draw_meshes_in(pass, &ranges.annotations, rect, &self.screen_boxes);
     }
@@ -1084,39 +1156,48 @@ impl Renderer {
         self.shadow_dirty.reset(n, n);
         // List by list (mesh kind, solid or annotation): an instance that differs, or that
         // only one of the two frames has (a longer stripe, a part that changed its level of
-        // detail), changes the image around its old and its new pose.
+        // detail), changes the image around its old and its new pose. The shadowed instances
+        // that did not change receive the shadows of those that did.
+        self.changed.clear();
+        self.still_receivers.clear();
         let lists = ranges
             .solids
             .iter()
             .zip(&drawn.ranges.solids)
-            .chain(ranges.annotations.iter().zip(&drawn.ranges.annotations));
-        for (new_range, old) in lists {
-            let (new, old) = (
-                &self.staging[new_range.start as usize..new_range.end as usize],
-                &drawn.staging[old.start as usize..old.end as usize],
-            );
-            for k in 0..new.len().max(old.len()) {
-                let (a, b) = (new.get(k), old.get(k));
+            .map(|lists| (lists, true))
+            .chain(ranges.annotations.iter().zip(&drawn.ranges.annotations).map(|lists| (lists, false)));
+        for ((new, old), shadowed) in lists {
+            for k in 0..new.len().max(old.len()) as u32 {
+                let (a, b) =
+                    ((k < new.len() as u32).then_some(new.start + k), (k < old.len() as u32).then_some(old.start + k));
                 if let (Some(a), Some(b)) = (a, b) {
-                    if bytemuck::bytes_of(a) == bytemuck::bytes_of(b) {
+                    let (now, then) = (&self.staging[a as usize], &drawn.staging[b as usize]);
+                    if bytemuck::bytes_of(now) == bytemuck::bytes_of(then) {
+                        if shadowed {
+                            self.still_receivers.push(Aabb::around(&box_corners(&now.model, 0.0)));
+                        }
                         continue;
                     }
                 }
-                // The new pose's shadow-map box is in `light_boxes` already; the old one's is not.
-                let new_light_box = a.map(|_| self.light_boxes[new_range.start as usize + k]);
-                for (inst, light_box) in [(a, new_light_box), (b, None)] {
-                    let Some(inst) = inst else { continue };
-                    let grown = box_corners(&inst.model, margin);
-                    if !mark_box_and_shadow(&mut self.dirty, &vp, w, h, &grown, &light, g.floor[0]) {
-                        return None;
-                    }
-                    // Its footprint in the shadow map (orthographic: w = 1).
-                    let t = match light_box {
-                        Some(t) => t,
-                        None => screen_box(&lvp, n, n, &box_corners(&inst.model, 0.0))?,
-                    };
-                    self.shadow_dirty.mark(t[0], t[1], t[2], t[3]);
+                self.changed.push((a, b));
+            }
+        }
+        let shadowing = Shadowing { light, floor_z: g.floor[0], still_receivers: &self.still_receivers };
+        let shadowing = self.settings.shadows.then_some(&shadowing);
+        for &(a, b) in &self.changed {
+            let poses = [a.map(|i| (&self.staging[i as usize], true)), b.map(|i| (&drawn.staging[i as usize], false))];
+            for (inst, is_new) in poses.into_iter().flatten() {
+                let grown = box_corners(&inst.model, margin);
+                if !mark_box_and_shadow(&mut self.dirty, &vp, w, h, &grown, shadowing) {
+                    return None;
                 }
+                // Its footprint in the shadow map (orthographic: w = 1); the new pose's box is
+                // in `light_boxes` already.
+                let t = match a.filter(|_| is_new) {
+                    Some(i) => self.light_boxes[i as usize],
+                    None => screen_box(&lvp, n, n, &box_corners(&inst.model, 0.0))?,
+                };
+                self.shadow_dirty.mark(t[0], t[1], t[2], t[3]);
             }
         }
         Some(drawn.frame)

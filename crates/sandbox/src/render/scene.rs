@@ -273,6 +273,33 @@ pub(crate) struct InstanceLists {
     pub bounds_min: Vector3<f32>,
     pub bounds_max: Vector3<f32>,
     pub any: bool,
+    /// Draw spheres that lie inside another solid too (off by default: they show nothing).
+    pub keep_enclosed: bool,
+    /// Per solid instance of the scene being lowered: a sphere wholly inside another solid
+    /// ([`sphere_is_inside`]), not drawn.
+    hidden: Vec<bool>,
+}
+
+/// Whether the sphere (centre `c`, world; `radius`) lies strictly inside the solid `shape`
+/// posed at `pose` as the renderer draws it: cylinders are prisms inscribed in their circle,
+/// with [`super::meshes::SEGMENTS_LOW`] sides at the coarsest; spheres are not tested as
+/// containers. Every sphere mesh lies inside its sphere.
+///
+/// Such a sphere changes no pixel: every ray from an eye outside the solid meets the solid's
+/// surface before the sphere, whatever is drawn first. Nor, in practice, the shadow map: the
+/// solid's surface is nearer the light too, by at least the gap between the two, which the
+/// depth bias exceeds only on faces the light grazes (the shipped run's frames are the same
+/// with and without these spheres: tested).
+fn sphere_is_inside(c: &Vector3<f32>, radius: f32, shape: &Shape, pose: &Isometry3<f32>) -> bool {
+    let q = pose.inverse_transform_vector(&(c - pose.translation.vector));
+    match *shape {
+        Shape::Box { half_extents: h } => (0..3).all(|i| q[i].abs() + radius < h[i]),
+        Shape::Cylinder { radius: r, half_length } => {
+            let inradius = r * (std::f32::consts::PI / super::meshes::SEGMENTS_LOW as f32).cos();
+            q.xy().norm() + radius < inradius && q.z.abs() + radius < half_length
+        }
+        Shape::Sphere { .. } => false,
+    }
 }
 
 fn srgb_to_linear(c: f32) -> f32 {
@@ -378,10 +405,41 @@ impl InstanceLists {
         // Alpha tells the shader what it is: 1 a solid, 0 an annotation (not shadowed).
         let (lists, alpha) = if annotation { (&mut self.annotations, 0.0) } else { (&mut self.lists, 1.0) };
         lists[kind as usize].push(InstanceRaw { model, color: [color[0], color[1], color[2], alpha] });
+        self.extend_bounds(&t, radius);
+    }
+
+    fn extend_bounds(&mut self, centre: &Vector3<f32>, radius: f32) {
         let r = Vector3::repeat(radius);
-        self.bounds_min = self.bounds_min.inf(&(t - r));
-        self.bounds_max = self.bounds_max.sup(&(t + r));
+        self.bounds_min = self.bounds_min.inf(&(centre - r));
+        self.bounds_max = self.bounds_max.sup(&(centre + r));
         self.any = true;
+    }
+
+    /// Fills `hidden`: which spheres of `instances` lie inside another instance.
+    fn hide_enclosed_spheres(&mut self, instances: &[Instance]) {
+        self.hidden.clear();
+        self.hidden.resize(instances.len(), false);
+        if self.keep_enclosed {
+            return;
+        }
+        for (i, sphere) in instances.iter().enumerate() {
+            let Shape::Sphere { radius } = sphere.shape else { continue };
+            if radius <= 0.0 {
+                continue; // not drawn anyway, and not in the bounds
+            }
+            let c = sphere.pose.translation.vector;
+            self.hidden[i] = instances.iter().enumerate().any(|(j, solid)| {
+                // Cheap rejection first: the solid's bounding ball must hold the sphere.
+                let reach = match solid.shape {
+                    Shape::Box { half_extents: h } => h.norm(),
+                    Shape::Cylinder { radius, half_length } => radius.hypot(half_length),
+                    Shape::Sphere { .. } => return false,
+                };
+                j != i
+                    && (c - solid.pose.translation.vector).norm() + radius < reach
+                    && sphere_is_inside(&c, radius, &solid.shape, &solid.pose)
+            });
+        }
     }
 
     /// Lowers a scene to instance lists; validates every number first so a bad value is
@@ -393,7 +451,7 @@ impl InstanceLists {
         }
         for (i, inst) in scene.instances.iter().enumerate() {
             let what = Item("instances", i);
-            let color = check_color(&what, &inst.color)?;
+            check_color(&what, &inst.color)?;
             let p = &inst.pose;
             if !(p.translation.vector.iter().all(|v| v.is_finite()) && p.rotation.coords.iter().all(|v| v.is_finite()))
             {
@@ -404,17 +462,33 @@ impl InstanceLists {
                     for (name, v) in ["half_extents.x", "half_extents.y", "half_extents.z"].iter().zip(h.iter()) {
                         check_len(&what, name, *v)?;
                     }
-                    self.push(false, MeshKind::Box, p, h, h.norm(), color);
                 }
                 Shape::Cylinder { radius, half_length } => {
                     check_len(&what, "radius", radius)?;
                     check_len(&what, "half_length", half_length)?;
+                }
+                Shape::Sphere { radius } => check_len(&what, "radius", radius)?,
+            }
+        }
+        self.hide_enclosed_spheres(&scene.instances);
+        for (i, inst) in scene.instances.iter().enumerate() {
+            let color = check_color(&Item("instances", i), &inst.color)?;
+            let p = &inst.pose;
+            if self.hidden[i] {
+                // Its bounds still count, so the light frustum is that of the whole scene.
+                if let Shape::Sphere { radius } = inst.shape {
+                    self.extend_bounds(&p.translation.vector, radius);
+                }
+                continue;
+            }
+            match inst.shape {
+                Shape::Box { half_extents: h } => self.push(false, MeshKind::Box, p, h, h.norm(), color),
+                Shape::Cylinder { radius, half_length } => {
                     let s = Vector3::new(radius, radius, half_length);
                     self.push(false, MeshKind::Cylinder, p, s, s.norm(), color);
                 }
                 Shape::Sphere { radius } => {
-                    check_len(&what, "radius", radius)?;
-                    self.push(false, MeshKind::Sphere, p, Vector3::repeat(radius), radius, color);
+                    self.push(false, MeshKind::Sphere, p, Vector3::repeat(radius), radius, color)
                 }
             }
         }

@@ -104,6 +104,22 @@ fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     return vec4<f32>(sky(normalize(in.dir)), 1.0);
 }
 
+// ---------------------------------------------------------------- depth open (incremental frames)
+
+// A triangle over the whole target at the far plane: drawn with the depth test "always" and
+// no colour writes inside a scissor rectangle, it resets the depth there to the clear value.
+@vertex
+fn vs_depth_open(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(i & 2u) * 2.0 - 1.0;
+    return vec4<f32>(x, y, 1.0, 1.0);
+}
+
+@fragment
+fn fs_depth_open() -> @location(0) vec4<f32> {
+    return vec4<f32>(0.0);
+}
+
 // ---------------------------------------------------------------- floor (one big quad)
 
 struct FloorOut {
