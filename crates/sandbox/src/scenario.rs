@@ -719,6 +719,10 @@ fn run_in_folder(
     if let Err(Stop::Diverged { t, .. } | Stop::Sink { t, .. }) = &result {
         partial.stopped_at_t_s = Some(*t);
     }
+    // The plots need only the series and the report: they are drawn while the frame pipeline
+    // renders and writes the frames still queued (a failure is reported once it has finished).
+    let plots = (result.is_ok() && opts.write_plot && config.output.plot)
+        .then(|| write_plots(out, recorder.recorder.completed_series(), &report));
     let frames = pipeline.map(|p| p.finish());
     // The recording is closed whatever happened, so that it holds the run up to its end.
     #[cfg(feature = "rerun")]
@@ -780,11 +784,8 @@ fn run_in_folder(
         let path = out.join("summary.json");
         record.summary.write_summary_json(&path).map_err(|e| output_err(&path, e))?;
     }
-    if opts.write_plot && config.output.plot {
-        let path = out.join("fig2.png");
-        write_fig2(&path, &record.series).map_err(|e| output_err(&path, e))?;
-        let path = out.join("feasibility.png");
-        write_feasibility_png(&path, &report).map_err(|e| output_err(&path, e))?;
+    if let Some(written) = plots {
+        written?;
     }
     if let Some(frames) = frames {
         let written = frames.map_err(RunError::Render)?;
@@ -819,6 +820,19 @@ fn start_rerun(setup: &Setup, config: &SandboxConfig, steps: usize, path: PathBu
     let channels = Channels { joint_names: setup.model.joint_names().to_vec() };
     let recording = RerunRecording::create(&setup.model, &channels, settings).map_err(|e| output_err(&path, e))?;
     Ok(RerunSink { recording, path })
+}
+
+/// fig2.png and feasibility.png of a finished run into `out`.
+fn write_plots(
+    out: &Path,
+    series: Option<&PlotSeries>,
+    report: &crate::feasibility::FeasibilityReport,
+) -> Result<(), RunError> {
+    let path = out.join("fig2.png");
+    let series = series.ok_or_else(|| output_err(&path, "the run recorded no sample"))?;
+    write_fig2(&path, series).map_err(|e| output_err(&path, e))?;
+    let path = out.join("feasibility.png");
+    write_feasibility_png(&path, report).map_err(|e| output_err(&path, e))
 }
 
 /// The plots (and the contact sheet) of a run that stopped early: best effort, the files that

@@ -512,6 +512,18 @@ impl Recorder {
         &self.series
     }
 
+    /// The plot series with the last sample in it (as [`Recorder::finish`] returns it), for
+    /// plots drawn before the run's other outputs are done; `None` before the first sample.
+    pub fn completed_series(&mut self) -> Option<&PlotSeries> {
+        self.summary(0.0)?;
+        if !self.last_in_series {
+            let last = self.last.view();
+            self.series.push(&last, &Errors::of(&last));
+            self.last_in_series = true;
+        }
+        Some(&self.series)
+    }
+
     /// The summary over the samples so far; `None` before the first sample.
     pub fn summary(&self, wall_time_s: f64) -> Option<RunSummary> {
         self.stats.summary(&self.channels.joint_names, wall_time_s)
