@@ -642,8 +642,18 @@ pub fn write_frame_png(path: &Path, img: &RgbaImage) -> Result<(), String> {
     };
     let file = std::fs::File::create(&partial).map_err(|e| fail(&e))?;
     let mut out = std::io::BufWriter::with_capacity(1 << 17, file);
-    let rgb: Vec<u8> = img.as_raw().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
-    encode_png(&mut out, &rgb, img.width(), img.height(), image::ExtendedColorType::Rgb8).map_err(|e| fail(&e))?;
+    thread_local! {
+        // The RGB copy, one per writer thread, reused from frame to frame.
+        static RGB: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    RGB.with_borrow_mut(|rgb| {
+        rgb.resize(3 * img.as_raw().len() / 4, 0);
+        for (o, p) in rgb.chunks_exact_mut(3).zip(img.as_raw().chunks_exact(4)) {
+            o.copy_from_slice(&p[..3]);
+        }
+        encode_png(&mut out, rgb, img.width(), img.height(), image::ExtendedColorType::Rgb8)
+    })
+    .map_err(|e| fail(&e))?;
     // A BufWriter dropped with data in it swallows the error (disk full): flush explicitly.
     out.flush().map_err(|e| fail(&e))?;
     drop(out);

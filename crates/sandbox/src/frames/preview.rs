@@ -55,6 +55,30 @@ pub fn downscale_rgb(img: &RgbaImage, k: u32, out: &mut Vec<u8>) -> (u32, u32) {
     out.reserve(3 * (w * h) as usize);
     let raw = img.as_raw();
     let stride = 4 * img.width() as usize;
+    if k == 2 {
+        downscale_by_2(raw, stride, w, h, out);
+    } else {
+        downscale_box(raw, stride, k, w, h, out);
+    }
+    (w, h)
+}
+
+/// [`downscale_box`] for `k = 2` (the shipped 640 → 320), two rows at a time.
+fn downscale_by_2(raw: &[u8], stride: usize, w: u32, h: u32, out: &mut Vec<u8>) {
+    for y in 0..h as usize {
+        let (top, bottom) = (&raw[2 * y * stride..][..8 * w as usize], &raw[(2 * y + 1) * stride..][..8 * w as usize]);
+        for (a, b) in top.chunks_exact(8).zip(bottom.chunks_exact(8)) {
+            let s = |c: usize| {
+                let sum = u32::from(a[c]) + u32::from(a[c + 4]) + u32::from(b[c]) + u32::from(b[c + 4]);
+                ((sum + 2) / 4) as u8
+            };
+            out.extend_from_slice(&[s(0), s(1), s(2)]);
+        }
+    }
+}
+
+/// Means of the `k × k` blocks of the RGBA rows `raw` (`stride` bytes apart), `w × h` of them.
+fn downscale_box(raw: &[u8], stride: usize, k: u32, w: u32, h: u32, out: &mut Vec<u8>) {
     let n = k * k;
     for y in 0..h as usize {
         for x in 0..w as usize {
@@ -71,7 +95,6 @@ pub fn downscale_rgb(img: &RgbaImage, k: u32, out: &mut Vec<u8>) -> (u32, u32) {
             out.extend(sum.map(|s| ((s + n / 2) / n) as u8));
         }
     }
-    (w, h)
 }
 
 /// 4×4 Bayer matrix, values 0..15.
@@ -85,6 +108,8 @@ struct Palette {
     rgb: Vec<u8>,
     lut: Vec<u8>,
     known: Vec<bool>,
+    /// Dithered level of each (4×4 Bayer cell, 8-bit level): 16 rows of 256.
+    dithered: Vec<u8>,
 }
 
 impl Palette {
@@ -108,7 +133,7 @@ impl Palette {
         let nq = color_quant::NeuQuant::new(10, LEARNED, &sample);
         let mut rgb: Vec<u8> = nq.color_map_rgb();
         rgb.resize(3 * 256, 0);
-        Palette { rgb, lut: vec![0; 1 << 15], known: vec![false; 1 << 15] }
+        Palette { rgb, lut: vec![0; 1 << 15], known: vec![false; 1 << 15], dithered: Vec::new() }
     }
 
     /// The nearest palette entry (never the transparent one) of a 5-bit-per-channel colour.
@@ -134,12 +159,23 @@ impl Palette {
     fn map(&mut self, rgb: &[u8], width: u32, out: &mut Vec<u8>) {
         out.clear();
         let w = width as usize;
-        for (i, p) in rgb.chunks_exact(3).enumerate() {
-            let (x, y) = (i % w, i / w);
-            let d = (f32::from(BAYER[y & 3][x & 3]) + 0.5) / 16.0 - 0.5;
-            let v = |c: u8| (f32::from(c) + d * DITHER).round().clamp(0.0, 255.0) as u8;
-            let idx = self.index(v(p[0]), v(p[1]), v(p[2]));
-            out.push(idx);
+        if self.dithered.is_empty() {
+            // Every (Bayer cell, level) pair: the float dither once, not per pixel.
+            self.dithered = (0..16 * 256)
+                .map(|i| {
+                    let (cell, c) = (i / 256, (i % 256) as f32);
+                    let d = (f32::from(BAYER[cell / 4][cell % 4]) + 0.5) / 16.0 - 0.5;
+                    (c + d * DITHER).round().clamp(0.0, 255.0) as u8
+                })
+                .collect();
+        }
+        for (y, row) in rgb.chunks_exact(3 * w).enumerate() {
+            for (x, p) in row.chunks_exact(3).enumerate() {
+                let table = &self.dithered[256 * (4 * (y & 3) + (x & 3))..][..256];
+                let v = |c: u8| table[usize::from(c)];
+                let idx = self.index(v(p[0]), v(p[1]), v(p[2]));
+                out.push(idx);
+            }
         }
     }
 }
@@ -418,5 +454,16 @@ mod tests {
         assert_eq!(scale_factor(640), 2);
         assert_eq!(scale_factor(160), 1);
         assert_eq!(scale_factor(1920), 5);
+        // The fast path for k = 2 gives the general one's means, odd sizes included.
+        let mut state = 12345u32;
+        let img = RgbaImage::from_fn(641, 481, |_, _| {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            image::Rgba((state >> 8).to_le_bytes())
+        });
+        let (mut fast, mut general) = (Vec::new(), Vec::new());
+        let (w, h) = downscale_rgb(&img, 2, &mut fast);
+        downscale_box(img.as_raw(), 4 * 641, 2, w, h, &mut general);
+        assert_eq!((w, h), (320, 240));
+        assert_eq!(fast, general);
     }
 }

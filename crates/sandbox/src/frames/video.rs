@@ -101,7 +101,16 @@ pub fn rgba_to_yuv420p(rgba: &[u8], width: usize, height: usize, yuv: &mut Vec<u
         let top = &rgba[4 * 2 * cy * width..][..4 * width];
         let bottom = (2 * cy + 1 < height).then(|| &rgba[4 * (2 * cy + 1) * width..][..4 * width]);
         let (cb_row, cr_row) = (&mut cb[cy * cw..][..cw], &mut cr[cy * cw..][..cw]);
-        for cx in 0..width.div_ceil(2) {
+        // Whole 2×2 blocks first, without the edge cases (the loop the compiler vectorises).
+        let whole = if bottom.is_some() { width / 2 } else { 0 };
+        if let Some(bottom) = bottom {
+            let blocks = top.chunks_exact(8).zip(bottom.chunks_exact(8));
+            for ((cb, cr), (a, b)) in cb_row.iter_mut().zip(cr_row.iter_mut()).zip(blocks) {
+                let s = |c: usize| i32::from(a[c]) + i32::from(a[c + 4]) + i32::from(b[c]) + i32::from(b[c + 4]);
+                (*cb, *cr) = chroma_of((s(0), s(1), s(2)), 4);
+            }
+        }
+        for cx in whole..width.div_ceil(2) {
             let x1 = (2 * cx + 1 < width).then_some(2 * cx + 1);
             let mut acc = sum((0, 0, 0), &top[8 * cx..]);
             let mut n = 1;
@@ -249,6 +258,42 @@ mod tests {
         assert_eq!(&yuv[0..4], &[235, 235, 235, 16]);
         assert_eq!(&yuv[12..16], &[16, 16, 16, 16]);
         assert!(yuv[16..].iter().all(|&v| v == 128));
+    }
+
+    /// The block loops against the plain definition (each chroma sample the rounded mean of the
+    /// pixels of its 2×2 block inside the image), odd sizes included.
+    #[test]
+    fn chroma_blocks_are_the_means_of_their_pixels() {
+        let mut state = 7u32;
+        for (w, h) in [(64, 48), (65, 49), (1, 1), (3, 2), (2, 3), (7, 1)] {
+            let rgba: Vec<u8> = (0..4 * w * h)
+                .map(|_| {
+                    state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    (state >> 24) as u8
+                })
+                .collect();
+            let mut yuv = Vec::new();
+            rgba_to_yuv420p(&rgba, w, h, &mut yuv);
+            let (w2, h2) = ((w + 1) & !1, (h + 1) & !1);
+            let cw = w2 / 2;
+            for cy in 0..h2 / 2 {
+                for cx in 0..cw {
+                    let px: Vec<&[u8]> = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                        .iter()
+                        .map(|(dx, dy)| (2 * cx + dx, 2 * cy + dy))
+                        .filter(|&(x, y)| x < w && y < h)
+                        .map(|(x, y)| &rgba[4 * (y * w + x)..][..4])
+                        .collect();
+                    let n = px.len() as i32;
+                    let mean = |c: usize| (px.iter().map(|p| i32::from(p[c])).sum::<i32>() + n / 2) / n;
+                    let (r, g, b) = (mean(0), mean(1), mean(2));
+                    let cb = (((-38 * r - 74 * g + 112 * b + 128) >> 8) + 128) as u8;
+                    let cr = (((112 * r - 94 * g - 18 * b + 128) >> 8) + 128) as u8;
+                    let at = w2 * h2 + cy * cw + cx;
+                    assert_eq!((yuv[at], yuv[at + cw * (h2 / 2)]), (cb, cr), "{w}×{h}, block ({cx}, {cy})");
+                }
+            }
+        }
     }
 
     /// Against ffmpeg's own conversion (its default for RGB input, which the video used before):

@@ -23,6 +23,11 @@ use super::dirty::{TileMask, TILE};
 /// (Lottes' "high quality" values).
 const EDGE_THRESHOLD_MIN: f32 = 0.0625;
 const EDGE_THRESHOLD_MAX: f32 = 0.125;
+/// The same in 8-bit luma levels, as constants so that the edge test vectorises:
+/// `EDGE_THRESHOLD_MIN · 255` rounded, and the shift that divides by `1 / EDGE_THRESHOLD_MAX`
+/// (a power of two).
+const MIN_LEVEL: u8 = (EDGE_THRESHOLD_MIN * 255.0 + 0.5) as u8;
+const MAX_SHIFT: u32 = ((1.0 / EDGE_THRESHOLD_MAX) as u32).trailing_zeros();
 /// Amount of sub-pixel blending (0 = off, 1 = softer); Lottes' default.
 const SUBPIXEL_QUALITY: f32 = 0.75;
 /// Steps along the edge, pixels (preset 12); they add up to less than [`REACH_PX`].
@@ -169,41 +174,49 @@ impl Fxaa {
     /// colour pushed to `changes` (the image itself is changed after the last row, so every
     /// pixel reads the unfiltered input).
     fn filter_row(&mut self, rgba: &[u8], w: usize, h: usize, y: usize, x0: usize, x1: usize) {
-        // Thresholds in luma levels: range < max(MIN, MAX · local maximum) is no edge.
-        let min_level = (EDGE_THRESHOLD_MIN * 255.0).round() as u8;
-        let shift = (1.0 / EDGE_THRESHOLD_MAX).log2().round() as u32; // 1/8 → >> 3
-                                                                      // Border pixels repeat their edge neighbour, as a clamped texture would.
+        // Border pixels repeat their edge neighbour, as a clamped texture would.
         let luma = &self.luma;
         let row = |y: isize| &luma[y.clamp(0, h as isize - 1) as usize * w..][..w];
         let (up, cur, down) = (row(y as isize - 1), row(y as isize), row(y as isize + 1));
+        // Thresholds in luma levels: range < max(MIN, MAX · local maximum) is no edge.
         let test = |c: u8, n: u8, s: u8, wl: u8, e: u8| {
             let lo = c.min(n).min(s).min(wl).min(e);
             let hi = c.max(n).max(s).max(wl).max(e);
-            u8::from(hi - lo >= min_level.max(hi >> shift))
+            u8::from(hi - lo >= MIN_LEVEL.max(hi >> MAX_SHIFT))
         };
-        self.edges.clear();
+        let mut edges = std::mem::take(&mut self.edges);
+        edges.clear();
+        edges.resize(x1 - x0, 0);
         let (first, last) = (x0.max(1), x1.min(w - 1));
         if x0 == 0 {
-            self.edges.push(test(cur[0], up[0], down[0], cur[0], cur[1]));
+            edges[0] = test(cur[0], up[0], down[0], cur[0], cur[1]);
         }
-        // Branch-free over the interior, on zipped slices (no bounds checks), so that it
-        // vectorises.
+        // Branch-free over the interior, on zipped slices (no bounds checks) and with constant
+        // thresholds, so that it vectorises.
         if first < last {
             let (c, n, s) = (&cur[first..last], &up[first..last], &down[first..last]);
             let (wl, e) = (&cur[first - 1..last - 1], &cur[first + 1..last + 1]);
-            self.edges
-                .extend(c.iter().zip(n).zip(s).zip(wl).zip(e).map(|((((&c, &n), &s), &wl), &e)| test(c, n, s, wl, e)));
+            let pixels = c.iter().zip(n).zip(s).zip(wl).zip(e);
+            for (o, ((((&c, &n), &s), &wl), &e)) in edges[first - x0..last - x0].iter_mut().zip(pixels) {
+                *o = test(c, n, s, wl, e);
+            }
         }
         if x1 == w {
-            self.edges.push(test(cur[w - 1], up[w - 1], down[w - 1], cur[w - 2], cur[w - 1]));
+            edges[w - 1 - x0] = test(cur[w - 1], up[w - 1], down[w - 1], cur[w - 2], cur[w - 1]);
         }
-        for x in x0..x1 {
-            if self.edges[x - x0] != 0 {
+        // Most pixels are no edge: skip them eight at a time.
+        for (k, chunk) in edges.chunks(8).enumerate() {
+            if chunk.len() == 8 && u64::from_ne_bytes(chunk.try_into().unwrap_or_default()) == 0 {
+                continue;
+            }
+            for (i, _) in chunk.iter().enumerate().filter(|(_, &e)| e != 0) {
+                let x = x0 + 8 * k + i;
                 if let Some(c) = self.edge_pixel(rgba, w, h, x, y) {
                     self.changes.push(((y * w + x) as u32, c));
                 }
             }
         }
+        self.edges = edges;
     }
 
     fn apply_changes(&self, rgba: &mut [u8]) {
@@ -309,6 +322,13 @@ mod tests {
             }
         }
         img
+    }
+
+    #[test]
+    fn integer_thresholds_are_the_fractions() {
+        assert_eq!((MIN_LEVEL, MAX_SHIFT), (16, 3));
+        assert_eq!(f32::from(MIN_LEVEL), (EDGE_THRESHOLD_MIN * 255.0).round());
+        assert_eq!((1u32 << MAX_SHIFT) as f32, 1.0 / EDGE_THRESHOLD_MAX);
     }
 
     #[test]
