@@ -684,4 +684,10 @@ fn incremental_frames_are_full_redraws_bit_for_bit() {
     eprintln!("incremental frames redrew {:.0} % of the image on average, at most {:.0} %", 100.0 * mean, 100.0 * max);
     assert_eq!(redrawn[0], 1.0, "the first frame is drawn whole");
     assert!(max < 0.6, "a frame redrew {max} of the image");
+    // The README quotes the mean (32 %): a change that redraws more, or less, must update it.
+    assert!(
+        (0.29..0.35).contains(&mean),
+        "the frames redrew {:.1} % of the image on average, not about 32 %",
+        100.0 * mean
+    );
 }
