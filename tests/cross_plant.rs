@@ -6,7 +6,7 @@
 //! are reported) or the integrator fails here.
 //!
 //! What the two plants share and where they differ is in `crates/sandbox/src/plant/exact.rs`;
-//! the README ("The exact plant") quotes the numbers this test prints
+//! docs/plants.md ("The exact plant") quotes the numbers this test prints
 //! (`cargo test -p sandbox --test cross_plant -- --nocapture`).
 
 use nalgebra::Vector3;
@@ -196,10 +196,10 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
     );
     let ratios: Vec<f64> = (0..4).map(|k| a.finals[k] / b.finals[k]).collect();
     let pct = |k: usize| rel(a.peaks[k].value, b.peaks[k].value) * 100.0;
-    // The README quotes the plant as shipped (the patched Rapier with explicit Coriolis terms);
+    // docs/plants.md quotes the plant as shipped (the patched Rapier with explicit Coriolis terms);
     // `--features pristine-rapier` (Rapier's default semi-implicit terms) checks the tolerances only.
     #[cfg(not(feature = "pristine-rapier"))]
-    check_readme(&[
+    check_plants_page(&[
         ("peak_worst_pct", worst_peak.0 * 100.0),
         ("peak_a_pct", pct(0)),
         ("peak_b_pct", pct(1)),
@@ -225,7 +225,7 @@ fn rapier_and_exact_plants_agree_on_the_shipped_scenario() {
     assert!(worst_order.0 < 1.0, "{}: final values differ by more than an order of magnitude", name(worst_order.1));
     assert!(dtau < 1e-3, "joint torques differ by {dtau:.3e} N·m ({} at t = {dtau_t:.3} s)", joint_names[dtau_joint]);
     // After the first steps (see START_TRANSIENT_S) the torques agree 25x more closely; the
-    // difference left is first order in dt (it halves with dt; measured, see the README).
+    // difference left is first order in dt (it halves with dt; measured, see docs/plants.md).
     assert!(dtau_late < 1e-4, "joint torques differ by {dtau_late:.3e} N·m after t = {START_TRANSIENT_S} s");
     // The ground reaction on each sole (≈ 30 N each) as Rapier reports it (decoded weld
     // impulses) against the exact constraint force: this is what an upgrade that changes the
@@ -292,18 +292,18 @@ fn the_remaining_difference_is_first_order_in_dt() {
         "max |Δτ| over 1–2 s, 50 sweeps: {:.3e} N·m at dt = 1 ms, {:.3e} N·m at 0.5 ms (ratio {ratio:.3})",
         late[0], late[1]
     );
-    // The README quotes both: as shipped, and with Rapier's default semi-implicit Coriolis terms
+    // docs/plants.md quotes both: as shipped, and with Rapier's default semi-implicit Coriolis terms
     // (`cargo test -p sandbox --features pristine-rapier --test cross_plant first_order`).
     #[cfg(not(feature = "pristine-rapier"))]
-    check_readme(&[("dt1_nm", late[0]), ("dt05_nm", late[1]), ("dt_ratio", ratio)]);
+    check_plants_page(&[("dt1_nm", late[0]), ("dt05_nm", late[1]), ("dt_ratio", ratio)]);
     #[cfg(feature = "pristine-rapier")]
-    check_readme(&[("dt1_semi_nm", late[0]), ("dt05_semi_nm", late[1]), ("dt_semi_ratio", ratio)]);
+    check_plants_page(&[("dt1_semi_nm", late[0]), ("dt05_semi_nm", late[1]), ("dt_semi_ratio", ratio)]);
     assert!((1.8..2.2).contains(&ratio), "ratio {ratio}");
 }
 
-/// The numbers the README quotes from these tests: `<!--cross:KEY-->NUMBER`, equal to the
+/// The numbers docs/plants.md quotes from these tests: `<!--cross:KEY-->NUMBER`, equal to the
 /// measured value within the precision printed (`0.082` ±0.0005, `3.7e-5` ±5e-7).
-const README_KEYS: &[&str] = &[
+const PLANTS_MD_KEYS: &[&str] = &[
     "peak_worst_pct",
     "peak_a_pct",
     "peak_b_pct",
@@ -330,8 +330,8 @@ const README_KEYS: &[&str] = &[
     "dt_semi_ratio",
 ];
 
-fn readme_markers() -> Vec<(String, String)> {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md")).unwrap();
+fn plants_page_markers() -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/plants.md")).unwrap();
     let mut out = Vec::new();
     for (i, _) in text.match_indices("<!--cross:") {
         let rest = &text[i + "<!--cross:".len()..];
@@ -342,15 +342,15 @@ fn readme_markers() -> Vec<(String, String)> {
     out
 }
 
-/// Checks the README's markers for `values` (each key must be marked at least once).
-fn check_readme(values: &[(&str, f64)]) {
-    let markers = readme_markers();
+/// Checks the markers of docs/plants.md for `values` (each key must be marked at least once).
+fn check_plants_page(values: &[(&str, f64)]) {
+    let markers = plants_page_markers();
     let mut failures = Vec::new();
     for &(key, actual) in values {
-        assert!(README_KEYS.contains(&key), "{key} is not in README_KEYS");
+        assert!(PLANTS_MD_KEYS.contains(&key), "{key} is not in PLANTS_MD_KEYS");
         let marked: Vec<&String> = markers.iter().filter(|(k, _)| k == key).map(|(_, n)| n).collect();
         if marked.is_empty() {
-            failures.push(format!("README.md quotes no <!--cross:{key}--> (measured {actual:e})"));
+            failures.push(format!("docs/plants.md quotes no <!--cross:{key}--> (measured {actual:e})"));
         }
         for token in marked {
             let (mantissa, exp) = token.split_once('e').map_or((token.as_str(), 0), |(m, e)| (m, e.parse().unwrap()));
@@ -362,17 +362,20 @@ fn check_readme(values: &[(&str, f64)]) {
             }
         }
     }
-    assert!(failures.is_empty(), "README.md disagrees with tests/cross_plant.rs:\n{}", failures.join("\n"));
+    assert!(failures.is_empty(), "docs/plants.md disagrees with tests/cross_plant.rs:\n{}", failures.join("\n"));
 }
 
 #[test]
-fn every_cross_plant_number_in_the_readme_is_checked() {
-    let markers = readme_markers();
+fn every_cross_plant_number_in_the_plants_page_is_checked() {
+    let markers = plants_page_markers();
     for (key, _) in &markers {
-        assert!(README_KEYS.contains(&key.as_str()), "README.md marks <!--cross:{key}-->, which no test checks");
+        assert!(
+            PLANTS_MD_KEYS.contains(&key.as_str()),
+            "docs/plants.md marks <!--cross:{key}-->, which no test checks"
+        );
     }
-    for key in README_KEYS {
-        assert!(markers.iter().any(|(k, _)| k == key), "README.md does not quote <!--cross:{key}-->");
+    for key in PLANTS_MD_KEYS {
+        assert!(markers.iter().any(|(k, _)| k == key), "docs/plants.md does not quote <!--cross:{key}-->");
     }
 }
 

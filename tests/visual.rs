@@ -1,7 +1,7 @@
-//! Visual regression tests of the offscreen renderer (`sandbox::render`).
+//! Visual regression tests of the offscreen renderer (`rns_render`).
 //!
 //! Each case in [`CASES`] renders a small frame ([`SETTINGS`]: 160×120, 4× MSAA, shadows) and
-//! compares it with `tests/golden/<name>.png` through `sandbox::render::compare` (3×3 box blur
+//! compares it with `tests/golden/<name>.png` through `rns_render::compare` (3×3 box blur
 //! of both images, a pixel is bad when a channel differs by more than 24/255, the case fails
 //! when more than 0.2 % of the pixels are bad). The metric is calibrated below: it tolerates
 //! sub-pixel differences (antialiasing, rounding of another GPU or driver) and fails on a 3°
@@ -23,10 +23,10 @@ use std::sync::{Mutex, OnceLock};
 use image::RgbaImage;
 use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
+use rns_render::compare::{compare, diff_image, Comparison, Tolerance};
+use rns_render::{Arrow, Camera, Instance, RenderError, RenderSettings, Renderer, Scene, Shape};
 use sandbox::config::{load_config, SandboxConfig};
-use sandbox::frames::{build_scene, stripe_point, FrameState, Stripe, WallGeometry};
-use sandbox::render::compare::{compare, diff_image, Comparison, Tolerance};
-use sandbox::render::{Arrow, Camera, Instance, RenderError, RenderSettings, Renderer, Scene, Shape};
+use sandbox::overlay::{build_scene, stripe_point, FrameState, Stripe, WallGeometry};
 use sandbox::scenario::{poses_at, setup};
 
 /// Size of the compared frames: small enough for llvmpipe in CI, large enough that a 3°
@@ -416,7 +416,7 @@ fn preview() {
         render(&scene, &camera).save(dir.join(format!("{name}_small.png"))).unwrap();
         frames.push((i as f64, img));
     }
-    sandbox::render::contact_sheet(&frames, 2).save(dir.join("sheet.png")).unwrap();
+    rns_render::contact_sheet(&frames, 2).save(dir.join("sheet.png")).unwrap();
     eprintln!("wrote {}", dir.display());
 }
 
@@ -482,7 +482,7 @@ fn closed_loop_frames_2_5_s_apart_fail_against_each_other() {
 #[ignore]
 fn antialiasing_crops() {
     let f = fixture();
-    let (shipped, camera) = sandbox::scenario::render_settings(&f.config);
+    let (shipped, camera) = f.config.render.renderer_settings();
     let scene = f.closed_loop(5.0);
     let variants = [
         ("4x MSAA (old default)", RenderSettings { msaa: 4, fxaa: false, ..shipped }),
@@ -504,7 +504,7 @@ fn antialiasing_crops() {
         let mut r = Renderer::new(settings).unwrap_or_else(|e| panic!("{e}"));
         let img = r.render(&scene, &camera).unwrap_or_else(|e| panic!("{e}"));
         let y0 = 4 + row as u32 * (ch + LABEL_H + 4);
-        sandbox::render::draw_text(&mut sheet, 6, i64::from(y0 + 4), label, 2, image::Rgba([0, 0, 0, 255]));
+        rns_render::draw_text(&mut sheet, 6, i64::from(y0 + 4), label, 2, image::Rgba([0, 0, 0, 255]));
         for (col, &(x, y, w, h)) in crops.iter().enumerate() {
             let crop = image::imageops::crop_imm(&img, x, y, w, h).to_image();
             let big = image::imageops::resize(&crop, w * K, h * K, image::imageops::FilterType::Nearest);
@@ -533,7 +533,7 @@ fn changed_pixels(a: &RgbaImage, b: &RgbaImage) -> usize {
 fn render_shipped(scene: &Scene) -> RgbaImage {
     static R: OnceLock<Mutex<(Renderer, Camera)>> = OnceLock::new();
     let r = R.get_or_init(|| {
-        let (settings, camera) = sandbox::scenario::render_settings(&fixture().config);
+        let (settings, camera) = fixture().config.render.renderer_settings();
         Mutex::new((Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}")), camera))
     });
     let mut r = r.lock().unwrap_or_else(|p| p.into_inner());
@@ -588,7 +588,7 @@ fn stripe_shows_from_the_start_of_the_wipe() {
         let times: Vec<f64> = (0..=(10.0 * FPS) as usize).map(|k| k as f64 / FPS).collect();
         poses_at(&f.config, &times).unwrap_or_else(|e| panic!("closed loop: {e}"))
     });
-    let first = states.iter().position(|s| s.push_force > sandbox::frames::WIPING_FORCE_N).expect("the hand presses");
+    let first = states.iter().position(|s| s.push_force > sandbox::overlay::WIPING_FORCE_N).expect("the hand presses");
     for k in [first, first + 1] {
         let scene = f.closed_loop(k as f64 / FPS);
         assert!(!scene.polylines.is_empty(), "frame {k}: no stripe");
@@ -606,7 +606,7 @@ fn stripe_shows_from_the_start_of_the_wipe() {
 #[test]
 fn shipped_antialiasing_looks_like_4x_msaa_at_640x480() {
     let f = fixture();
-    let (shipped, camera) = sandbox::scenario::render_settings(&f.config);
+    let (shipped, camera) = f.config.render.renderer_settings();
     let mut msaa = Renderer::new(&RenderSettings { msaa: 4, fxaa: false, ..shipped }).unwrap_or_else(|e| panic!("{e}"));
     let mut none = Renderer::new(&RenderSettings { msaa: 1, fxaa: false, ..shipped }).unwrap_or_else(|e| panic!("{e}"));
     for t in [0.0, 5.0, 10.0] {
@@ -632,7 +632,7 @@ fn shipped_antialiasing_looks_like_4x_msaa_at_640x480() {
 #[test]
 fn spheres_inside_solids_change_no_pixel() {
     let f = fixture();
-    let (settings, camera) = sandbox::scenario::render_settings(&f.config);
+    let (settings, camera) = f.config.render.renderer_settings();
     let mut all = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
     all.set_enclosed_spheres_drawn(true);
     for k in 0..=20 {
@@ -656,7 +656,7 @@ fn spheres_inside_solids_change_no_pixel() {
 #[test]
 fn incremental_frames_are_full_redraws_bit_for_bit() {
     let f = fixture();
-    let (settings, camera) = sandbox::scenario::render_settings(&f.config);
+    let (settings, camera) = f.config.render.renderer_settings();
     let mut inc = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
     inc.set_incremental(true);
     let frames = (4.0 * FPS) as usize;

@@ -14,19 +14,15 @@ use rand_chacha::ChaCha8Rng;
 use rns_control::controller::{ContactQpInput, Distribution, Gains, MeasuredState, RnsController};
 use rns_control::task::{SegmentSpec, TaskSpec};
 
-#[path = "../examples/support/exact_plant.rs"]
-mod exact_plant;
+#[path = "../examples/support/mod.rs"]
+mod support;
 use rns_control::{Configuration, Data, Model};
+use support::exact_plant;
 
 fn bench(c: &mut Criterion) {
     let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap();
     let mut data = Data::new(&model);
-    let mut q0 = Configuration::neutral(&model);
-    let posture = [
-        0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, 0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0, 0.6, 0.15, 0.0,
-        -1.2, 1.745329, 0.0, 0.0, -0.523599,
-    ];
-    q0.joints.copy_from_slice(&posture);
+    let q0 = support::posture::wiping_posture(&model);
     let v0 = DVector::zeros(model.nv());
     let mut ctl = RnsController::new(&model, &mut data, Gains::default(), &TaskSpec::default(), &q0, &v0).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);

@@ -1,8 +1,7 @@
-//! The preallocated workspace of the algorithms, and [`update_all`].
+//! The preallocated workspace of the algorithms.
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix3xX, Vector3, Vector6};
 
-use crate::configuration::Configuration;
 use crate::model::Model;
 use crate::spatial::SpatialInertia;
 
@@ -97,16 +96,4 @@ impl Data {
             sub_h: vec![Vector3::zeros(); nb],
         }
     }
-}
-
-/// Everything the controller needs at one step: [`forward_kinematics`](crate::forward_kinematics),
-/// [`mass_matrix`](crate::mass_matrix), [`bias_terms`](crate::bias_terms),
-/// [`center_of_mass`](crate::center_of_mass) and [`momentum`](crate::momentum). Frame Jacobians
-/// are then available through [`frame_jacobian`](crate::frame_jacobian).
-pub fn update_all(model: &Model, data: &mut Data, q: &Configuration, v: &DVector<f64>) {
-    crate::kinematics::forward_kinematics(model, data, q, v);
-    crate::crba::mass_matrix(model, data);
-    crate::rnea::bias_terms(model, data);
-    crate::centroidal::center_of_mass(model, data);
-    crate::centroidal::momentum(model, data);
 }

@@ -8,6 +8,7 @@ pub mod controller;
 pub mod task;
 pub mod trajectory;
 
+pub mod all_terms;
 pub mod centroidal;
 pub mod configuration;
 pub mod crba;
@@ -22,10 +23,11 @@ pub mod sole;
 pub mod spatial;
 mod urdf;
 
+pub use all_terms::update_all;
 pub use centroidal::{center_of_mass, momentum};
 pub use configuration::Configuration;
 pub use crba::mass_matrix;
-pub use data::{update_all, Data};
+pub use data::Data;
 pub use error::ModelError;
 pub use jacobian::{frame_jacobian, frame_jacobian_dot_times_v};
 pub use kinematics::{forward_kinematics, frame_velocity};

@@ -7,7 +7,7 @@ use rns_control::controller::{internal_force_map, ControllerError, Gains, Measur
 use rns_control::task::TaskSpec;
 use rns_control::{frame_jacobian, rnea, Configuration, Data, Model};
 
-mod model_support;
+use crate::model_support;
 
 fn model() -> Model {
     model_support::hoap2()

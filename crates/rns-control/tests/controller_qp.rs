@@ -13,7 +13,7 @@ use rns_control::sole::rectangle_torsion_rows;
 use rns_control::task::TaskSpec;
 use rns_control::{frame_jacobian, Configuration, Data, Model, SolePolygon};
 
-mod model_support;
+use crate::model_support;
 
 fn random_state(model: &Model, rng: &mut ChaCha8Rng) -> (Configuration, DVector<f64>) {
     let mut q = model_support::wiping_posture(model);

@@ -1,38 +1,12 @@
-//! Allocations of one qp controller step (a single test in this binary, so that the counting
-//! allocator sees only it): none when the paper's wrenches are feasible (no solve), and the
+//! Allocations of one qp controller step (counted on this test's thread): none when the paper's wrenches are feasible (no solve), and the
 //! solver's own count when the QP runs (Clarabel keeps its buffers between steps; the number is
 //! printed with `--nocapture` and bounded here so that a regression shows).
 
-mod model_support;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
+use crate::model_support;
 use nalgebra::{DVector, Vector3};
 use rns_control::controller::{Distribution, Gains, MeasuredState, QpSettings, Relaxation, RnsController};
 use rns_control::task::TaskSpec;
 use rns_control::Data;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn qp_step_allocations() {
@@ -53,15 +27,16 @@ fn qp_step_allocations() {
     let count = |ctl: &mut RnsController, data: &mut Data, t: f64| {
         // Warm up once, then count three steps.
         let _ = ctl.step(&model, data, t, &state).unwrap();
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
         let mut solved = true;
         let mut relaxed = Relaxation::None;
-        for _ in 0..3 {
-            let r = ctl.step(&model, data, t, &state).unwrap();
-            solved &= r.qp.solved;
-            relaxed = relaxed.max(r.qp.relaxed);
-        }
-        ((ALLOCATIONS.load(Ordering::SeqCst) - before) / 3, solved, relaxed)
+        let ((), allocations) = crate::counting_alloc::count(|| {
+            for _ in 0..3 {
+                let r = ctl.step(&model, data, t, &state).unwrap();
+                solved &= r.qp.solved;
+                relaxed = relaxed.max(r.qp.relaxed);
+            }
+        });
+        (allocations / 3, solved, relaxed)
     };
     // At rest with desired = current (t = 0): the paper's wrenches are feasible, no solve, no
     // allocation.

@@ -4,8 +4,7 @@
 //! harder variant (CoM 40 mm, push 6 N) the paper's CoP leaves a sole and the QP keeps it on the
 //! edge. Bounds are a few percent around the measured values: a drift fails.
 
-#[path = "../examples/support/mod.rs"]
-mod support;
+use crate::support;
 
 use rns_control::controller::Distribution;
 use rns_control::task::TaskSpec;

@@ -1,7 +1,7 @@
 //! Dynamics of the floating-base model (eq. 1): CRBA mass matrix, RNEA, the C/G split, an
 //! independent kinetic-energy check and conservation of energy along a free motion.
 
-mod model_support;
+use crate::model_support;
 
 use model_support::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Point3, UnitQuaternion, Vector3};

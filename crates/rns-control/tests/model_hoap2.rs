@@ -1,7 +1,7 @@
 //! HOAP-2 specific checks on `assets/hoap2.urdf`: mass, the standing posture's CoM, and the
 //! left/right mirror symmetry of the dynamics.
 
-mod model_support;
+use crate::model_support;
 
 use model_support::*;
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};

@@ -1,7 +1,7 @@
 //! Kinematics of the floating-base model: tree building, frame placements, frame Jacobians,
 //! `J̇ν` and the CoM Jacobian against central finite differences of forward kinematics.
 
-mod model_support;
+use crate::model_support;
 
 use model_support::*;
 use nalgebra::{DVector, Matrix3xX, Matrix6xX, Vector3, Vector6};

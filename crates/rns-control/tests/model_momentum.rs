@@ -1,7 +1,7 @@
 //! Spatial momentum of eq. (2), CoM quantities, and conservation of momentum along a free
 //! motion (no gravity, no torque, no contact).
 
-mod model_support;
+use crate::model_support;
 
 use model_support::*;
 use nalgebra::{Vector3, Vector6};

@@ -1,39 +1,12 @@
 //! The per-step functions (the model's and the RNS controller step) allocate nothing once
 //! `Data` and the controller exist, and are deterministic.
-//! (A single test in this binary, so that the counting allocator sees only it.)
 
-mod model_support;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-use model_support::*;
+use crate::model_support::*;
 use nalgebra::Matrix6xX;
 use rns_control::{
     bias_terms, center_of_mass, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_v, frame_velocity,
     mass_matrix, momentum, rnea, update_all, Data,
 };
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn step_functions_allocate_nothing_and_are_deterministic() {
@@ -58,26 +31,26 @@ fn step_functions_allocate_nothing_and_are_deterministic() {
     .unwrap();
     let push = [nalgebra::Vector3::new(1.5, 0.0, 0.0), nalgebra::Vector3::zeros()];
 
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for _ in 0..3 {
-        update_all(&model, &mut data, &q, &v);
-        forward_kinematics(&model, &mut data, &q, &v);
-        mass_matrix(&model, &mut data);
-        bias_terms(&model, &mut data);
-        center_of_mass(&model, &mut data);
-        momentum(&model, &mut data);
-        for &f in &frames {
-            frame_jacobian(&model, &data, f, &mut jac);
-            std::hint::black_box(frame_jacobian_dot_times_v(&model, &data, f));
-            std::hint::black_box(frame_velocity(&model, &data, f));
+    let ((), allocations) = crate::counting_alloc::count(|| {
+        for _ in 0..3 {
+            update_all(&model, &mut data, &q, &v);
+            forward_kinematics(&model, &mut data, &q, &v);
+            mass_matrix(&model, &mut data);
+            bias_terms(&model, &mut data);
+            center_of_mass(&model, &mut data);
+            momentum(&model, &mut data);
+            for &f in &frames {
+                frame_jacobian(&model, &data, f, &mut jac);
+                std::hint::black_box(frame_jacobian_dot_times_v(&model, &data, f));
+                std::hint::black_box(frame_velocity(&model, &data, f));
+            }
+            rnea(&model, &mut data, &q, &v, &a);
+            q2.integrate(&v, 1e-3);
+            let state = rns_control::controller::MeasuredState { q: &q0, v: &v, hand_push_force: push };
+            std::hint::black_box(ctl.step(&model, &mut data, 2.5, &state).unwrap().tau_ref[0]);
         }
-        rnea(&model, &mut data, &q, &v, &a);
-        q2.integrate(&v, 1e-3);
-        let state = rns_control::controller::MeasuredState { q: &q0, v: &v, hand_push_force: push };
-        std::hint::black_box(ctl.step(&model, &mut data, 2.5, &state).unwrap().tau_ref[0]);
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    assert_eq!(after - before, 0, "the step functions allocated {} times", after - before);
+    });
+    assert_eq!(allocations, 0, "the step functions allocated {allocations} times");
 
     // Same inputs, fresh workspace: bit-identical outputs.
     let mut other = Data::new(&model);

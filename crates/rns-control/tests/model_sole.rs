@@ -5,7 +5,7 @@
 use nalgebra::Vector2;
 use rns_control::{Model, ModelError};
 
-mod model_support;
+use crate::model_support;
 
 /// The polygon of the issue: x ∈ [−0.040, 0.058] m, y ∈ ±0.0315 m, counter-clockwise from the
 /// back-right corner.

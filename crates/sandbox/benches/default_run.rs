@@ -93,7 +93,7 @@ fn main() {
         });
     }
     let out = std::env::temp_dir().join(format!("sandbox_default_run_{}", std::process::id()));
-    let ffmpeg = sandbox::frames::video::find_ffmpeg();
+    let ffmpeg = sandbox::video::mp4::find_ffmpeg();
     println!(
         "sandbox {} on the shipped config; ffmpeg: {}; {rounds} rounds\n",
         exe.display(),

@@ -9,7 +9,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rns_control::{forward_kinematics, Configuration, Data, Model};
-use sandbox::render::{
+use rns_render::{
     robot_instances, Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Renderer, Scene, Shape,
 };
 
@@ -52,7 +52,7 @@ fn scene() -> Scene {
     s
 }
 
-/// The PNG encoding of `sandbox::frames::write_frame_png` (RGB, fast compression, Sub
+/// The PNG encoding of `sandbox::video::write_frame_png` (RGB, fast compression, Sub
 /// filter), into memory so the disk does not enter the timing.
 fn encode_png_fast(img: &image::RgbaImage, png: &mut Vec<u8>) -> usize {
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};

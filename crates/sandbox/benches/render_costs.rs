@@ -20,11 +20,11 @@
 use std::time::Instant;
 
 use image::RgbaImage;
+use rns_render::compare::{compare, Tolerance};
+use rns_render::{RenderSettings, Renderer, Scene};
 use sandbox::config::load_config;
-use sandbox::frames::{build_scene, Stripe};
-use sandbox::render::compare::{compare, Tolerance};
-use sandbox::render::{RenderSettings, Renderer, Scene};
-use sandbox::scenario::{poses_at, render_settings, setup};
+use sandbox::overlay::{build_scene, Stripe};
+use sandbox::scenario::{poses_at, setup};
 
 const FRAMES: usize = 10;
 /// Passes over the frames per round of the single-thread measurements (the thread clock of
@@ -103,7 +103,7 @@ fn main() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml");
     let config = load_config(std::path::Path::new(path), &[]).unwrap_or_else(|e| panic!("{e}"));
     let s = setup(&config).unwrap_or_else(|e| panic!("{e}"));
-    let (shipped, camera) = render_settings(&config);
+    let (shipped, camera) = config.render.renderer_settings();
     let fps = f64::from(config.render.fps);
     let times: Vec<f64> = (0..=(9.0 * fps) as usize).map(|k| k as f64 / fps).collect();
     let states = poses_at(&config, &times).unwrap_or_else(|e| panic!("{e}"));
@@ -217,7 +217,7 @@ fn main() {
     // The CPU FXAA pass alone, one thread, on frames rendered without it.
     let mut raw = Renderer::new(&RenderSettings { fxaa: false, ..shipped }).unwrap_or_else(|e| panic!("{e}"));
     let plain: Vec<RgbaImage> = scenes.iter().map(|sc| raw.render(sc, &camera).expect("render")).collect();
-    let mut fxaa = sandbox::render::Fxaa::default();
+    let mut fxaa = rns_render::Fxaa::default();
     let mut ms = Vec::new();
     let mut img = plain[0].clone();
     for _ in 0..repeats {

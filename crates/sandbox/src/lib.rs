@@ -1,12 +1,14 @@
 //! # sandbox
 //!
-//! HOAP-2 in Rapier under the RNS controller of `rns-control`: the plant, the closed-loop
-//! scenario runner, logs and plots, headless wgpu rendering, and the configuration, command line,
-//! watch mode and sweeps around them. Conventions: `docs/conventions.md`.
+//! The application around the RNS controller of `rns-control`: the configuration, the closed-loop
+//! run of the wiping scenario on a plant of `rns-plant`, the perturbation layer, the feasibility
+//! report, the logs, plots and frames (drawn by `rns-render`), and the command line, watch mode
+//! and sweeps around them. Conventions: `docs/conventions.md`; the layers: `ARCHITECTURE.md`.
 //!
-//! Modules follow the data flow: model (`rns-control`) → controller (`rns-control`) →
-//! [`plant`] → [`scenario`] (with the [`feasibility`] report) → [`output`] and [`frames`]/[`render`]; [`config`], [`session`],
-//! [`watch`] and [`sweep`] drive it, and [`cli`] parses the command line on top of them.
+//! Modules follow the data flow, each using only those above it in this list: [`config`] →
+//! [`preflight`] → [`perturb`] and [`feasibility`] → [`overlay`] → [`output`] and [`video`] →
+//! [`outdir`] → [`scenario`] (one run) → [`session`] → [`watch`], [`budget`] and [`sweep`] →
+//! [`cli`]. [`console`] and [`interrupt`] are leaves every layer may use.
 
 // Printing never panics: `println!`, `print!`, `eprintln!` and `eprint!` panic when the stream
 // is closed (`sandbox | head -1`), which would kill a run halfway. Inside this crate they are
@@ -32,13 +34,12 @@ macro_rules! eprint {
 // The physics and the run.
 pub mod feasibility;
 pub mod perturb;
-pub mod plant;
 pub mod scenario;
 
 // What a run writes and shows.
-pub mod frames;
 pub mod output;
-pub mod render;
+pub mod overlay;
+pub mod video;
 
 // How users drive it: the config, what run/watch/sweep share, and the command line on top.
 pub mod budget;

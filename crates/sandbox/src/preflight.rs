@@ -44,7 +44,7 @@ pub fn check(config: &SandboxConfig, model: &Model) -> Result<(), ConfigError> {
     let Ok(timeline) = TaskTimeline::from_spec(&config.task) else {
         return Ok(()); // the task's own validation reports it
     };
-    let q = crate::scenario::initial_configuration(model, config);
+    let q = config.robot.initial_posture.configuration(model);
     let mut data = Data::new(model);
     rns_control::update_all(model, &mut data, &q, &DVector::zeros(model.nv()));
     let times = sample_times(config);

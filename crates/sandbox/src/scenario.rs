@@ -2,7 +2,7 @@
 //!
 //! Every 1 ms step: read the state from Rapier, run the RNS controller, log, apply `τ^ref` as pure
 //! joint torques, step. Frames (when asked) are handed to the render thread every `1/fps`
-//! simulated seconds and encoded to PNG beside the simulation ([`crate::frames`]).
+//! simulated seconds and encoded to PNG beside the simulation ([`crate::video`]).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,14 +16,14 @@ use rns_control::{Configuration, Data, Model, ModelError};
 
 use crate::config::{Engine, FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
 use crate::feasibility::{Feasibility, FeasibilityRecorder, FeasibilityRow};
-use crate::frames::{FramePipeline, FrameState, WallGeometry};
 use crate::output::{write_feasibility_png, write_fig2, Channels, PlotSeries, Recorder, RunSummary, Sample};
+use crate::overlay::{FrameState, WallGeometry};
 use crate::perturb::{Perturbation, TaskTruth};
-use crate::plant::{
+use crate::video::FramePipeline;
+use rns_plant::{
     ExactPlant, FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel,
     WallSettings,
 };
-use crate::render::{Camera, RenderSettings};
 
 /// What one run writes and shows, beyond what the config says.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -111,17 +111,6 @@ pub struct Setup {
     pub settled: bool,
 }
 
-/// The initial configuration of a config: base at the world origin (the inertial frame coincides
-/// with B at t = 0, as in the paper), joints from `robot.initial_posture`.
-pub fn initial_configuration(model: &Model, config: &SandboxConfig) -> Configuration {
-    let mut q = Configuration::neutral(model);
-    let angles = config.robot.initial_posture.joint_angles();
-    for (j, a) in angles.iter().enumerate().take(model.n_joints()) {
-        q.joints[j] = *a;
-    }
-    q
-}
-
 /// Loads the model, builds the plant and the controller of `config`.
 pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
     let mut model = Model::from_urdf_file(&config.robot.urdf)?;
@@ -136,7 +125,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
     let scaled: Vec<f64> = model.armature().iter().map(|a| a * config.robot.armature_scale).collect();
     model.set_armature(&scaled)?;
     model.set_gravity(Vector3::new(0.0, 0.0, -config.simulation.gravity));
-    let q = initial_configuration(&model, config);
+    let q = config.robot.initial_posture.configuration(&model);
     let v = DVector::zeros(model.nv());
     let w = &config.wall;
     let feasibility = Feasibility::new(&model, config).map_err(RunError::Feasibility)?;
@@ -239,27 +228,6 @@ fn build_plant(
         Engine::Rapier => Box::new(RapierPlant::new(model, q, settings).map_err(RunError::Plant)?),
         Engine::Exact => Box::new(ExactPlant::new(model, q, settings).map_err(RunError::Plant)?),
     })
-}
-
-/// The render settings and camera of a config.
-pub fn render_settings(config: &SandboxConfig) -> (RenderSettings, Camera) {
-    let r = &config.render;
-    let settings = RenderSettings {
-        width: r.width,
-        height: r.height,
-        msaa: r.msaa,
-        fxaa: r.fxaa,
-        shadows: r.shadows,
-        shadow_map_size: r.shadow_map_size,
-    };
-    let c = &r.camera;
-    let camera = Camera {
-        eye: Point3::new(c.eye[0] as f32, c.eye[1] as f32, c.eye[2] as f32),
-        target: Point3::new(c.target[0] as f32, c.target[1] as f32, c.target[2] as f32),
-        up: nalgebra::Vector3::z(),
-        fov_y_deg: c.fov_deg as f32,
-    };
-    (settings, camera)
 }
 
 /// What a run knows at one control step, after the controller has run and before the torques are
@@ -675,7 +643,7 @@ fn run_in_folder(
     let frame_every = (1.0 / (fps * config.simulation.dt)).max(1.0);
     let pipeline = if opts.render_frames {
         let frames = (steps as f64 / frame_every + 1e-9).floor() as usize + 1;
-        let settings = crate::frames::pipeline_settings(config, out, setup.wall, setup.floor_z, frames, opts.progress)
+        let settings = crate::video::pipeline_settings(config, out, setup.wall, setup.floor_z, frames, opts.progress)
             .map_err(RunError::Frames)?;
         Some(FramePipeline::start(Arc::clone(&setup.model), settings).map_err(RunError::Render)?)
     } else {
@@ -792,7 +760,7 @@ fn run_in_folder(
         // No contact-sheet times: no sheet (an empty image is not a PNG anyone wants).
         if !written.keyframes.is_empty() {
             let path = out.join("contact_sheet.png");
-            crate::frames::write_contact_sheet(&path, &written.keyframes).map_err(RunError::Frames)?;
+            crate::video::write_contact_sheet(&path, &written.keyframes).map_err(RunError::Frames)?;
         }
     }
     if config.feasibility.strict && !record.summary.feasible {
@@ -842,7 +810,7 @@ fn partial_plots(
     opts: &RunOptions,
     series: &PlotSeries,
     report: &crate::feasibility::FeasibilityReport,
-    frames: Option<Result<crate::frames::FramesWritten, String>>,
+    frames: Option<Result<crate::video::FramesWritten, String>>,
 ) -> Vec<PathBuf> {
     let out = &opts.out_dir;
     let mut written = Vec::new();
@@ -859,7 +827,7 @@ fn partial_plots(
     if let Some(Ok(frames)) = frames {
         if !frames.keyframes.is_empty() {
             let path = out.join("contact_sheet.png");
-            if crate::frames::write_contact_sheet(&path, &frames.keyframes).is_ok() {
+            if crate::video::write_contact_sheet(&path, &frames.keyframes).is_ok() {
                 written.push(path);
             }
         }

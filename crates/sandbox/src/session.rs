@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::config::{load_config, parse_set_arg, ConfigError, SandboxConfig, SetArg};
+use crate::config::{load_config_checked, parse_set_arg, ConfigError, SandboxConfig, SetArg};
 use crate::scenario::RunError;
 
 /// The shipped config, for running from a checkout without `--config`.
@@ -66,9 +66,9 @@ pub fn load_checked(path: &Path, sets: &[SetArg], overrides: &Overrides) -> Resu
         let mut off = parse_set_arg("output.frames=false")?;
         off.flag = "--no-render";
         sets.push(off);
-        load_config(path, &sets)?
+        load_config_checked(path, &sets, crate::preflight::check)?
     } else {
-        load_config(path, sets)?
+        load_config_checked(path, sets, crate::preflight::check)?
     };
     if let Some(out) = &overrides.out {
         config.output.dir = out.clone();

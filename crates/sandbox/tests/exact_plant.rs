@@ -6,12 +6,11 @@
 use nalgebra::{DVector, Isometry3, Matrix6xX, Translation3, Vector3};
 use rns_control::controller::MeasuredState;
 use rns_control::{Configuration, Data, Model};
+use rns_plant::{ExactPlant, Plant, PlantError, PlantSettings, RapierPlant, WallModel, SOLE_FRAMES};
 use sandbox::config::{load_config, Engine};
-use sandbox::plant::{ExactPlant, Plant, PlantError, PlantSettings, RapierPlant, WallModel, SOLE_FRAMES};
 use sandbox::scenario::setup;
 
-mod plant_common;
-use plant_common::{free_settings, model, q_init};
+use crate::plant_common::{free_settings, model, q_init};
 
 /// A small deterministic generator in [-1, 1).
 fn rng(seed: u64) -> impl FnMut() -> f64 {
@@ -160,11 +159,11 @@ fn it_refuses_what_it_cannot_simulate_and_bad_inputs() {
     assert!(matches!(e, PlantError::Unsupported { key: "wall.model", .. }), "{e}");
     assert!(e.to_string().contains("not supported by the exact plant"), "{e}");
     let mut s = PlantSettings::default();
-    s.feet.model = sandbox::plant::FootModel::Contact;
+    s.feet.model = rns_plant::FootModel::Contact;
     let e = ExactPlant::new(&model, &q0, &s).err().expect("no contact feet");
     assert!(matches!(e, PlantError::Unsupported { key: "feet.model", .. }), "{e}");
     let s = PlantSettings {
-        joint_friction: vec![sandbox::plant::JointFriction { coulomb: 0.01, viscous: 0.0 }; model.n_joints()],
+        joint_friction: vec![rns_plant::JointFriction { coulomb: 0.01, viscous: 0.0 }; model.n_joints()],
         ..PlantSettings::default()
     };
     let e = ExactPlant::new(&model, &q0, &s).err().expect("no joint friction");

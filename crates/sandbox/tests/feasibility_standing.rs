@@ -19,11 +19,10 @@
 
 use nalgebra::{DVector, Matrix6xX, Vector2, Vector3, Vector6};
 use rns_control::Data;
+use rns_plant::{FootModel, PlantSettings, RapierPlant};
 use sandbox::feasibility::geometry;
-use sandbox::plant::{FootModel, PlantSettings, RapierPlant};
 
-mod plant_common;
-use plant_common::{model, q_init};
+use crate::plant_common::{model, q_init};
 
 #[test]
 fn standing_still_the_welded_soles_carry_the_weight_at_the_hand_computed_cops() {

@@ -1,10 +1,8 @@
 //! CSV: header, decimation, values, determinism, validity after `flush`, input errors.
 
-mod output_common;
-
 use std::path::PathBuf;
 
-use output_common::{realistic, Frame};
+use crate::output_common::{realistic, Frame};
 use sandbox::output::{Channels, Recorder};
 
 fn tmp(name: &str) -> PathBuf {

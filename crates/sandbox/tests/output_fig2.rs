@@ -1,10 +1,8 @@
 //! fig2.png and the sweep plot render, at the documented size, with real content.
 
-mod output_common;
-
 use std::path::PathBuf;
 
-use output_common::{realistic, Frame};
+use crate::output_common::{realistic, Frame};
 use sandbox::output::{metric_plot_labels, write_fig2, write_metric_plot, Recorder, FIG2_HEIGHT, FIG2_WIDTH};
 
 fn out_dir() -> PathBuf {
@@ -38,7 +36,7 @@ fn pixel_fractions(path: &std::path::Path) -> (u32, u32, f64, f64) {
 fn fig2_of_a_realistic_run_is_written_and_not_blank() {
     let dt = 1e-3;
     let steps = 6001;
-    let mut rec = Recorder::new(output_common::hoap2(), None, 1).unwrap();
+    let mut rec = Recorder::new(crate::output_common::hoap2(), None, 1).unwrap();
     rec.reserve_duration(6.0);
     let mut f = Frame::new(20);
     for k in 0..steps {
@@ -62,7 +60,7 @@ fn fig2_of_a_realistic_run_is_written_and_not_blank() {
 
 #[test]
 fn fig2_refuses_an_empty_series() {
-    let rec = Recorder::new(output_common::hoap2(), None, 1).unwrap();
+    let rec = Recorder::new(crate::output_common::hoap2(), None, 1).unwrap();
     let err = write_fig2(&out_dir().join("empty.png"), rec.series()).unwrap_err();
     assert!(err.to_string().contains("no samples"), "{err}");
 }

@@ -571,10 +571,10 @@ fn messages_are_short_plain_and_exit_codes_consistent() {
         assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
     }
     let help = String::from_utf8(run(&dir, &["--help"]).stdout).unwrap();
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md")).unwrap();
+    let outputs = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/outputs.md")).unwrap();
     for code in ["0", "1", "2"] {
         assert!(help.contains(&format!("\n  {code}  ")), "--help documents exit status {code}:\n{help}");
-        assert!(readme.contains(&format!("\n| {code} | ")), "README documents exit status {code}");
+        assert!(outputs.contains(&format!("\n| {code} | ")), "docs/outputs.md documents exit status {code}");
     }
 }
 

@@ -1,8 +1,6 @@
 //! Summary statistics on synthetic runs whose answers are known by construction.
 
-mod output_common;
-
-use output_common::{realistic, Frame};
+use crate::output_common::{realistic, Frame};
 use sandbox::output::{Channels, Recorder, RunSummary};
 
 /// `exp(-((t - c)/w)^2)`: 1 at `t = c`, below 1e-300 more than 27 widths away.

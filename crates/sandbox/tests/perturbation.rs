@@ -2,14 +2,12 @@
 //! on is deterministic per seed and changes only what it should, delays shift by exactly k
 //! steps, the logs report the truth, and Rapier's joint friction follows the shared law.
 
-mod plant_common;
-
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DVector, Vector3};
 use rns_control::{Configuration, Data, Model};
+use rns_plant::{friction_torque, JointFriction, PlantSettings, RapierPlant};
 use sandbox::config::{load_config, SandboxConfig};
-use sandbox::plant::{friction_torque, JointFriction, PlantSettings, RapierPlant};
 use sandbox::scenario::{run, run_with_sinks, RunError, RunOptions, StepSink, StepView};
 
 fn shipped_path() -> PathBuf {
@@ -176,13 +174,13 @@ fn model_error_logs_the_truth_not_the_belief() {
 /// velocity and the joint's effective inverse inertia, for sticking, sliding and viscous friction.
 #[test]
 fn rapier_joint_friction_follows_the_shared_law() {
-    let model = plant_common::model();
-    let q0 = plant_common::q_init(&model);
+    let model = crate::plant_common::model();
+    let q0 = crate::plant_common::q_init(&model);
     let n = model.n_joints();
     let j = model.joint_index("RARM4").unwrap().index();
     let dt = 1e-3;
     let step = |friction: Vec<JointFriction>, tau_j: f64| {
-        let settings = PlantSettings { joint_friction: friction, ..plant_common::free_settings() };
+        let settings = PlantSettings { joint_friction: friction, ..crate::plant_common::free_settings() };
         let mut plant = RapierPlant::new(&model, &q0, &settings).unwrap();
         let mut tau = DVector::zeros(n);
         tau[j] = tau_j;

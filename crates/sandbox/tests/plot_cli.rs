@@ -2,12 +2,10 @@
 //! (did-you-mean), `--list`, bad files, exit codes; and on the PNG, that the plotted line's
 //! pixels are where the data puts them (a wrong column fails the same check).
 
-mod output_common;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use output_common::{realistic, Frame};
+use crate::output_common::{realistic, Frame};
 use sandbox::output::plot::{plot_csv, PlotRequest};
 use sandbox::output::Recorder;
 
@@ -184,7 +182,7 @@ fn real_run_columns_plot_against_time_and_each_other() {
     // A CSV written by the recorder itself, so the names are the ones a run writes.
     let d = dir("recorder");
     let csv = d.join("timeseries.csv");
-    let mut rec = Recorder::new(output_common::hoap2(), Some(&csv), 10).unwrap();
+    let mut rec = Recorder::new(crate::output_common::hoap2(), Some(&csv), 10).unwrap();
     let mut f = Frame::new(20);
     for k in 0..=2000 {
         realistic(&mut f, k, 1e-3);
@@ -270,7 +268,7 @@ fn list_without_a_file_shows_what_a_run_writes() {
     let o = sandbox(&["plot", "--list"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let list = stdout(&o);
-    let header = Recorder::new(output_common::hoap2(), None, 1).unwrap().csv_header();
+    let header = Recorder::new(crate::output_common::hoap2(), None, 1).unwrap().csv_header();
     assert!(list.contains(&format!("({};", header.len())), "{list}");
     for name in &header {
         assert!(list.lines().any(|l| l.split_whitespace().next() == Some(name.as_str())), "{name} missing");

@@ -7,16 +7,7 @@
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, Vector3, Vector6};
 use rns_control::{frame_jacobian, frame_jacobian_dot_times_v, Configuration, Data, FrameId, Model};
 
-/// The wiping posture of the scenario (the sandbox's shipped `robot.initial_posture`).
-pub fn posture(model: &Model) -> Configuration {
-    let mut q = Configuration::neutral(model);
-    let legs = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-    q.joints.rows_mut(0, 6).copy_from_slice(&legs);
-    q.joints.rows_mut(6, 6).copy_from_slice(&legs);
-    q.joints.rows_mut(12, 4).copy_from_slice(&[0.6, 0.15, 0.0, -1.2]);
-    q.joints.rows_mut(16, 4).copy_from_slice(&[1.745329, 0.0, 0.0, -0.523599]);
-    q
-}
+pub use super::posture::wiping_posture as posture;
 
 pub struct ExactPlant {
     pub q: Configuration,

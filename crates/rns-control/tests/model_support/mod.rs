@@ -252,15 +252,4 @@ pub fn max_abs(m: &DMatrix<f64>) -> f64 {
     m.iter().fold(0.0f64, |a, v| a.max(v.abs()))
 }
 
-/// The wiping posture of the scenario (the sandbox's shipped `robot.initial_posture`): the
-/// reference standing legs, the right hand raised in front against the wall, the left arm
-/// hanging; base at the origin.
-pub fn wiping_posture(model: &Model) -> Configuration {
-    let mut q = Configuration::neutral(model);
-    let legs = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-    q.joints.rows_mut(0, 6).copy_from_slice(&legs);
-    q.joints.rows_mut(6, 6).copy_from_slice(&legs);
-    q.joints.rows_mut(12, 4).copy_from_slice(&[0.6, 0.15, 0.0, -1.2]);
-    q.joints.rows_mut(16, 4).copy_from_slice(&[1.745329, 0.0, 0.0, -0.523599]);
-    q
-}
+pub use crate::support::posture::wiping_posture;

@@ -90,11 +90,23 @@ pub fn parse_set_arg(raw: &str) -> Result<SetArg, ConfigError> {
     Ok(SetArg { flag: "--set", raw: raw.to_string(), key, key_spans, value_span })
 }
 
+/// A check of a loaded config against its robot model, run by [`load_config_checked`] after the
+/// config's own checks. Its errors name a key; the loader adds that key's position in the file or
+/// the `--set` argument. The application passes its checks before simulating
+/// (`crate::preflight::check`); the configuration itself knows nothing of them.
+pub type ModelCheck = fn(&SandboxConfig, &rns_control::Model) -> Result<(), ConfigError>;
+
 /// Load, override, deserialise and validate the config file at `path`. A relative
 /// `robot.urdf` is resolved against the file's folder, the model is built from it and checked
 /// against the config ([`SandboxConfig::check_model`]): the joint count, the task's frame names
-/// and the initial posture inside the joint limits.
+/// and the initial posture inside the joint limits. [`load_config_checked`] adds the checks of
+/// the caller.
 pub fn load_config(path: &Path, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
+    load_config_checked(path, sets, |_, _| Ok(()))
+}
+
+/// [`load_config`], then `check` against the model, with the same error positions.
+pub fn load_config_checked(path: &Path, sets: &[SetArg], check: ModelCheck) -> Result<SandboxConfig, ConfigError> {
     let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
     parse_with_sets(&text, &path.display().to_string(), sets, |c, urdf_given| {
         // A config that does not name a URDF runs the shipped model, wherever the file is.
@@ -112,7 +124,7 @@ pub fn load_config(path: &Path, sets: &[SetArg]) -> Result<SandboxConfig, Config
         let model = rns_control::Model::from_urdf_file(&c.robot.urdf)
             .map_err(|e| ConfigError::Model { message: e.to_string(), location: None })?;
         c.check_model(&model)?;
-        crate::preflight::check(c, &model)
+        check(c, &model)
     })
 }
 

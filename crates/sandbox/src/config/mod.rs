@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use error::{ConfigError, Location};
-pub use load::{load_config, load_config_str, parse_set_arg, SetArg};
+pub use load::{load_config, load_config_checked, load_config_str, parse_set_arg, ModelCheck, SetArg};
 pub use perturbation::{FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED};
 pub use suggest::{did_you_mean, edit_distance};
 pub use units::key_unit;
@@ -351,6 +351,16 @@ impl Default for InitialPosture {
 }
 
 impl InitialPosture {
+    /// The initial configuration of a run: base at the world origin (the inertial frame
+    /// coincides with B at t = 0, as in the paper), joints from these angles.
+    pub fn configuration(&self, model: &rns_control::Model) -> rns_control::Configuration {
+        let mut q = rns_control::Configuration::neutral(model);
+        for (j, a) in self.joint_angles().iter().enumerate().take(model.n_joints()) {
+            q.joints[j] = *a;
+        }
+        q
+    }
+
     /// The 20 joint angles in URDF order (RLEG1..6, LLEG1..6, RARM1..4, LARM1..4), rad.
     pub fn joint_angles(&self) -> [f64; N_JOINTS] {
         let mut q = [0.0; N_JOINTS];
@@ -424,9 +434,31 @@ impl Default for RenderConfig {
     }
 }
 
+impl RenderConfig {
+    /// What the renderer needs of this section: its settings and the camera.
+    pub fn renderer_settings(&self) -> (rns_render::RenderSettings, rns_render::Camera) {
+        let settings = rns_render::RenderSettings {
+            width: self.width,
+            height: self.height,
+            msaa: self.msaa,
+            fxaa: self.fxaa,
+            shadows: self.shadows,
+            shadow_map_size: self.shadow_map_size,
+        };
+        let c = &self.camera;
+        let camera = rns_render::Camera {
+            eye: nalgebra::Point3::new(c.eye[0] as f32, c.eye[1] as f32, c.eye[2] as f32),
+            target: nalgebra::Point3::new(c.target[0] as f32, c.target[1] as f32, c.target[2] as f32),
+            up: nalgebra::Vector3::z(),
+            fov_y_deg: c.fov_deg as f32,
+        };
+        (settings, camera)
+    }
+}
+
 impl Default for CameraConfig {
     fn default() -> Self {
-        use crate::render::scene::{DEFAULT_EYE, DEFAULT_FOV_DEG, DEFAULT_TARGET};
+        use rns_render::scene::{DEFAULT_EYE, DEFAULT_FOV_DEG, DEFAULT_TARGET};
         Self { eye: DEFAULT_EYE, target: DEFAULT_TARGET, fov_deg: DEFAULT_FOV_DEG }
     }
 }

@@ -23,7 +23,7 @@ use nalgebra::{Vector2, Vector6};
 use rns_control::{Data, FrameId, Model, SolePolygon};
 
 use crate::config::SandboxConfig;
-use crate::plant::SOLE_FRAMES;
+use rns_plant::SOLE_FRAMES;
 
 /// What the report computes for one sole at one step. NaN where undefined (the CoP, its margin
 /// and the torsion of a sole that does not press).
@@ -125,7 +125,7 @@ impl Feasibility {
     }
 
     /// One step: the sole wrenches `wrenches` (`[f; n]`, world axes, moment about each sole
-    /// origin: [`crate::plant::Plant::foot_wrenches`]) with the sole poses of `data`
+    /// origin: [`rns_plant::Plant::foot_wrenches`]) with the sole poses of `data`
     /// (`frame_pose` of the measured state), the commanded torques `tau` and the joint speeds
     /// `dq`. Allocation free.
     pub fn evaluate(&self, data: &Data, wrenches: &[Vector6<f64>; 2], tau: &[f64], dq: &[f64]) -> FeasibilityRow {

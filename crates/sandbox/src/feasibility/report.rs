@@ -1,7 +1,7 @@
 //! The run's feasibility record: extremes, first violations, the verdict and the plot series.
 
 use super::{Feasibility, FeasibilityRow};
-use crate::plant::SOLE_FRAMES;
+use rns_plant::SOLE_FRAMES;
 
 /// Period of the series kept for `feasibility.png`, s (as Fig. 2's).
 const PLOT_PERIOD_S: f64 = 0.01;
@@ -9,7 +9,7 @@ const PLOT_PERIOD_S: f64 = 0.01;
 const GRID_SLACK_S: f64 = 1e-9;
 /// A CoP this close outside the polygon (m) is on its edge: the CoP of floor contacts sits on
 /// the edge when a sole tips, up to the solver's lever-arm tolerance (0.1 mm recycling distance,
-/// `crate::plant::rapier`).
+/// `rns_plant::rapier`).
 const ON_EDGE: f64 = 1e-4;
 
 /// What the thresholds of a run are.

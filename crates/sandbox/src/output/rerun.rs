@@ -43,7 +43,7 @@ use rns_control::{Geometry, Model};
 use super::record::row_values;
 use super::units::split_unit;
 use super::{Channels, Sample};
-use crate::frames::{stripe_point, WallGeometry, ARROW_M_PER_N, WIPING_FORCE_N};
+use crate::overlay::{stripe_point, WallGeometry, ARROW_M_PER_N, WIPING_FORCE_N};
 
 /// Logged steps buffered before they are sent as one chunk per entity.
 pub const CHUNK_ROWS: usize = 256;

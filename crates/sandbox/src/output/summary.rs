@@ -224,7 +224,7 @@ pub struct RunSummary {
     /// a run without frames. Written, not read back: it describes the run, it is not a metric
     /// (so `sweep`, whose variants never render, does not list it).
     #[serde(skip_serializing_if = "Option::is_none", skip_deserializing)]
-    pub render: Option<crate::render::RenderInfo>,
+    pub render: Option<rns_render::RenderInfo>,
 }
 
 fn yes() -> bool {

@@ -11,7 +11,7 @@
 //! ([`crate::scenario`]) reads the plant, passes the state through [`Sensor::measure`], gives the
 //! result to the controller (built on [`Perturbation::controller_model`]), and passes the
 //! controller's torques through [`Actuator::apply`] to the plant. Joint friction is a property of
-//! the plant ([`crate::plant::JointFriction`]); this module only turns its config into the
+//! the plant ([`rns_plant::JointFriction`]); this module only turns its config into the
 //! plant's per-joint values ([`joint_friction`]).
 //!
 //! Every random draw comes from the config's `perturbation.seed`, one stream per perturbation
@@ -39,7 +39,7 @@ pub use sensor::{Measurement, Sensor};
 pub use truth::{TaskTruth, TruthModel};
 
 use crate::config::{FrictionConfig, PerturbationConfig};
-use crate::plant::JointFriction;
+use rns_plant::JointFriction;
 
 /// The layer of one run: the controller's model, the sensor, the actuator and, when the
 /// controller's view differs from the plant, the truth model for the logs.
