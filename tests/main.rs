@@ -5,6 +5,7 @@
 
 mod docs_pages;
 
+mod crate_layers;
 mod cross_plant;
 mod divergence;
 mod docs_links;

@@ -26,7 +26,7 @@ pub struct Data {
     pub bias_velocity: DVector<f64>,
     /// `G(q) = [G_B; g_l]` ([`bias_terms`](crate::bias_terms)).
     pub bias_gravity: DVector<f64>,
-    /// `M ν̇ + C + G` ([`rnea`](crate::rnea)).
+    /// `M ν̇ + C + G` ([`rnea`](crate::rnea())).
     pub tau: DVector<f64>,
     /// Centre of mass `r_c` ([`center_of_mass`](crate::center_of_mass)).
     pub com: Vector3<f64>,

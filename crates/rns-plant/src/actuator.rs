@@ -46,8 +46,8 @@ impl TorqueLimiter {
         Ok(Self { mode, limits, applied: DVector::zeros(n), saturated_steps: 0, saturated_joints: 0 })
     }
 
-    /// The limiter a plant of `model` applies: [`PlantSettings::torque_limits`] with
-    /// [`PlantSettings::effort_limits`], or the model's URDF `effort` when those are empty.
+    /// The limiter a plant of `model` applies: [`PlantSettings::torque_limits`](crate::PlantSettings::torque_limits) with
+    /// [`PlantSettings::effort_limits`](crate::PlantSettings::effort_limits), or the model's URDF `effort` when those are empty.
     ///
     /// # Errors
     /// Effort limits of the wrong length ([`PlantError::Configuration`]) or out of range.

@@ -148,7 +148,7 @@ pub struct PlantSettings {
     /// [`Plant::step`] fails once a sole has moved farther than this from its t = 0 position, m.
     pub foot_drift_limit: f64,
     /// The controller's joint damper `K_d` (eq. 12, an acceleration gain, 1/s) checked against
-    /// [`Plant::max_stable_joint_damper`] at construction; 0 skips the check.
+    /// [`RapierPlant::max_stable_joint_damper`] (and the exact plant's) at construction; 0 skips the check.
     pub joint_damper_kd: f64,
     /// Friction of each joint in DOF order ([`JointFriction`], the law in [`friction_torque`]);
     /// empty = none.

@@ -136,6 +136,8 @@ pub enum Command {
     /// to --out FILE.png (or into --out DIR), by default beside the CSV as
     /// plot_<columns>[_vs_<x>].png. `--list` shows the columns with their units and ranges
     /// (without a CSV: the columns a run writes).
+    // This text is the `--help` of the subcommand, not Markdown.
+    #[allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
     Plot(PlotArgs),
 }
 

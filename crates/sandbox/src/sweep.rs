@@ -6,7 +6,7 @@
 //! argument). With `--seeds N` every variant runs N times, with `perturbation.seed` = its seed,
 //! seed + 1, …, seed + N − 1 (common random numbers: seed k of every variant draws the same
 //! noise). Runs never render. Each finished run's row is appended to a journal at once
-//! ([`journal`]), so a killed sweep keeps its rows; at the end the rows are written in run order
+//! (`sweep::journal`), so a killed sweep keeps its rows; at the end the rows are written in run order
 //! (variant slowest, seed fastest), so `sweep.csv` is deterministic whatever the threads, shards
 //! or machines did. `--shard m/n` runs every run whose index is m − 1 modulo n ([`plan::Shard`]);
 //! [`merge`] joins the shards' journals into the files a one-machine run writes.
@@ -100,7 +100,7 @@ pub struct SweepOptions {
     pub config_path: PathBuf,
     /// `--set` overrides of the base config.
     pub sets: Vec<SetArg>,
-    /// `--out`: the sweep's folder [default: `<output.dir>/sweep`].
+    /// `--out`: the sweep's folder (default: `<output.dir>/sweep`).
     pub out: Option<PathBuf>,
     /// The varied keys.
     pub vary: Vec<Vary>,

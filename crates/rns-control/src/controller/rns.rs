@@ -163,10 +163,10 @@ impl RnsController {
 
     /// One control step at time `t`: updates `data` with the measured state (kinematics, dynamics,
     /// CoM, momentum), then runs the paper's equation groups in order, each its own function:
-    /// [`momentum_rate_references`] (8)(9), [`null_space_motion`] (11)(12),
-    /// [`acceleration_references`] (5), [`wrench_distribution`] (13)(14), then, with
-    /// `distribution = "qp"`, [`contact_distribution`] on the foot wrenches, and
-    /// [`joint_torques`] (15). Allocates nothing with the pseudo-inverse distribution.
+    /// `momentum_rate_references` (8)(9), `null_space_motion` (11)(12),
+    /// `acceleration_references` (5), `wrench_distribution` (13)(14), then, with
+    /// `distribution = "qp"`, `contact_distribution` on the foot wrenches, and
+    /// `joint_torques` (15). Allocates nothing with the pseudo-inverse distribution.
     pub fn step(
         &mut self,
         model: &Model,
@@ -541,7 +541,7 @@ fn build_contact_qp(
     ContactQp::new(s, polygons, &nominal)
 }
 
-/// `E` of eq. (13): the virtual linkage of Williams & Khatib (the paper's ref. [14]). Column k is a
+/// `E` of eq. (13): the virtual linkage of Williams & Khatib (the paper's ref. \[14\]). Column k is a
 /// unit tension between one pair of end links (RF–LF, RF–RH, RF–LH, LF–RH, LF–LH, RH–LH): force
 /// `+u` on the first and `−u` on the second along the line joining them, so the pair exerts no
 /// net force and no net moment on B (`P_f E = 0`), and `f_I` are the six pair tensions in N.

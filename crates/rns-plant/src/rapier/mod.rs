@@ -13,7 +13,7 @@
 //! - Both soles are welded to a fixed ground body at their t = 0 pose by impulse `FixedJoint`s
 //!   (a multibody cannot close a loop); this is the paper's Lagrange-multiplier foot constraint.
 //!   [`RapierPlant::foot_wrenches`] decodes the joint impulses into the ground's wrench on each sole.
-//! - Or, with [`FootModel::Contact`](super::FootModel::Contact), no welds: each sole is a 10 mm
+//! - Or, with [`FootModel::Contact`], no welds: each sole is a 10 mm
 //!   box collider (the prism of its support polygon) on its foot link, standing on a static floor
 //!   slab whose top face is the sole plane, with Coulomb friction μ (Rapier's multibody contacts
 //!   use a friction cone per contact point) and no restitution. [`RapierPlant::foot_wrenches`]
@@ -33,7 +33,7 @@
 //! after 0.1 mm, so a tipping sole's lever arms follow its corners. Substeps and PGS iterations
 //! are the scenario's; no contact skin; Rapier's 2 cm prediction distance.
 //! - Gravity along −z. Sleeping, self contacts and joint contacts are off.
-//! - The wall (see [`WallSettings`]): a kinematic cuboid whose face is at the hand's x at t = 0
+//! - The wall (see [`WallSettings`](crate::WallSettings)): a kinematic cuboid whose face is at the hand's x at t = 0
 //!   plus an offset, with either a virtual spring on the hand point or a real Rapier contact.
 //!
 //! # Rapier's root velocity and how it is mapped (measured from the 0.36.1 sources and tested)

@@ -37,7 +37,7 @@ impl Location {
     }
 
     /// The offending line with a caret under the error, indented for the terminal. A long line
-    /// is shown as a window of [`SNIPPET_CHARS`] characters around the error.
+    /// is shown as a window of `SNIPPET_CHARS` characters around the error.
     pub fn snippet(&self) -> String {
         let (text, col, width) = window(&self.line_text, self.col, self.width);
         let pad = " ".repeat(col.saturating_sub(1));
