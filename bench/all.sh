@@ -1,5 +1,5 @@
 #!/bin/bash
-# bench/all.sh: every benchmark row of the README's Performance table, in one run, one after the
+# bench/all.sh: every benchmark row of the table in docs/performance.md, in one run, one after the
 # other (run it on an otherwise idle machine). Criterion medians go to target/criterion; this
 # prints each benchmark's summary line. Takes about 15 minutes on the 2-core machine.
 #   bench/all.sh [--quick]   (--quick: 1 s warm-up, 5 s measurement per benchmark)

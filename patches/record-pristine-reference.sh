@@ -5,5 +5,5 @@
 # that crate computes. Rerun it only if that test's scene or assets/hoap2.urdf changes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-RECORD_RAPIER_PRISTINE_REFERENCE=1 patches/with-pristine-rapier.sh test -p rns-plant --test rapier_patch \
-  -- --exact patched_step_equals_the_published_crate --nocapture
+RECORD_RAPIER_PRISTINE_REFERENCE=1 patches/with-pristine-rapier.sh test -p rns-plant --test integration \
+  -- --exact rapier_patch::patched_step_equals_the_published_crate --nocapture

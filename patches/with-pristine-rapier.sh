@@ -18,7 +18,16 @@ if [ ! -f "$pristine/Cargo.toml" ]; then
   "$root/patches/apply.sh" --pristine "$pristine" >&2
 fi
 [ $# -gt 0 ] || { echo "usage: patches/with-pristine-rapier.sh CARGO_SUBCOMMAND [ARGS...]" >&2; exit 2; }
-# The sandbox's `pristine-rapier` feature leaves out what only the patched crate has.
+# The `pristine-rapier` feature leaves out what only the patched crate has: rns-plant's, which the
+# sandbox's forwards (and the sandbox's tests read); `-p rns-plant` alone takes rns-plant's.
 subcommand="$1"
 shift
-exec cargo --config "patch.crates-io.rapier3d-f64.path=\"$pristine\"" "$subcommand" --features sandbox/pristine-rapier "$@"
+feature="sandbox/pristine-rapier"
+previous=""
+for arg in "$@"; do
+  if [ "$arg" = "--package=rns-plant" ] || { [ "$arg" = "rns-plant" ] && { [ "$previous" = "-p" ] || [ "$previous" = "--package" ]; }; }; then
+    feature="rns-plant/pristine-rapier"
+  fi
+  previous="$arg"
+done
+exec cargo --config "patch.crates-io.rapier3d-f64.path=\"$pristine\"" "$subcommand" --features "$feature" "$@"

@@ -7,7 +7,7 @@
 //!
 //! What the two plants share and where they differ is in `crates/sandbox/src/plant/exact.rs`;
 //! docs/plants.md ("The exact plant") quotes the numbers this test prints
-//! (`cargo test -p sandbox --test cross_plant -- --nocapture`).
+//! (`cargo test -p sandbox --test workspace cross_plant -- --nocapture`).
 
 use nalgebra::Vector3;
 use rns_control::controller::MeasuredState;
@@ -293,7 +293,7 @@ fn the_remaining_difference_is_first_order_in_dt() {
         late[0], late[1]
     );
     // docs/plants.md quotes both: as shipped, and with Rapier's default semi-implicit Coriolis terms
-    // (`cargo test -p sandbox --features pristine-rapier --test cross_plant first_order`).
+    // (`cargo test -p sandbox --features pristine-rapier --test workspace cross_plant::first_order`).
     #[cfg(not(feature = "pristine-rapier"))]
     check_plants_page(&[("dt1_nm", late[0]), ("dt05_nm", late[1]), ("dt_ratio", ratio)]);
     #[cfg(feature = "pristine-rapier")]

@@ -65,7 +65,7 @@ fn qp_moving_the_wrenches_every_step_still_meets_the_outcome() {
     c.controller.qp.cop_margin = 0.028;
     let (s, dir) = run_to(&c, "qp_outcome_margin");
     assert_papers_outcome(&s);
-    // Measured 6830 solving steps and 3733 with the margin dropped (the README quotes them).
+    // Measured 6830 solving steps and 3733 with the margin dropped (docs/distribution.md quotes them).
     assert!((6700..=6960).contains(&s.qp_solved_steps), "the QP solved at {} steps", s.qp_solved_steps);
     assert!((3650..=3820).contains(&s.qp_relaxed_cop_margin_steps), "{s:?}");
     let relaxed = relaxed_column(&dir);

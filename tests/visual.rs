@@ -7,7 +7,7 @@
 //! sub-pixel differences (antialiasing, rounding of another GPU or driver) and fails on a 3°
 //! change of RARM1 or a 1 cm camera move — `perturbed_*` tests prove both against the golden.
 //!
-//! * **Regenerate the goldens**: `UPDATE_GOLDENS=1 cargo test -p sandbox --test visual`
+//! * **Regenerate the goldens**: `UPDATE_GOLDENS=1 cargo test -p sandbox --test workspace visual::`
 //!   (then look at the PNGs before committing them).
 //! * **On failure** `target/visual-failures/<name>_actual.png` and `<name>_diff.png` (red: bad
 //!   pixels, yellow: visible but tolerated) are written and their paths printed.
@@ -206,7 +206,7 @@ fn golden(name: &str) -> RgbaImage {
     match image::open(&p) {
         Ok(img) => img.to_rgba8(),
         Err(e) => panic!(
-            "golden {} cannot be read ({e}); create it with UPDATE_GOLDENS=1 cargo test -p sandbox --test visual",
+            "golden {} cannot be read ({e}); create it with UPDATE_GOLDENS=1 cargo test -p sandbox --test workspace visual::",
             p.display()
         ),
     }
@@ -401,7 +401,7 @@ fn instance_buffer_grows_only_when_needed() {
 
 /// Not a check: writes every case at 640×480 and at test size to
 /// `target/visual-preview/` for a human to look at
-/// (`cargo test -p sandbox --test visual -- --ignored preview`).
+/// (`cargo test -p sandbox --test workspace visual:: -- --ignored preview`).
 #[test]
 #[ignore]
 fn preview() {
@@ -472,12 +472,12 @@ fn closed_loop_frames_2_5_s_apart_fail_against_each_other() {
     }
 }
 
-/// Not a check: the antialiasing comparison of the README. Renders the shipped view of the
+/// Not a check: the antialiasing comparison of docs/rendering.md. Renders the shipped view of the
 /// closed-loop frame at t = 5 s at 640×480 with 4× MSAA (the old default), without
 /// antialiasing, and with the shipped settings, and tiles three crops of each, enlarged 3×
 /// (nearest neighbour, so the pixels are seen), into `target/visual-preview/aa_crops.png`;
 /// with `UPDATE_README_IMAGES=1` also into `docs/img/aa_crops.png`
-/// (`cargo test -p sandbox --test visual -- --ignored antialiasing_crops`).
+/// (`cargo test -p sandbox --test workspace visual:: -- --ignored antialiasing_crops`).
 #[test]
 #[ignore]
 fn antialiasing_crops() {
@@ -684,7 +684,7 @@ fn incremental_frames_are_full_redraws_bit_for_bit() {
     eprintln!("incremental frames redrew {:.0} % of the image on average, at most {:.0} %", 100.0 * mean, 100.0 * max);
     assert_eq!(redrawn[0], 1.0, "the first frame is drawn whole");
     assert!(max < 0.6, "a frame redrew {max} of the image");
-    // The README quotes the mean (32 %): a change that redraws more, or less, must update it.
+    // docs/rendering.md quotes the mean (32 %): a change that redraws more, or less, must update it.
     assert!(
         (0.29..0.35).contains(&mean),
         "the frames redrew {:.1} % of the image on average, not about 32 %",

@@ -1,4 +1,4 @@
-//! The contact margins the README quotes for the two distributions, on the exact model with
+//! The contact margins docs/distribution.md quotes for the two distributions, on the exact model with
 //! welded soles (`examples/distribution_margins.rs` prints the whole table): on the shipped
 //! scenario the paper's foot wrenches are feasible throughout, so the QP never solves; on the
 //! harder variant (CoM 40 mm, push 6 N) the paper's CoP leaves a sole and the QP keeps it on the

@@ -269,7 +269,7 @@ fn hoap2_structure_and_dof_order() {
         let f = m.frame(m.frame_id(ee).expect("end frame"));
         assert_eq!(m.bodies()[f.body.index()].name, ee.replace("EE", if ee.contains("LEG") { "6" } else { "4" }));
     }
-    // Reference end-frame offsets (README: RARMEE 0.1122, LARMEE 0.0876 along the forearm).
+    // Reference end-frame offsets (reference README: RARMEE 0.1122, LARMEE 0.0876 along the forearm).
     let rh = m.frame(m.frame_id("RARMEE").unwrap()).placement.translation.vector;
     let lh = m.frame(m.frame_id("LARMEE").unwrap()).placement.translation.vector;
     assert!((rh - Vector3::new(0.1122, 0.0, -0.0057)).norm() < 1e-12);

@@ -35,7 +35,7 @@
 //! current one).
 //!
 //! What differs from Rapier, on purpose or because Rapier is not exact (measured by
-//! `tests/cross_plant.rs`, numbers in the README, "The exact plant"):
+//! `tests/cross_plant.rs`, numbers in docs/plants.md, "The exact plant"):
 //! - **Exact weld rows**: Rapier's `solver_iterations` = 4 Gauss–Seidel sweeps over the 12
 //!   coupled rows, from zero impulse every step, do not converge. On the first step, when the
 //!   whole weight comes onto the welds, the soles sink 0.36 µm and the joints pick up up to
@@ -46,7 +46,7 @@
 //! - **Velocity-product terms**: unpatched Rapier integrates the Coriolis and gyroscopic terms
 //!   semi-implicitly (its free velocity solves with `M + h ∂(Cν)/∂ν`, falling back to explicit
 //!   when that injects energy); the patched Rapier the project ships integrates them explicitly
-//!   (`Multibody::set_implicit_coriolis(false)`, see the README's "Rapier patch"), like this
+//!   (`Multibody::set_implicit_coriolis(false)`, see patches/README.md), like this
 //!   plant, which takes `C(q, ν)` at the start of the step. With Rapier's sweeps converged that
 //!   was nearly all of the difference between the plants (8.7e-6 N·m of torque over 1–2 s of the
 //!   scenario semi-implicit, 3.1e-7 N·m explicit; `tests/cross_plant.rs`).

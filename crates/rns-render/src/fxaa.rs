@@ -12,7 +12,7 @@
 //!
 //! Why on the CPU: on a software rasteriser (llvmpipe) the same algorithm as a fragment shader
 //! costs 20 ms a frame at 640×480 (its SIMD blocks run the edge search as long as their slowest
-//! pixel, with gathers for every tap); this code costs about 3 ms (README, "Rendering costs").
+//! pixel, with gathers for every tap); this code costs about 3 ms (docs/rendering.md, "Rendering costs and the choice of defaults").
 //! On a real GPU it is still cheap beside the readback. Deterministic: same input, same output.
 //! In a frame sequence only the pixels near what changed are filtered again
 //! ([`Fxaa::apply_frame`], see `dirty.rs`).

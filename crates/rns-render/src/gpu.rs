@@ -26,7 +26,7 @@ const MIN_INSTANCE_CAPACITY: usize = 256;
 /// footprint (≤ 1), with the offset counted twice (receiver and sample); see `scene.wgsl`.
 const SHADOW_REACH_TEXELS: f32 = 12.0;
 
-/// Uniforms shared by every pass (layout mirrored by `Globals` in the WGSL files).
+/// Uniforms shared by every pass: the layout of `Globals` in `globals.wgsl` (checked by a test).
 #[repr(C)]
 #[derive(Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 struct Globals {
@@ -378,11 +378,11 @@ impl Renderer {
 
         let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(concat!(include_str!("globals.wgsl"), include_str!("scene.wgsl")).into()),
         });
         let shadow_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("shadow.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(concat!(include_str!("globals.wgsl"), include_str!("shadow.wgsl")).into()),
         });
         let main_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("main"),
@@ -1252,6 +1252,31 @@ mod tests {
     use super::*;
     use crate::{Arrow, FloorMarker, Instance, Polyline, Shape};
     use nalgebra::Isometry3;
+
+    /// `Globals` here and in `globals.wgsl` have the same members at the same offsets, and the
+    /// same size: the uniform buffer is this struct's bytes, read by the shaders as that one.
+    #[test]
+    fn globals_match_the_wgsl_struct() {
+        let module = naga::front::wgsl::parse_str(include_str!("globals.wgsl")).expect("globals.wgsl parses");
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).expect("layout");
+        let (handle, ty) =
+            module.types.iter().find(|(_, t)| t.name.as_deref() == Some("Globals")).expect("struct Globals");
+        let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("Globals is a struct") };
+        let wgsl: Vec<(&str, u32)> = members.iter().map(|m| (m.name.as_deref().unwrap_or(""), m.offset)).collect();
+        let rust = [
+            ("view_proj", std::mem::offset_of!(Globals, view_proj)),
+            ("inv_view_proj", std::mem::offset_of!(Globals, inv_view_proj)),
+            ("light_view_proj", std::mem::offset_of!(Globals, light_view_proj)),
+            ("eye", std::mem::offset_of!(Globals, eye)),
+            ("light_dir", std::mem::offset_of!(Globals, light_dir)),
+            ("floor", std::mem::offset_of!(Globals, floor)),
+        ];
+        let rust: Vec<(&str, u32)> = rust.iter().map(|&(n, o)| (n, o as u32)).collect();
+        assert_eq!(wgsl, rust, "members and offsets");
+        assert_eq!(*span as usize, std::mem::size_of::<Globals>(), "size");
+        assert_eq!(layouter[handle].size, *span);
+    }
 
     /// Three different frames: a box moving along y over a marker.
     fn scenes() -> Vec<Scene> {

@@ -11,7 +11,7 @@
 //! shadow mapping from the light (4-tap bilinear PCF), a sky gradient, and a floor with a
 //! subtle, filtered 10 cm checker that fades into the horizon. Antialiasing: the MSAA sample
 //! count asked for (1 or 4, never the adapter's maximum) and/or FXAA on the CPU over the frame
-//! read back ([`Fxaa`]; the shipped default is 1 sample + FXAA, see the README's cost table).
+//! read back ([`Fxaa`]; the shipped default is 1 sample + FXAA, see docs/rendering.md).
 //! Annotations (arrows, tubes, floor markers) are not shadowed and show through the solids that
 //! hide them, at [`scene::ANNOTATION_XRAY_OPACITY`].
 //!

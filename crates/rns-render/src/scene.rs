@@ -216,7 +216,7 @@ pub struct RenderSettings {
 
 impl Default for RenderSettings {
     /// 640×480, no MSAA + FXAA, 1024² shadow map (about 0.7 mm per texel over the robot and
-    /// the wall, finer than a pixel at this size). See the README's render cost table for why.
+    /// the wall, finer than a pixel at this size). See docs/rendering.md (rendering costs) for why.
     fn default() -> Self {
         RenderSettings { width: 640, height: 480, msaa: 1, fxaa: true, shadows: true, shadow_map_size: 1024 }
     }

@@ -1,17 +1,6 @@
 // Main pass: sky, floor and instanced meshes. Colours are linear; the target is sRGB.
+// Prefixed with globals.wgsl (the uniforms, `g`).
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    inv_view_proj: mat4x4<f32>,
-    light_view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    // xyz: unit vector towards the light; w: 1 if shadows are on.
-    light_dir: vec4<f32>,
-    // x: floor height, y: checker tile (m), z: shadow-map texel (uv), w: shadow-map texel (m).
-    floor: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> g: Globals;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 

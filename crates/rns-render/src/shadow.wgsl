@@ -1,15 +1,5 @@
 // Shadow pass: depth of the instanced meshes seen from the light (orthographic).
-
-struct Globals {
-    view_proj: mat4x4<f32>,
-    inv_view_proj: mat4x4<f32>,
-    light_view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light_dir: vec4<f32>,
-    floor: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> g: Globals;
+// Prefixed with globals.wgsl (the uniforms, `g`).
 
 struct MeshIn {
     @location(0) pos: vec3<f32>,

@@ -9,63 +9,24 @@
 //!
 //! `cargo bench -p sandbox --bench exact_step`
 
-use std::hint::black_box;
-use std::time::{Duration, Instant};
+#[allow(dead_code)] // each benchmark uses part of it
+mod support;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::Vector3;
-use rns_control::controller::MeasuredState;
-use sandbox::config::{load_config, Engine};
-use sandbox::scenario::{setup, Setup};
+use sandbox::config::Engine;
+use sandbox::scenario::setup;
+use support::{closed_loop_steps, plant_steps, shipped_config, standing, timed_in_chunks};
 
 fn bench(c: &mut Criterion) {
-    let mut config =
-        load_config(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")), &[])
-            .expect("shipped config loads");
+    let mut config = shipped_config();
     config.simulation.engine = Engine::Exact;
     let dt = config.simulation.dt;
-    let chunk_len = 2000u64;
-
     c.bench_function("exact_plant_step", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            let mut done = 0;
-            while done < iters {
-                let Setup { model, mut data, mut plant, mut controller, q, v, .. } = setup(&config).expect("setup");
-                let s = MeasuredState { q: &q, v: &v, hand_push_force: [Vector3::zeros(); 2] };
-                let tau = controller.step(&model, &mut data, 0.0, &s).expect("step").tau_ref.clone();
-                let chunk = (iters - done).min(chunk_len);
-                let start = Instant::now();
-                for _ in 0..chunk {
-                    plant.step(black_box(&tau)).expect("plant step");
-                }
-                total += start.elapsed();
-                done += chunk;
-            }
-            total
-        })
+        b.iter_custom(|iters| timed_in_chunks(iters, || standing(&config), |(s, tau), n| plant_steps(s, tau, n)))
     });
-
     c.bench_function("closed_loop_step_exact", |b| {
         b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            let mut done = 0;
-            while done < iters {
-                let Setup { model, mut data, mut plant, mut controller, mut q, mut v, .. } =
-                    setup(&config).expect("setup");
-                let chunk = (iters - done).min(chunk_len);
-                let start = Instant::now();
-                for k in 0..chunk {
-                    plant.state(&mut q, &mut v);
-                    let push = plant.hand_push_force();
-                    let s = MeasuredState { q: &q, v: &v, hand_push_force: [push, Vector3::zeros()] };
-                    let r = controller.step(&model, &mut data, k as f64 * dt, &s).expect("controller step");
-                    plant.step(black_box(&r.tau_ref)).expect("plant step");
-                }
-                total += start.elapsed();
-                done += chunk;
-            }
-            total
+            timed_in_chunks(iters, || setup(&config).expect("setup"), |s, n| closed_loop_steps(s, dt, 0, n))
         })
     });
 }

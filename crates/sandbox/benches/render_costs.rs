@@ -1,7 +1,7 @@
 //! What each render setting costs on this machine, and what it changes in the picture:
 //! `cargo bench -p sandbox --bench render_costs` (about a minute on 2 cores with llvmpipe).
 //!
-//! Prints three markdown tables (the README's "Rendering costs"):
+//! Prints three markdown tables (docs/rendering.md, "Rendering costs and the choice of defaults"):
 //! 1. antialiasing {1×, 2×, 4× MSAA, FXAA, 4× MSAA + FXAA} × shadows {on, off}, and the shadow-map
 //!    size: wall and CPU milliseconds per frame (render + read back, one frame at a time; CPU =
 //!    all threads of the process, llvmpipe's included), and the picture difference from a

@@ -11,7 +11,7 @@
 //! * a CSV row takes 2.3 kB (20 joints; 1201 rows of the shipped run are 2.7 MB);
 //! * a control step takes [`SECONDS_PER_STEP`] and a 640×480 frame with 4× MSAA
 //!   [`SECONDS_PER_FRAME_640X480`], scaled by the pixel count (halved without MSAA): the
-//!   README's release-build benchmarks on a 2-core machine without a GPU (a GPU renders far
+//!   release-build benchmarks of docs/performance.md on a 2-core machine without a GPU (a GPU renders far
 //!   faster).
 
 use std::path::Path;

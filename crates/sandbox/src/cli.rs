@@ -1,7 +1,7 @@
 //! The `sandbox` command line: one run, `--watch`, and `sweep`.
 //!
 //! Bad input (config, URDF, flags) is rejected before anything runs, with a message naming the
-//! file, line, column, key and what is allowed. Exit status (`--help`, README): 0 done, 1 the
+//! file, line, column, key and what is allowed. Exit status (`--help`, docs/outputs.md): 0 done, 1 the
 //! configuration or the run failed, 2 the command line is malformed, 130 a run stopped by Ctrl-C
 //! or SIGTERM ([`crate::interrupt`]). Nothing is printed with
 //! `println!`: see [`crate::console`].

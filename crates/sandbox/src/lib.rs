@@ -5,10 +5,11 @@
 //! report, the logs, plots and frames (drawn by `rns-render`), and the command line, watch mode
 //! and sweeps around them. Conventions: `docs/conventions.md`; the layers: `ARCHITECTURE.md`.
 //!
-//! Modules follow the data flow, each using only those above it in this list: [`config`] →
-//! [`preflight`] → [`perturb`] and [`feasibility`] → [`overlay`] → [`output`] and [`video`] →
-//! [`outdir`] → [`scenario`] (one run) → [`session`] → [`watch`], [`budget`] and [`sweep`] →
-//! [`cli`]. [`console`] and [`interrupt`] are leaves every layer may use.
+//! Modules follow the data flow in layers, each using only the layers before it
+//! (`tests/module_layers.rs` checks it): [`console`] and [`interrupt`] → [`config`] →
+//! [`preflight`], [`perturb`], [`feasibility`], [`overlay`], [`outdir`] and [`budget`] →
+//! [`output`] and [`video`] → [`scenario`] (one run) → [`session`] → [`watch`] and [`sweep`] →
+//! [`cli`].
 
 // Printing never panics: `println!`, `print!`, `eprintln!` and `eprint!` panic when the stream
 // is closed (`sandbox | head -1`), which would kill a run halfway. Inside this crate they are

@@ -260,7 +260,7 @@ fn write_manifest(dir: &Path, m: &Manifest) -> std::io::Result<()> {
     let body = toml::to_string(m).map_err(std::io::Error::other)?;
     let text = format!(
         "# sandbox's record of this output folder: what its last run found here (kept) and wrote.\n\
-         # The next run into this folder removes what the last one wrote. See README \"Output folders\".\n{body}"
+         # The next run into this folder removes what the last one wrote. See docs/outputs.md, \"Output folders\".\n{body}"
     );
     std::fs::write(dir.join(MANIFEST_FILE), text)
 }

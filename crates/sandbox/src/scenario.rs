@@ -872,7 +872,7 @@ pub fn run_with_sinks(config: &SandboxConfig, sinks: &mut [&mut dyn StepSink]) -
 }
 
 /// Body poses of the scenario at the given simulated times (the closed loop without rendering),
-/// for the visual regression tests and the contact sheet of the README.
+/// for the visual regression tests and the contact sheet of the docs.
 pub fn poses_at(config: &SandboxConfig, times: &[f64]) -> Result<Vec<FrameState>, RunError> {
     let mut setup = setup(config)?;
     let dt = config.simulation.dt;

@@ -192,28 +192,7 @@ pub fn probe_summary() -> RunSummary {
     let n = channels.len();
     let zeros = vec![0.0; n];
     let mut rec = crate::output::Recorder::new(channels, None, 1).expect("the HOAP-2 channels are valid");
-    let sample = crate::output::Sample {
-        t: 0.0,
-        hand_position: [0.0; 3],
-        hand_position_des: [0.0; 3],
-        hand_push_force: [0.0; 3],
-        hand_push_force_des: [0.0; 3],
-        hand_force_ref: [0.0; 3],
-        left_hand_position_error: [0.0; 3],
-        com: [0.0; 3],
-        com_des: [0.0; 3],
-        angular_momentum_com: [0.0; 3],
-        momentum_rate_ref: [0.0; 6],
-        joint_positions: &zeros,
-        joint_velocities: &zeros,
-        joint_torques: &zeros,
-        foot_wrench_right: [0.0; 6],
-        foot_wrench_left: [0.0; 6],
-        foot_drift: 0.0,
-        joint_limit_margin_violations: 0,
-        qp: Default::default(),
-        feasibility: Default::default(),
-    };
+    let sample = crate::output::Sample::zeros(0.0, &zeros);
     rec.push(&sample).expect("a valid sample");
     rec.summary(1.0).expect("one sample pushed")
 }

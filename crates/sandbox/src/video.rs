@@ -481,7 +481,7 @@ fn render_thread(
 }
 
 /// Writes a frame as an RGB PNG (the frames are opaque: no alpha channel, a quarter less to
-/// compress) with fast compression (fdeflate, Sub filter: README "Rendering costs"), to
+/// compress) with fast compression (fdeflate, Sub filter: docs/rendering.md), to
 /// `<path>.partial` first and renamed when complete, so a frame that exists is whole. Errors
 /// name the frame and give the OS error.
 pub fn write_frame_png(path: &Path, img: &RgbaImage) -> Result<(), String> {

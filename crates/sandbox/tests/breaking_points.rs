@@ -1,7 +1,7 @@
-//! The breaking points of the shipped gains quoted in the README ("Breaking points"): for each
+//! The breaking points of the shipped gains quoted in docs/perturbations.md ("Breaking points"): for each
 //! perturbation, the 12 s scenario just inside the bracket passes every Fig. 2 criterion and the
 //! one just outside fails, with the quoted values. Two runs per bracket, not a sweep: the sweeps
-//! that found them are the README's commands.
+//! that found them are the commands of that page.
 
 use std::path::{Path, PathBuf};
 

@@ -61,11 +61,11 @@ fn shipped_scenario_welded_is_feasible_unsaturated_and_its_minimum_normal_force_
     assert!((3.2..3.5).contains(&t_min), "min normal force at t = {t_min} s");
     assert!((s.min_foot_normal_force_n - 29.52).abs() < 0.01, "{}", s.min_foot_normal_force_n);
     assert_eq!(s.min_foot_normal_force_foot, "RLEGEE");
-    // README numbers: min CoP margin 11.2 mm (right sole, 5.27 s), max friction use 0.089.
+    // docs/feasibility.md: min CoP margin 11.2 mm (right sole, 5.27 s), max friction use 0.089.
     assert!((s.min_cop_margin_mm.unwrap() - 11.2).abs() < 0.05, "{:?}", s.min_cop_margin_mm);
     assert_eq!(s.min_cop_margin_foot, "RLEGEE");
     assert!((s.max_friction_ratio.unwrap() - 0.089).abs() < 0.001, "{:?}", s.max_friction_ratio);
-    // Settled: the welds' drift over the run is the motion's, 2.1e-4 mm (README's outcome table).
+    // Settled: the welds' drift over the run is the motion's, 2.1e-4 mm (the README's outcome table).
     assert!((s.max_foot_drift_mm - 2.1e-4).abs() < 0.2e-4, "{}", s.max_foot_drift_mm);
     assert!(dir.join("feasibility.png").is_file());
     // The CSV carries the report's columns.
@@ -91,7 +91,7 @@ fn contact_feet_meet_the_papers_outcome_and_the_soles_stay_put() {
     assert!(s.max_joint_speed_last_second_rad_s < 1e-2, "{}", s.max_joint_speed_last_second_rad_s);
     // Each sole moves < 0.5 mm over the run (measured 2.4 µm with the shipped contact settings).
     assert!(s.max_foot_drift_mm < 0.5, "{}", s.max_foot_drift_mm);
-    // README: 2.4 µm.
+    // docs/plants.md: 2.4 µm.
     assert!(s.max_foot_drift_mm < 0.003, "the shipped contact settings hold to µm: {}", s.max_foot_drift_mm);
     assert!(s.feasible, "{}", reasons(&s));
     // The contact forces, decoded point by point, equal the welds' reactions of the same motion:
@@ -114,7 +114,7 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
         s.infeasible_reasons.iter().find(|r| r.starts_with("CoP of sole RLEGEE leaves its polygon")).expect(&text);
     let left =
         s.infeasible_reasons.iter().find(|r| r.starts_with("CoP of sole LLEGEE leaves its polygon")).expect(&text);
-    // README: -9.45 mm (RLEGEE, 5.27 s), first outside at 3.34 s; LLEGEE -6.69 mm, from 3.58 s.
+    // docs/feasibility.md: -9.45 mm (RLEGEE, 5.27 s), first outside at 3.34 s; LLEGEE -6.69 mm, from 3.58 s.
     assert!((s.min_cop_margin_mm.unwrap() + 9.45).abs() < 0.05, "{:?}", s.min_cop_margin_mm);
     assert!(left.contains("margin -6.69 mm") && (first_time(left) - 3.58).abs() < 0.01, "{left}");
     assert_eq!(s.min_cop_margin_foot, "RLEGEE");
@@ -136,7 +136,7 @@ fn edge_scenario_is_flagged_when_welded_and_fails_as_predicted_on_a_floor() {
         Err(RunError::Diverged { t, quantity, kept }) => {
             assert!(quantity.contains("sole `RLEGEE` tilted") && quantity.contains("the foot tips"), "{quantity}");
             assert!(t > predicted && t < predicted + 0.5, "stopped at {t} s, predicted {predicted} s");
-            // README: 3.55 s.
+            // docs/feasibility.md: 3.55 s.
             assert!((t - 3.554).abs() < 0.01, "{t}");
             assert!(kept.contains("summary.json") && kept.contains("feasibility.png"), "{kept}");
         }
@@ -174,7 +174,7 @@ fn the_contact_qp_completes_the_edge_scenario_on_a_floor() {
     assert!(s.feasible, "{}", reasons(&s));
     let q = &c.controller.qp;
     // Every margin positive: the QP's 5 mm CoP margin is met to within 1.5 mm by the floor's
-    // contact forces (README: 3.61 mm), f_z far above f_min, friction use far below μ.
+    // contact forces (docs/distribution.md: 3.61 mm), f_z far above f_min, friction use far below μ.
     let m = s.min_cop_margin_mm.unwrap();
     assert!(m > 3.0 && m < q.cop_margin * 1e3, "min CoP margin {m} mm");
     assert!(s.min_foot_normal_force_n > 19.0, "{}", s.min_foot_normal_force_n);
@@ -182,7 +182,7 @@ fn the_contact_qp_completes_the_edge_scenario_on_a_floor() {
     assert!(s.max_foot_drift_mm < 0.01, "the soles moved {} mm", s.max_foot_drift_mm);
     assert_eq!(s.qp_relaxed_steps, 0);
     assert!(s.qp_solved_steps > 4000, "{}", s.qp_solved_steps);
-    // Tracked as with welded feet (README: 0.11 mm, the welded run's too).
+    // Tracked as with welded feet (docs/distribution.md: 0.11 mm, the welded run's too).
     assert!(s.final_hand_position_error_mm < 0.2 && s.final_com_error_mm < 0.01 && s.final_hand_force_error_n < 0.05);
     assert!(s.max_joint_speed_last_second_rad_s < 1e-2);
 
@@ -208,7 +208,7 @@ fn without_the_joint_damper_the_report_flags_torque_and_the_joint_limit() {
     let mut c = shipped();
     c.controller.k_d = 0.0;
     let dir = out_dir("kd0");
-    // How far the undamped null space drifts is chaotic (README "Actuator limits": a
+    // How far the undamped null space drifts is chaotic (docs/feasibility.md, "Actuator limits": a
     // rounding-level change to the controller turned a stop at LARM4's limit at t = 6.38 s into a
     // run to 12 s with LARM4 0.0195 rad beyond it, inside the 0.02 rad margin). Either ending is
     // accepted; what is checked is what comes before the chaotic part, and that a stop, if any,
@@ -231,7 +231,7 @@ fn without_the_joint_damper_the_report_flags_torque_and_the_joint_limit() {
     let range = s.infeasible_reasons.iter().find(|r| r.contains("leaves its range")).expect(&text);
     assert!(range.starts_with("joint LARM4 leaves its range"), "{range}");
     assert!(first_time(range) < t_end, "{range} (end at {t_end} s)");
-    // README: LARM4 over its 10 N·m from 4.53 s, more than ten times over it.
+    // docs/feasibility.md: LARM4 over its 10 N·m from 4.53 s, more than ten times over it.
     assert!(
         torque.starts_with("torque of joint LARM4 reaches ") && (first_time(torque) - 4.53).abs() < 0.01,
         "{torque}"

@@ -1,4 +1,4 @@
-//! The perturbation layer in the real closed loop (README "Perturbations"): off is bit-identical,
+//! The perturbation layer in the real closed loop (docs/perturbations.md): off is bit-identical,
 //! on is deterministic per seed and changes only what it should, delays shift by exactly k
 //! steps, the logs report the truth, and Rapier's joint friction follows the shared law.
 

@@ -1,4 +1,4 @@
-//! Sharded sweeps with real processes of the `sandbox` binary (README "Sharding"): four shards in
+//! Sharded sweeps with real processes of the `sandbox` binary (docs/sweeps.md, "Sharding"): four shards in
 //! parallel and a merge give the bytes of the one-machine sweep; a shard killed mid-run resumes
 //! without redoing its finished runs, and the merge refuses until it is complete; a killed whole
 //! sweep keeps its finished rows in sweep.csv and `--resume` completes it.

@@ -291,7 +291,7 @@ fn without_ffmpeg_auto_says_how_to_get_it_and_mp4_is_refused() {
 
 /// Not a check: writes the first, middle and last frames of `$PREVIEW_GIF` (default
 /// `out/preview.gif`) as PNG into `target/visual-preview/`, to look at
-/// (`cargo test -p sandbox --test frames_pipeline -- --ignored dump_preview_frames`).
+/// (`cargo test -p sandbox --test integration video_pipeline:: -- --ignored dump_preview_frames`).
 #[test]
 #[ignore]
 fn dump_preview_frames() {

@@ -23,7 +23,7 @@
 //! corner. The alternative `coefficient` model is `|n'_z| ≤ γ f'_z` about the sole origin. On
 //! the edge scenario with contact feet, that fixed limit (γ = 1 cm) let the QP ask a sole whose
 //! CoP sat 3 mm from its inner heel corner for a yaw moment it could not take: the sole pivoted
-//! about the corner and the run stopped (README "Foot force distribution").
+//! about the corner and the run stopped (docs/distribution.md).
 //! The weights are the same for the three axes, so the objective does not depend on the sole
 //! orientation: `w_f` (`force_weight`, 1/N²) and `w_m` (`moment_weight`, 1/(N·m)²; the default
 //! `1/(0.05 m)²` prices a moment like the force that makes it at 5 cm). The objective is strictly

@@ -1,6 +1,6 @@
 //! A global allocator that counts the allocations a thread makes while it is armed, for the
-//! allocation tests of every crate (the sandbox's and rns-plant's tests include this file by
-//! path). A test binary installs it once with
+//! allocation tests of rns-control and of the sandbox (whose tests include this file by path).
+//! A test binary installs it once with
 //! `#[global_allocator] static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;`.
 //! Counts are per thread, so the counting tests share their binary with tests running beside
 //! them on other threads.

@@ -167,7 +167,7 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         // Gyroscopic and Coriolis forces explicit, as in MuJoCo's Euler integrator (joint springs
         // and damping, none here, would stay implicit): Rapier's default semi-implicit treatment
         // costs a third of the step and changes this slow scenario by ~1e-3 of its final errors
-        // (README, "Rapier patch").
+        // (patches/README.md).
         #[cfg(not(feature = "pristine-rapier"))]
         mb.set_implicit_coriolis(false);
         mb.forward_kinematics(&bodies, true);

@@ -27,7 +27,7 @@
 //! static sink is `F / (r ω²)` and an overdamped spring creeps to it at `≈ ω / 2ζ`. Contacts
 //! touching a fixed body use `static_contact_softness`, set from `feet.contact_frequency` and
 //! `feet.contact_damping_ratio` (shipped 200 Hz, ζ = 1: critically damped, 0.8 ms, µm of sink;
-//! Rapier's 60 Hz, ζ = 10 creeps for 53 ms and lets the soles move 0.05 mm; README "Feet on the
+//! Rapier's 60 Hz, ζ = 10 creeps for 53 ms and lets the soles move 0.05 mm; docs/plants.md "Feet on the
 //! floor" has the measurements). Contact recycling (Rapier keeps a pair's points and world lever
 //! arms until the pair moved `normalized_contact_recycle_distance`, 5 cm by default) refreshes
 //! after 0.1 mm, so a tipping sole's lever arms follow its corners. Substeps and PGS iterations
@@ -53,7 +53,7 @@
 //! `dt`, `substeps` (Rapier's `num_solver_iterations`: the TGS-soft substeps) and
 //! `solver_iterations` (`num_internal_pgs_iterations` per substep) come from [`PlantSettings`].
 //!
-//! Rapier is the patched 0.36.1 of `vendor/rapier3d-f64` (README, "Rapier patch"): its
+//! Rapier is the patched 0.36.1 of `vendor/rapier3d-f64` (patches/README.md): its
 //! gyroscopic and Coriolis forces are explicit (`Multibody::set_implicit_coriolis(false)`), so one
 //! step integrates `M ν̇ = τ − C − G` by semi-implicit Euler, plus the constraint impulses.
 //!

@@ -4,6 +4,10 @@
 //! point into a virtual source (the file, then each `--set` argument), and the typed config is
 //! deserialised from that table. Every serde error therefore carries a span, which is mapped back
 //! to the file's line and column or to the `--set` argument that introduced the value.
+//!
+//! A key that neither the file nor a `--set` gives takes its value from the shipped
+//! `assets/sandbox.toml` (compiled in, [`SHIPPED_CONFIG`]): its entries are merged into the table
+//! before deserialising, so the shipped file is the one place where the defaults are written.
 
 use std::borrow::Cow;
 use std::ops::Range;
@@ -14,6 +18,12 @@ use toml::de::{DeArray, DeTable, DeValue};
 use toml::Spanned;
 
 use super::{did_you_mean, ConfigError, Location, SandboxConfig};
+
+/// The shipped `assets/sandbox.toml`, as compiled in: every key with its default value.
+pub const SHIPPED_CONFIG: &str = include_str!("../../../../assets/sandbox.toml");
+
+/// How the shipped file is named in the (never expected) error that points into it.
+const SHIPPED_ORIGIN: &str = "assets/sandbox.toml (the compiled-in defaults)";
 
 /// One `--set key.path=value` override, parsed.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -140,6 +150,8 @@ struct Sources<'a> {
     origin: &'a str,
     text: &'a str,
     sets: Vec<(usize, &'a SetArg)>,
+    /// Where the shipped defaults start in the virtual source (after the last `--set`).
+    shipped: usize,
 }
 
 impl<'a> Sources<'a> {
@@ -150,10 +162,14 @@ impl<'a> Sources<'a> {
             placed.push((offset, set));
             offset += set.raw.len() + 1;
         }
-        Self { origin, text, sets: placed }
+        Self { origin, text, sets: placed, shipped: offset }
     }
 
     fn locate(&self, span: Range<usize>) -> Location {
+        if span.start >= self.shipped {
+            let local = span.start - self.shipped..span.end.saturating_sub(self.shipped);
+            return Location::from_span(SHIPPED_ORIGIN, SHIPPED_CONFIG, local, false);
+        }
         for &(offset, set) in self.sets.iter().rev() {
             if span.start >= offset {
                 let local = span.start - offset..span.end.saturating_sub(offset);
@@ -252,8 +268,14 @@ fn parse_with_sets(
     for &(offset, set) in &sources.sets {
         apply_set(&mut root, set, offset, &sources)?;
     }
+    // Positions of what the user gave; the defaults merged next have none to report.
     let index = SpanIndex::build(&root);
-    let total = sources.sets.last().map_or(text.len() + 1, |(o, s)| o + s.raw.len());
+    let shipped = match DeTable::parse(SHIPPED_CONFIG) {
+        Ok(t) => t,
+        Err(e) => return Err(syntax(sources.locate(sources.shipped..sources.shipped), e.message().to_string())),
+    };
+    merge_defaults(&mut root, shift_table(shipped.into_inner(), sources.shipped));
+    let total = sources.shipped + SHIPPED_CONFIG.len();
     let de = toml::de::Deserializer::from(Spanned::new(0..total, root));
     let mut config = SandboxConfig::deserialize(de).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
@@ -368,6 +390,33 @@ fn shift<'a>(v: Spanned<DeValue<'a>>, offset: usize) -> Spanned<DeValue<'a>> {
         scalar => scalar,
     };
     Spanned::new(span, value)
+}
+
+/// `table` with every span moved by `offset` (into the virtual source).
+fn shift_table(table: DeTable<'_>, offset: usize) -> DeTable<'_> {
+    let len = 0..0;
+    match shift(Spanned::new(len, DeValue::Table(table)), offset).into_inner() {
+        DeValue::Table(t) => t,
+        _ => unreachable!("a table stays a table"),
+    }
+}
+
+/// Adds to `into` every entry of `defaults` it lacks; tables present in both are merged the same
+/// way, any other value the user gave (an array, a number) replaces the default whole.
+fn merge_defaults<'a>(into: &mut DeTable<'a>, defaults: DeTable<'a>) {
+    for (key, value) in defaults {
+        match into.get_mut(key.get_ref().as_ref()) {
+            None => {
+                into.insert(key, value);
+            }
+            Some(given) => {
+                if let (DeValue::Table(given), DeValue::Table(_)) = (given.get_mut(), value.get_ref()) {
+                    let DeValue::Table(default) = value.into_inner() else { unreachable!("matched above") };
+                    merge_defaults(given, default);
+                }
+            }
+        }
+    }
 }
 
 /// The backtick-quoted words of a serde message, in order.

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use error::{ConfigError, Location};
-pub use load::{load_config, load_config_checked, load_config_str, parse_set_arg, ModelCheck, SetArg};
+pub use load::{load_config, load_config_checked, load_config_str, parse_set_arg, ModelCheck, SetArg, SHIPPED_CONFIG};
 pub use perturbation::{FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED};
 pub use suggest::{did_you_mean, edit_distance};
 pub use units::key_unit;
@@ -43,9 +43,11 @@ pub fn shipped_urdf() -> PathBuf {
     }
 }
 
-/// The whole configuration of one sandbox run.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// The whole configuration of one sandbox run. A key a config file leaves out takes the shipped
+/// `assets/sandbox.toml`'s value ([`SHIPPED_CONFIG`], merged in by the loader), so that file is
+/// where every default is written, and [`SandboxConfig::default`] is that file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SandboxConfig {
     /// The robot model and its initial posture.
     pub robot: RobotConfig,
@@ -71,7 +73,7 @@ pub struct SandboxConfig {
 
 /// `[robot]`: the model file, the rotor-inertia scale and the initial posture.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct RobotConfig {
     /// The URDF file. A relative path is resolved against the folder of the config file when the
     /// config is loaded (so the shipped `hoap2.urdf` sits next to `assets/sandbox.toml`).
@@ -90,7 +92,7 @@ pub struct RobotConfig {
 
 /// `[robot.initial_posture]`: joint angles at t = 0, rad, in the URDF joint order of each limb.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct InitialPosture {
     /// RLEG1..6, rad.
     pub right_leg: [f64; 6],
@@ -113,20 +115,19 @@ pub enum WallModel {
 }
 
 /// Which plant simulates the robot (`simulation.engine`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Engine {
-    /// One Rapier multibody, soles welded by impulse joints (`plant::RapierPlant`).
-    #[default]
+    /// One Rapier multibody, soles welded by impulse joints (`rns_plant::RapierPlant`).
     Rapier,
-    /// `rns-control`'s own dynamics with ideal welds, no physics engine (`plant::ExactPlant`):
+    /// `rns-control`'s own dynamics with ideal welds, no physics engine (`rns_plant::ExactPlant`):
     /// fast, for sweeps and Monte Carlo; welded feet and the spring wall only.
     Exact,
 }
 
 /// `[wall]`: the wall plane `x = x_hand(0) + offset` in front of the robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct WallConfig {
     /// Wall face position beyond the right hand's x at t = 0, m (0 = touching).
     pub offset: f64,
@@ -144,7 +145,7 @@ pub struct WallConfig {
 
 /// `[simulation]`: time stepping and the plant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct SimulationConfig {
     /// Control and physics step, s.
     pub dt: f64,
@@ -191,7 +192,7 @@ pub enum FeetModel {
 
 /// `[feet]`: how the soles meet the ground.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct FeetConfig {
     /// Welded or standing on the floor.
     pub model: FeetModel,
@@ -211,7 +212,7 @@ pub struct FeetConfig {
 
 /// `[feasibility]`: the thresholds of the feasibility report.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct FeasibilityConfig {
     /// An infeasible run exits with status 1 (also `--strict`).
     pub strict: bool,
@@ -223,29 +224,9 @@ pub struct FeasibilityConfig {
     pub torsional_friction: bool,
 }
 
-impl Default for FeetConfig {
-    fn default() -> Self {
-        Self {
-            model: FeetModel::Welded,
-            friction: 0.5,
-            right_sole: Vec::new(),
-            left_sole: Vec::new(),
-            tilt_limit: 0.02,
-            contact_frequency: 200.0,
-            contact_damping_ratio: 1.0,
-        }
-    }
-}
-
-impl Default for FeasibilityConfig {
-    fn default() -> Self {
-        Self { strict: false, cop_margin: 0.0, min_normal_force: 0.0, torsional_friction: true }
-    }
-}
-
 /// `[output]`: which files a run writes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct OutputConfig {
     /// Output folder, relative to the current directory.
     pub dir: PathBuf,
@@ -290,7 +271,7 @@ pub enum VideoMode {
 
 /// `[render]`: headless wgpu rendering.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct RenderConfig {
     /// Frame width, px.
     pub width: u32,
@@ -315,7 +296,7 @@ pub struct RenderConfig {
 
 /// `[render.camera]`: a perspective camera looking at `target`, z up.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct CameraConfig {
     /// Eye position, world frame, m.
     pub eye: [f64; 3],
@@ -323,31 +304,6 @@ pub struct CameraConfig {
     pub target: [f64; 3],
     /// Vertical field of view, degrees.
     pub fov_deg: f64,
-}
-
-impl Default for RobotConfig {
-    fn default() -> Self {
-        Self {
-            urdf: PathBuf::from("hoap2.urdf"),
-            armature_scale: 1.0,
-            initial_posture: InitialPosture::default(),
-            effort_limits: BTreeMap::new(),
-            velocity_limits: BTreeMap::new(),
-        }
-    }
-}
-
-impl Default for InitialPosture {
-    /// The laboratory's standing posture (reference README) with the right arm raised in front.
-    fn default() -> Self {
-        let leg = [0.0, 0.0, -0.523599, 1.047198, -0.523599, 0.0];
-        Self {
-            right_leg: leg,
-            left_leg: leg,
-            right_arm: [0.6, 0.15, 0.0, -1.2],
-            left_arm: [1.745329, 0.0, 0.0, -0.523599],
-        }
-    }
 }
 
 impl InitialPosture {
@@ -372,65 +328,16 @@ impl InitialPosture {
     }
 }
 
-impl Default for WallConfig {
+impl Default for SandboxConfig {
+    /// The shipped `assets/sandbox.toml` (as compiled in), its `robot.urdf` as written there.
     fn default() -> Self {
-        Self {
-            offset: 0.0,
-            stiffness: 1000.0,
-            damping: 5.0,
-            model: WallModel::Spring,
-            thickness: 0.02,
-            size: [0.4, 0.4],
-        }
-    }
-}
-
-impl Default for SimulationConfig {
-    fn default() -> Self {
-        Self {
-            dt: 0.001,
-            duration: 12.0,
-            substeps: 1,
-            solver_iterations: 4,
-            gravity: 9.81,
-            foot_drift_limit: 0.005,
-            joint_limit_margin: 0.02,
-            torque_limits: TorqueLimits::Monitor,
-            settle_time: 0.05,
-            engine: Engine::Rapier,
-        }
-    }
-}
-
-impl Default for OutputConfig {
-    fn default() -> Self {
-        Self {
-            dir: PathBuf::from("out"),
-            csv: true,
-            summary: true,
-            plot: true,
-            frames: true,
-            log_every: 10,
-            rerun: String::new(),
-            preview: true,
-            video: VideoMode::Auto,
-        }
-    }
-}
-
-impl Default for RenderConfig {
-    fn default() -> Self {
-        Self {
-            width: 640,
-            height: 480,
-            fps: 30,
-            msaa: 1,
-            fxaa: true,
-            shadows: true,
-            shadow_map_size: 1024,
-            contact_sheet_times: vec![0.0, 1.5, 3.0, 4.5, 6.0, 7.5, 9.0, 10.5, 12.0],
-            camera: CameraConfig::default(),
-        }
+        static SHIPPED: std::sync::OnceLock<SandboxConfig> = std::sync::OnceLock::new();
+        SHIPPED
+            .get_or_init(|| {
+                load_config_str(SHIPPED_CONFIG, "assets/sandbox.toml", &[])
+                    .unwrap_or_else(|e| panic!("the shipped assets/sandbox.toml is a valid config: {e}"))
+            })
+            .clone()
     }
 }
 
@@ -453,13 +360,6 @@ impl RenderConfig {
             fov_y_deg: c.fov_deg as f32,
         };
         (settings, camera)
-    }
-}
-
-impl Default for CameraConfig {
-    fn default() -> Self {
-        use rns_render::scene::{DEFAULT_EYE, DEFAULT_FOV_DEG, DEFAULT_TARGET};
-        Self { eye: DEFAULT_EYE, target: DEFAULT_TARGET, fov_deg: DEFAULT_FOV_DEG }
     }
 }
 
@@ -496,11 +396,52 @@ mod tests {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/sandbox.toml")
     }
 
+    /// Every key the config has is written in the shipped file (which is where its default
+    /// lives): the serialised default config names no key the file lacks.
     #[test]
-    fn shipped_file_equals_the_defaults() {
-        let text = std::fs::read_to_string(shipped()).unwrap();
-        let from_file = load_config_str(&text, "assets/sandbox.toml", &[]).unwrap();
-        assert_eq!(from_file, SandboxConfig::default(), "assets/sandbox.toml and Default must agree");
+    fn the_shipped_file_writes_every_key() {
+        fn keys(prefix: &str, value: &toml::Value, out: &mut Vec<String>) {
+            if let toml::Value::Table(t) = value {
+                for (k, v) in t {
+                    let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                    out.push(path.clone());
+                    keys(&path, v, out);
+                }
+            }
+        }
+        let mut written = Vec::new();
+        keys("", &toml::Value::Table(SHIPPED_CONFIG.parse().unwrap()), &mut written);
+        let mut all = Vec::new();
+        keys("", &toml::Value::try_from(SandboxConfig::default()).unwrap(), &mut all);
+        let missing: Vec<&String> = all.iter().filter(|k| !written.contains(k)).collect();
+        assert!(missing.is_empty(), "assets/sandbox.toml does not write {missing:?}");
+        assert!(all.len() > 100, "{} keys", all.len());
+    }
+
+    /// A file gives what it names; everything else is the shipped default, and a table or an
+    /// array the file gives replaces the default whole (a map of joint limits is the file's own).
+    #[test]
+    fn a_file_overrides_only_what_it_names() {
+        let d = SandboxConfig::default();
+        assert_eq!(load_config_str("", "<empty>", &[]).unwrap(), d);
+        let c = load_config_str(
+            "[wall]\nstiffness = 2000.0\n[robot.effort_limits]\nRLEG4 = 12.0\n\
+             [task.com]\ny = [{ start = 0.0, end = 1.0, to = 0.01 }]\n",
+            "<text>",
+            &[],
+        )
+        .unwrap();
+        let mut expected = d.clone();
+        expected.wall.stiffness = 2000.0;
+        expected.robot.effort_limits.insert("RLEG4".to_string(), 12.0);
+        expected.task.com.y = c.task.com.y.clone();
+        assert_eq!(c, expected);
+        assert_eq!(c.task.com.y.len(), 1, "the array replaces the shipped one");
+        assert_ne!(d.task.com.y, c.task.com.y);
+        // The defaults are the shipped file's values, not a second copy in code.
+        assert_eq!(d.wall.stiffness, 1000.0);
+        assert_eq!(d.render.width, 640);
+        assert!(d.robot.effort_limits.is_empty());
     }
 
     #[test]
@@ -523,7 +464,7 @@ mod tests {
 
     #[test]
     fn posture_order_is_urdf_order() {
-        let q = InitialPosture::default().joint_angles();
+        let q = SandboxConfig::default().robot.initial_posture.joint_angles();
         assert_eq!(q[3], 1.047198, "RLEG4 knee");
         assert_eq!(q[9], 1.047198, "LLEG4 knee");
         assert_eq!(q[12], 0.6, "RARM1");

@@ -143,6 +143,36 @@ pub struct Sample<'a> {
     pub qp: rns_control::controller::QpStepReport,
 }
 
+impl<'a> Sample<'a> {
+    /// A sample at time `t` with every quantity zero and `joints` (zeros, one per joint, or
+    /// empty) as the joint positions, velocities and torques: a placeholder to overwrite, or the
+    /// probe of what a summary looks like.
+    pub fn zeros(t: f64, joints: &'a [f64]) -> Sample<'a> {
+        Sample {
+            t,
+            hand_position: [0.0; 3],
+            hand_position_des: [0.0; 3],
+            hand_push_force: [0.0; 3],
+            hand_push_force_des: [0.0; 3],
+            hand_force_ref: [0.0; 3],
+            left_hand_position_error: [0.0; 3],
+            com: [0.0; 3],
+            com_des: [0.0; 3],
+            angular_momentum_com: [0.0; 3],
+            momentum_rate_ref: [0.0; 6],
+            joint_positions: joints,
+            joint_velocities: joints,
+            joint_torques: joints,
+            foot_wrench_right: [0.0; 6],
+            foot_wrench_left: [0.0; 6],
+            foot_drift: 0.0,
+            joint_limit_margin_violations: 0,
+            feasibility: crate::feasibility::FeasibilityRow::default(),
+            qp: Default::default(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

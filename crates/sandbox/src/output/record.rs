@@ -135,33 +135,7 @@ struct LastSample {
 
 impl LastSample {
     fn new(n: usize) -> Self {
-        Self {
-            scalars: Sample {
-                t: f64::NAN,
-                hand_position: [0.0; 3],
-                hand_position_des: [0.0; 3],
-                hand_push_force: [0.0; 3],
-                hand_push_force_des: [0.0; 3],
-                hand_force_ref: [0.0; 3],
-                left_hand_position_error: [0.0; 3],
-                com: [0.0; 3],
-                com_des: [0.0; 3],
-                angular_momentum_com: [0.0; 3],
-                momentum_rate_ref: [0.0; 6],
-                joint_positions: &[],
-                joint_velocities: &[],
-                joint_torques: &[],
-                foot_wrench_right: [0.0; 6],
-                foot_wrench_left: [0.0; 6],
-                foot_drift: 0.0,
-                joint_limit_margin_violations: 0,
-                feasibility: crate::feasibility::FeasibilityRow::default(),
-                qp: Default::default(),
-            },
-            q: vec![0.0; n],
-            dq: vec![0.0; n],
-            tau: vec![0.0; n],
-        }
+        Self { scalars: Sample::zeros(f64::NAN, &[]), q: vec![0.0; n], dq: vec![0.0; n], tau: vec![0.0; n] }
     }
 
     fn set(&mut self, s: &Sample) {

@@ -123,7 +123,7 @@ pub struct RunSummary {
     /// Time of the first sample that held a non-finite number, s.
     pub first_non_finite_t_s: Option<f64>,
 
-    // The feasibility report (README "Feasibility report"; `crate::feasibility`), filled by the
+    // The feasibility report (docs/feasibility.md; `crate::feasibility`), filled by the
     // runner with [`RunSummary::set_feasibility`]; `null` (None) where not evaluated or
     // undefined. `min_foot_normal_force_n` above is its normal-force minimum.
     /// Smallest signed distance of either sole's CoP to its polygon's edges (positive inside), mm.

@@ -1,5 +1,5 @@
 //! The perturbation layer: a sensor/actuator model between the plant and the controller
-//! (`[perturbation]`, README "Perturbations").
+//! (`[perturbation]`, docs/perturbations.md).
 //!
 //! ```text
 //!  plant ──state──▶ Sensor (noise, quantisation, force low-pass, k-step delay) ──▶ controller

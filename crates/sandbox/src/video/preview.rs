@@ -2,7 +2,7 @@
 //!
 //! GIF because it is the one animated format that every browser, chat client, README renderer
 //! and image viewer plays without a plug-in or a system package (APNG and WebP animations do
-//! not play in several chat clients and desktop viewers; see the README for the measured
+//! not play in several chat clients and desktop viewers; see docs/rendering.md for the measured
 //! comparison). Its limits are handled so that the preview stays faithful and small:
 //!
 //! * **Size and rate**: frames are box-filtered down by an integer factor to at most 400 px wide

@@ -1,0 +1,66 @@
+//! What the plant benchmarks share (`plant_step`, `feet`, `exact_step`): the shipped config, a
+//! standing robot, the bare plant step and the closed-loop step, and timing them in chunks that
+//! each restart from the initial posture outside the timed region.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use nalgebra::{DVector, Vector3};
+use rns_control::controller::MeasuredState;
+use sandbox::config::{load_config, SandboxConfig};
+use sandbox::scenario::{setup, Setup};
+
+/// Steps timed from one fresh start: long enough that the setup between chunks does not matter,
+/// short enough that the scenario stays in its first seconds.
+pub const CHUNK: u64 = 2000;
+
+/// The shipped `assets/sandbox.toml`.
+pub fn shipped_config() -> SandboxConfig {
+    load_config(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")), &[])
+        .expect("shipped config loads")
+}
+
+/// A fresh (settled) scenario and the controller's static holding torque of t = 0.
+pub fn standing(config: &SandboxConfig) -> (Setup, DVector<f64>) {
+    let mut s = setup(config).expect("setup");
+    let m = MeasuredState { q: &s.q, v: &s.v, hand_push_force: [Vector3::zeros(); 2] };
+    let tau = s.controller.step(&s.model, &mut s.data, 0.0, &m).expect("step").tau_ref.clone();
+    (s, tau)
+}
+
+/// `steps` bare plant steps under a constant torque.
+#[inline(never)]
+pub fn plant_steps(s: &mut Setup, tau: &DVector<f64>, steps: u64) {
+    for _ in 0..steps {
+        s.plant.step(black_box(tau)).expect("plant step");
+    }
+}
+
+/// `steps` closed-loop steps (state read-back, controller, plant step) from step `k0` on.
+#[inline(never)]
+pub fn closed_loop_steps(s: &mut Setup, dt: f64, k0: u64, steps: u64) {
+    let Setup { model, data, plant, controller, q, v, .. } = s;
+    for k in k0..k0 + steps {
+        plant.state(q, v);
+        let push = plant.hand_push_force();
+        let m = MeasuredState { q, v, hand_push_force: [push, Vector3::zeros()] };
+        let r = controller.step(model, data, k as f64 * dt, &m).expect("controller step");
+        plant.step(black_box(&r.tau_ref)).expect("plant step");
+    }
+}
+
+/// The time of `iters` steps for criterion's `iter_custom`: in chunks of at most [`CHUNK`], each
+/// from a fresh `start()` (not timed), `run(state, n)` doing the `n` timed steps.
+pub fn timed_in_chunks<S>(iters: u64, mut start: impl FnMut() -> S, mut run: impl FnMut(&mut S, u64)) -> Duration {
+    let mut total = Duration::ZERO;
+    let mut done = 0;
+    while done < iters {
+        let mut state = start();
+        let chunk = (iters - done).min(CHUNK);
+        let t0 = Instant::now();
+        run(&mut state, chunk);
+        total += t0.elapsed();
+        done += chunk;
+    }
+    total
+}
