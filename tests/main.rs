@@ -5,6 +5,7 @@
 
 mod docs_pages;
 
+mod config_reference;
 mod crate_layers;
 mod cross_plant;
 mod divergence;

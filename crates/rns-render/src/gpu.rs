@@ -26,7 +26,7 @@ const MIN_INSTANCE_CAPACITY: usize = 256;
 /// footprint (≤ 1), with the offset counted twice (receiver and sample); see `scene.wgsl`.
 const SHADOW_REACH_TEXELS: f32 = 12.0;
 
-/// Uniforms shared by every pass: the layout of `Globals` in `globals.wgsl` (checked by a test).
+/// Uniforms shared by every pass: the layout of `Globals` in `common.wgsl` (checked by a test).
 #[repr(C)]
 #[derive(Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 struct Globals {
@@ -378,11 +378,11 @@ impl Renderer {
 
         let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(concat!(include_str!("globals.wgsl"), include_str!("scene.wgsl")).into()),
+            source: wgpu::ShaderSource::Wgsl(concat!(include_str!("common.wgsl"), include_str!("scene.wgsl")).into()),
         });
         let shadow_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(concat!(include_str!("globals.wgsl"), include_str!("shadow.wgsl")).into()),
+            source: wgpu::ShaderSource::Wgsl(concat!(include_str!("common.wgsl"), include_str!("shadow.wgsl")).into()),
         });
         let main_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("main"),
@@ -1253,11 +1253,11 @@ mod tests {
     use crate::{Arrow, FloorMarker, Instance, Polyline, Shape};
     use nalgebra::Isometry3;
 
-    /// `Globals` here and in `globals.wgsl` have the same members at the same offsets, and the
+    /// `Globals` here and in `common.wgsl` have the same members at the same offsets, and the
     /// same size: the uniform buffer is this struct's bytes, read by the shaders as that one.
     #[test]
     fn globals_match_the_wgsl_struct() {
-        let module = naga::front::wgsl::parse_str(include_str!("globals.wgsl")).expect("globals.wgsl parses");
+        let module = naga::front::wgsl::parse_str(include_str!("common.wgsl")).expect("common.wgsl parses");
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).expect("layout");
         let (handle, ty) =

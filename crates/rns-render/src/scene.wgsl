@@ -1,5 +1,5 @@
 // Main pass: sky, floor and instanced meshes. Colours are linear; the target is sRGB.
-// Prefixed with globals.wgsl (the uniforms, `g`).
+// Prefixed with common.wgsl (the uniforms `g`, the instanced vertex `MeshIn`).
 
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
@@ -167,17 +167,7 @@ fn fs_floor(in: FloorOut) -> @location(0) vec4<f32> {
     return vec4<f32>(col, 1.0);
 }
 
-// ---------------------------------------------------------------- instanced meshes
-
-struct MeshIn {
-    @location(0) pos: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) m0: vec4<f32>,
-    @location(3) m1: vec4<f32>,
-    @location(4) m2: vec4<f32>,
-    @location(5) m3: vec4<f32>,
-    @location(6) color: vec4<f32>,
-};
+// ---------------------------------------------------------------- instanced meshes (`MeshIn`: common.wgsl)
 
 struct MeshOut {
     @builtin(position) clip: vec4<f32>,

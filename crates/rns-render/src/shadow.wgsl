@@ -1,15 +1,5 @@
 // Shadow pass: depth of the instanced meshes seen from the light (orthographic).
-// Prefixed with globals.wgsl (the uniforms, `g`).
-
-struct MeshIn {
-    @location(0) pos: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) m0: vec4<f32>,
-    @location(3) m1: vec4<f32>,
-    @location(4) m2: vec4<f32>,
-    @location(5) m3: vec4<f32>,
-    @location(6) color: vec4<f32>,
-};
+// Prefixed with common.wgsl (the uniforms `g`, the instanced vertex `MeshIn`).
 
 @vertex
 fn vs_shadow(in: MeshIn) -> @builtin(position) vec4<f32> {

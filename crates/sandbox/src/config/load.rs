@@ -274,7 +274,7 @@ fn parse_with_sets(
         Ok(t) => t,
         Err(e) => return Err(syntax(sources.locate(sources.shipped..sources.shipped), e.message().to_string())),
     };
-    merge_defaults(&mut root, shift_table(shipped.into_inner(), sources.shipped));
+    merge_defaults(&mut root, shift_table(shipped.into_inner(), sources.shipped), "");
     let total = sources.shipped + SHIPPED_CONFIG.len();
     let de = toml::de::Deserializer::from(Spanned::new(0..total, root));
     let mut config = SandboxConfig::deserialize(de).map_err(|e| {
@@ -401,18 +401,27 @@ fn shift_table(table: DeTable<'_>, offset: usize) -> DeTable<'_> {
     }
 }
 
-/// Adds to `into` every entry of `defaults` it lacks; tables present in both are merged the same
-/// way, any other value the user gave (an array, a number) replaces the default whole.
-fn merge_defaults<'a>(into: &mut DeTable<'a>, defaults: DeTable<'a>) {
+/// Tables that are one value, maps by joint name: a file that gives one replaces the shipped one
+/// whole instead of adding to it.
+const WHOLE_TABLES: &[&str] = &["robot.effort_limits", "robot.velocity_limits"];
+
+/// Adds to `into` (at the dotted path `prefix`) every entry of `defaults` it lacks; tables present
+/// in both are merged the same way, except [`WHOLE_TABLES`]; any other value the user gave (an
+/// array, a number) replaces the default whole.
+fn merge_defaults<'a>(into: &mut DeTable<'a>, defaults: DeTable<'a>, prefix: &str) {
     for (key, value) in defaults {
+        let path = if prefix.is_empty() { key.get_ref().to_string() } else { format!("{prefix}.{}", key.get_ref()) };
         match into.get_mut(key.get_ref().as_ref()) {
             None => {
                 into.insert(key, value);
             }
             Some(given) => {
                 if let (DeValue::Table(given), DeValue::Table(_)) = (given.get_mut(), value.get_ref()) {
+                    if WHOLE_TABLES.contains(&path.as_str()) {
+                        continue;
+                    }
                     let DeValue::Table(default) = value.into_inner() else { unreachable!("matched above") };
-                    merge_defaults(given, default);
+                    merge_defaults(given, default, &path);
                 }
             }
         }
@@ -535,6 +544,31 @@ fn list(words: &[&str]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn defaults_fill_what_is_missing_at_any_depth_and_whole_tables_stay_whole() {
+        let parse = |text: &'static str| DeTable::parse(text).unwrap().into_inner();
+        let mut user = parse("[a]\nx = 1\n[robot.effort_limits]\nRLEG4 = 2.0\n");
+        let defaults = parse("[a]\nx = 5\ny = [1, 2]\n[a.b]\nz = 3\n[robot.effort_limits]\nLLEG4 = 9.0\n[c]\nw = 4\n");
+        merge_defaults(&mut user, defaults, "");
+        let get = |t: &DeTable<'_>, path: &str| -> String {
+            let mut table = t;
+            let keys: Vec<&str> = path.split('.').collect();
+            for k in &keys[..keys.len() - 1] {
+                let DeValue::Table(next) = table.get(*k).unwrap_or_else(|| panic!("{path}")).get_ref() else {
+                    panic!("{path}")
+                };
+                table = next;
+            }
+            table.get(*keys.last().unwrap()).map_or("missing".to_string(), |v| format!("{:?}", v.get_ref()))
+        };
+        assert!(get(&user, "a.x").contains('1') && !get(&user, "a.x").contains('5'), "the file's value stays");
+        assert_ne!(get(&user, "a.y"), "missing");
+        assert_ne!(get(&user, "a.b.z"), "missing");
+        assert_ne!(get(&user, "c.w"), "missing");
+        assert_ne!(get(&user, "robot.effort_limits.RLEG4"), "missing");
+        assert_eq!(get(&user, "robot.effort_limits.LLEG4"), "missing", "a joint map is replaced whole");
+    }
 
     fn sets(args: &[&str]) -> Vec<SetArg> {
         args.iter().map(|a| parse_set_arg(a).unwrap()).collect()

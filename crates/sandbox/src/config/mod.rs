@@ -1,8 +1,9 @@
 //! The sandbox configuration: one TOML file, typed, with the shipped values as defaults.
 //!
 //! Every section rejects unknown keys (with a did-you-mean hint) and every missing key takes the
-//! shipped default, so a config file only needs the keys it changes. The shipped, commented file
-//! is `assets/sandbox.toml`; [`SandboxConfig::default`] holds the same values.
+//! shipped default, so a config file only needs the keys it changes. The defaults are written
+//! once, in the shipped, commented `assets/sandbox.toml` ([`SHIPPED_CONFIG`], compiled in): the
+//! loader merges it under the file and the overrides, and [`SandboxConfig::default`] is that file.
 //!
 //! Loading ([`load_config`], [`load_config_str`]) parses, applies `--set key.path=value`
 //! overrides, deserialises and [validates](SandboxConfig::validate); every error names the file
