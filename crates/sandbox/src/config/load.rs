@@ -394,8 +394,7 @@ fn shift<'a>(v: Spanned<DeValue<'a>>, offset: usize) -> Spanned<DeValue<'a>> {
 
 /// `table` with every span moved by `offset` (into the virtual source).
 fn shift_table(table: DeTable<'_>, offset: usize) -> DeTable<'_> {
-    let len = 0..0;
-    match shift(Spanned::new(len, DeValue::Table(table)), offset).into_inner() {
+    match shift(Spanned::new(0..0, DeValue::Table(table)), offset).into_inner() {
         DeValue::Table(t) => t,
         _ => unreachable!("a table stays a table"),
     }
