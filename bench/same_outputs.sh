@@ -4,8 +4,10 @@
 # house move of 2026-12-20 was checked with it). Builds REV in a temporary worktree (its own
 # target folder, target/same-outputs, kept for the next call), runs both release binaries with
 # the same arguments (default: the shipped run, frames and video included) and compares every
-# file of the two output folders. Only what must differ is left out: the wall-time keys of
-# summary.json and the output folder named in config_used.toml. Exit status 0: all the same.
+# file of the two output folders. Each binary runs in its own checkout's root, so it reads that
+# commit's assets/ (and a relative `--config` names each commit's own file). Only what must
+# differ is left out: the wall-time keys of summary.json and the two absolute paths of
+# config_used.toml (output folder, URDF). Exit status 0: all the same.
 #   bench/same_outputs.sh a93489c
 #   bench/same_outputs.sh a93489c --no-render --set simulation.engine=exact
 set -euo pipefail
@@ -23,7 +25,7 @@ git -C "$root" worktree add --detach --quiet "$work/base" "$rev"
 # The base keeps the patched Rapier it had: the vendored crate is part of the commit.
 (cd "$work/base" && cargo build -q --release --bin sandbox --target-dir "$root/target/same-outputs")
 (cd "$root" && cargo build -q --release --bin sandbox)
-(cd "$root" && "$root/target/same-outputs/release/sandbox" --quiet --out "$work/a" "$@" >/dev/null) || echo "note: $rev's run exited with status $?"
+(cd "$work/base" && "$root/target/same-outputs/release/sandbox" --quiet --out "$work/a" "$@" >/dev/null) || echo "note: $rev's run exited with status $?"
 (cd "$root" && "$root/target/release/sandbox" --quiet --out "$work/b" "$@" >/dev/null) || echo "note: this checkout's run exited with status $?"
 differ=0
 while IFS= read -r -d '' file; do
@@ -32,7 +34,7 @@ while IFS= read -r -d '' file; do
   case "$rel" in
     .sandbox-run.toml | .sandbox.lock) continue ;;  # the folder's manifest and lock: paths and the process
     summary.json) same() { cmp -s <(grep -v '"wall_time_s"\|"real_time_factor"' "$1") <(grep -v '"wall_time_s"\|"real_time_factor"' "$2"); } ;;
-    config_used.toml) same() { cmp -s <(grep -v '^dir = ' "$1") <(grep -v '^dir = ' "$2"); } ;;
+    config_used.toml) same() { cmp -s <(grep -v '^dir = \|^urdf = ' "$1") <(grep -v '^dir = \|^urdf = ' "$2"); } ;;
     *) same() { cmp -s "$1" "$2"; } ;;
   esac
   if [ ! -e "$other" ]; then
@@ -47,6 +49,6 @@ while IFS= read -r -d '' file; do
 done < <(find "$work/b" -type f -print0 | sort -z)
 count="$(find "$work/a" -type f | wc -l)"
 if [ "$differ" = 0 ]; then
-  echo "same: all $count files of the run (wall time and output folder aside)"
+  echo "same: all $count files of the run (wall time and absolute paths aside)"
 fi
 exit "$differ"
