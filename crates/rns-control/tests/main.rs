@@ -23,4 +23,5 @@ mod model_kinematics;
 mod model_momentum;
 mod model_no_alloc;
 mod model_sole;
+mod pinocchio_reference;
 mod urdf_asset;
