@@ -37,13 +37,48 @@ pub struct AxesSpec {
     pub z: Vec<SegmentSpec>,
 }
 
-/// A hand task: which frame, the position offsets and the push force timelines. The default has
-/// an empty frame name and no segments.
+/// Which rows of a hand are controlled (`task.right_hand.axes`, `task.left_hand.axes`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HandAxes {
+    /// The three translational rows (the paper's interpretation for HOAP-2's 4-joint arms):
+    /// `J_H`, `M_H`, `S_H` of eqs. (10)–(14) use the translational rows, no moment.
+    #[default]
+    Position,
+    /// All six rows: the position as with `position`, and the hand's orientation held at its
+    /// value at t = 0 (motion-controlled, zero moment reference). Needs at least six joints
+    /// between the base and the hand frame.
+    Pose,
+}
+
+impl HandAxes {
+    /// The config spelling (`"position"`, `"pose"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            HandAxes::Position => "position",
+            HandAxes::Pose => "pose",
+        }
+    }
+
+    /// Rows of the hand in `J_H`, `M_H` and `V̇_H`: 3 or 6.
+    pub fn rows(self) -> usize {
+        match self {
+            HandAxes::Position => 3,
+            HandAxes::Pose => 6,
+        }
+    }
+}
+
+/// A hand task: which frame, which rows, the position offsets and the push force timelines. The
+/// default has an empty frame name, `axes = "position"` and no segments.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HandTaskSpec {
     /// Name of the hand frame in the model (`RARMEE`, `LARMEE`).
     pub frame: String,
+    /// `position` (3 rows, the default) or `pose` (6 rows: the orientation is held at its value
+    /// at t = 0 as well).
+    pub axes: HandAxes,
     /// Position offsets from the initial hand position, m (motion-controlled axes).
     pub position: AxesSpec,
     /// Force the hand applies to the environment, N (force-controlled axes). The wrench on the
@@ -74,6 +109,7 @@ impl Default for TaskSpec {
             com: AxesSpec { y: out_and_back(0.020), ..AxesSpec::default() },
             right_hand: HandTaskSpec {
                 frame: "RARMEE".into(),
+                axes: HandAxes::Position,
                 position: AxesSpec { z: out_and_back(0.030), ..AxesSpec::default() },
                 push_force: AxesSpec { x: out_and_back(3.0), ..AxesSpec::default() },
             },
@@ -517,6 +553,23 @@ mod tests {
             "task.left_hand.frame: frame `RARMEE` is already used by task.right_hand.frame; each end \
              link needs its own frame"
         );
+    }
+
+    #[test]
+    fn hand_axes_from_toml() {
+        let spec: HandTaskSpec = toml::from_str("frame = \"RARMEE\"").unwrap();
+        assert_eq!(spec.axes, HandAxes::Position, "the default is the paper's 3 rows");
+        assert_eq!(spec.axes.rows(), 3);
+        let spec: HandTaskSpec = toml::from_str("frame = \"RARMEE\"\naxes = \"pose\"").unwrap();
+        assert_eq!((spec.axes, spec.axes.rows(), spec.axes.as_str()), (HandAxes::Pose, 6, "pose"));
+        // Written back as the same lowercase string.
+        let text = toml::to_string(&spec).unwrap();
+        assert!(text.contains("axes = \"pose\""), "{text}");
+        // An unknown value names the allowed ones.
+        let e = toml::from_str::<HandTaskSpec>("axes = \"orientation\"").unwrap_err().to_string();
+        assert!(e.contains("orientation") && e.contains("`position`") && e.contains("`pose`"), "{e}");
+        let e = toml::from_str::<HandTaskSpec>("axes = \"Pose\"").unwrap_err().to_string();
+        assert!(e.contains("`pose`"), "{e}");
     }
 
     #[test]

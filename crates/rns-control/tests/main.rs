@@ -12,6 +12,7 @@ mod support;
 
 mod closed_loop_exact;
 mod controller;
+mod controller_pose;
 mod controller_qp;
 mod controller_qp_alloc;
 mod distribution_margins;

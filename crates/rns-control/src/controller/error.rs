@@ -24,6 +24,23 @@ pub enum ControllerError {
     /// The task names a frame the model lacks.
     #[error("{key} = \"{frame}\": the model has no frame of that name (frames: {known})")]
     UnknownFrame { key: String, frame: String, known: String },
+    /// A hand task with `axes = "pose"` on a chain of fewer than six joints: its six rows cannot
+    /// all be controlled.
+    #[error(
+        "{key} = \"pose\" controls 6 rows of frame `{frame}` (3 position + 3 orientation), but only \
+         {joints} joint(s) move it from the base ({names}): \"pose\" needs at least 6 arm joints; \
+         use \"position\" (3 rows) for this hand"
+    )]
+    PoseNeedsSixJoints {
+        /// `task.right_hand.axes` or `task.left_hand.axes`.
+        key: String,
+        /// The hand frame.
+        frame: String,
+        /// Movable joints between the base and the frame.
+        joints: usize,
+        /// Their names, base first.
+        names: String,
+    },
     /// The task timeline is invalid.
     #[error("{0}")]
     Task(String),

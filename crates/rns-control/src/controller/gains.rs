@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 /// Smallest meaningful [`Gains::pinv_rtol`] (see its doc).
 pub const MIN_PINV_RTOL: f64 = 1e-7;
 
-/// Gains of one hand (translational axes only, see the point-contact interpretation).
+/// Gains of one hand. The translational ones act always; the orientation ones only with the
+/// hand task's `axes = "pose"` (see the point-contact interpretation for `"position"`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HandGains {
@@ -16,6 +17,13 @@ pub struct HandGains {
     pub k_hp: [f64; 3],
     /// `K_Hv` of eq. (11), velocity gain per axis, 1/s.
     pub k_hv: [f64; 3],
+    /// The rotational block of `K_Hp` in eq. (11) with `axes = "pose"`: gain on the orientation
+    /// error `e_o = log(R_des Rᵀ)` (rotation vector, rad, world axes x, y, z), 1/s². Unused with
+    /// `axes = "position"`.
+    pub k_ho: [f64; 3],
+    /// The rotational block of `K_Hv` in eq. (11) with `axes = "pose"`: gain on the angular
+    /// velocity error `0 − ω` (world axes), 1/s. Unused with `axes = "position"`.
+    pub k_hw: [f64; 3],
     /// `K_Hf` of eq. (14), force feedback gain per axis, dimensionless.
     pub k_hf: [f64; 3],
     /// Diagonal of the selection matrix `S_H`: 1 = force-controlled axis, 0 = motion-controlled.
@@ -50,7 +58,14 @@ pub struct Gains {
 
 impl Default for HandGains {
     fn default() -> Self {
-        Self { k_hp: [400.0; 3], k_hv: [40.0; 3], k_hf: [1.0; 3], force_axes: [0, 0, 0] }
+        Self {
+            k_hp: [400.0; 3],
+            k_hv: [40.0; 3],
+            k_ho: [400.0; 3],
+            k_hw: [40.0; 3],
+            k_hf: [1.0; 3],
+            force_axes: [0, 0, 0],
+        }
     }
 }
 
@@ -66,6 +81,8 @@ impl Default for Gains {
             right_hand: HandGains {
                 k_hp: [0.0, 400.0, 400.0],
                 k_hv: [0.0, 40.0, 40.0],
+                k_ho: [400.0; 3],
+                k_hw: [40.0; 3],
                 k_hf: [1.0; 3],
                 force_axes: [1, 0, 0],
             },
@@ -100,6 +117,8 @@ impl Gains {
         for (name, h) in [("right_hand", &self.right_hand), ("left_hand", &self.left_hand)] {
             check(&format!("{name}.k_hp"), &h.k_hp)?;
             check(&format!("{name}.k_hv"), &h.k_hv)?;
+            check(&format!("{name}.k_ho"), &h.k_ho)?;
+            check(&format!("{name}.k_hw"), &h.k_hw)?;
             check(&format!("{name}.k_hf"), &h.k_hf)?;
             for (i, &s) in h.force_axes.iter().enumerate() {
                 if s > 1 {

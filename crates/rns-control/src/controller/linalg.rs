@@ -14,7 +14,7 @@
 //! the eigen path up to rounding at a fraction of its cost; the controller's matrices take that
 //! path in every step of the shipped scenario.
 
-use nalgebra::{DMatrix, Dyn, Matrix6, OMatrix, SymmetricEigen, U6};
+use nalgebra::{DMatrix, Dyn, Matrix6, OMatrix, SMatrix, SymmetricEigen, U6};
 
 /// A 6 × n matrix.
 pub type Mat6xN = OMatrix<f64, U6, Dyn>;
@@ -104,10 +104,13 @@ fn pinv_from_gram_eigen(a: &Mat6xN, gram: &Matrix6<f64>, rtol: f64, out: &mut Ma
 /// decided on the exact eigenvalues of the `g` given; the eigen path decides on computed ones,
 /// within rounding (`~ε λ_max`) of those, so the two can differ only for an eigenvalue within
 /// rounding of the cut, where keeping or cutting it are equally valid answers.
-fn inverse_if_nothing_truncated(g: &Matrix6<f64>, cut_ratio: f64) -> Option<Matrix6<f64>> {
+///
+/// Generic in the size `N` (6 for the Gram matrices, 6, 9 or 12 for `J_H M_l⁻¹ J_Hᵀ`); the
+/// conservative factor of the bound is then `N²`.
+fn inverse_if_nothing_truncated<const N: usize>(g: &SMatrix<f64, N, N>, cut_ratio: f64) -> Option<SMatrix<f64, N, N>> {
     // g = L Lᵀ (lower triangle of `l`).
-    let mut l = Matrix6::<f64>::zeros();
-    for j in 0..6 {
+    let mut l = SMatrix::<f64, N, N>::zeros();
+    for j in 0..N {
         let mut d = g[(j, j)];
         for k in 0..j {
             d -= l[(j, k)] * l[(j, k)];
@@ -117,7 +120,7 @@ fn inverse_if_nothing_truncated(g: &Matrix6<f64>, cut_ratio: f64) -> Option<Matr
         }
         let d = d.sqrt();
         l[(j, j)] = d;
-        for i in (j + 1)..6 {
+        for i in (j + 1)..N {
             let mut s = g[(i, j)];
             for k in 0..j {
                 s -= l[(i, k)] * l[(j, k)];
@@ -126,10 +129,10 @@ fn inverse_if_nothing_truncated(g: &Matrix6<f64>, cut_ratio: f64) -> Option<Matr
         }
     }
     // m = L⁻¹ (lower triangular), column by column from L m = I.
-    let mut m = Matrix6::<f64>::zeros();
-    for c in 0..6 {
+    let mut m = SMatrix::<f64, N, N>::zeros();
+    for c in 0..N {
         m[(c, c)] = 1.0 / l[(c, c)];
-        for i in (c + 1)..6 {
+        for i in (c + 1)..N {
             let mut s = 0.0;
             for k in c..i {
                 s -= l[(i, k)] * m[(k, c)];
@@ -157,21 +160,52 @@ pub fn sym_pinv_6(a: &Matrix6<f64>, rtol: f64) -> Matrix6<f64> {
 
 /// [`sym_pinv_6`], also telling which path computed it.
 pub fn sym_pinv_6_with_path(a: &Matrix6<f64>, rtol: f64) -> (Matrix6<f64>, PinvPath) {
-    if let Some(inv) = inverse_if_nothing_truncated(a, rtol) {
-        return (inv, PinvPath::Cholesky);
-    }
-    (sym_pinv_6_eigen(a, rtol), PinvPath::Eigen)
+    a.sym_pinv_with_path(rtol)
 }
 
+/// [`sym_pinv_6`] for the symmetric fixed sizes the controller's hand block can have: 6 (two
+/// `position` hands, 3 rows each), 9 (one `pose` hand) and 12 (two `pose` hands). One generic
+/// implementation; the trait only names the sizes for which nalgebra's eigen-decomposition is
+/// available without the dimension arithmetic in every caller's bounds.
+pub trait SymPinv: Sized {
+    /// The truncated pseudo-inverse (eigenvalues below `rtol · λ_max` cut) and its path.
+    fn sym_pinv_with_path(&self, rtol: f64) -> (Self, PinvPath);
+}
+
+macro_rules! sym_pinv_sizes {
+    ($($n:literal),*) => {$(
+        impl SymPinv for SMatrix<f64, $n, $n> {
+            fn sym_pinv_with_path(&self, rtol: f64) -> (Self, PinvPath) {
+                if let Some(inv) = inverse_if_nothing_truncated(self, rtol) {
+                    return (inv, PinvPath::Cholesky);
+                }
+                let eig = SymmetricEigen::new(*self);
+                (sym_pinv_from_eigen(&eig.eigenvalues, &eig.eigenvectors, rtol), PinvPath::Eigen)
+            }
+        }
+    )*};
+}
+sym_pinv_sizes!(6, 9, 12);
+
 /// The eigen path of [`sym_pinv_6`].
+#[cfg(test)]
 fn sym_pinv_6_eigen(a: &Matrix6<f64>, rtol: f64) -> Matrix6<f64> {
     let eig = SymmetricEigen::new(*a);
-    let lambda_max = eig.eigenvalues.iter().cloned().fold(0.0_f64, f64::max);
-    let mut inv = Matrix6::<f64>::zeros();
-    for k in 0..6 {
-        let l = eig.eigenvalues[k];
+    sym_pinv_from_eigen(&eig.eigenvalues, &eig.eigenvectors, rtol)
+}
+
+/// `Σ u_k u_kᵀ / λ_k` over the eigenpairs with `λ_k > rtol · λ_max` (and `λ_k > 0`).
+fn sym_pinv_from_eigen<const N: usize>(
+    eigenvalues: &nalgebra::SVector<f64, N>,
+    eigenvectors: &SMatrix<f64, N, N>,
+    rtol: f64,
+) -> SMatrix<f64, N, N> {
+    let lambda_max = eigenvalues.iter().cloned().fold(0.0_f64, f64::max);
+    let mut inv = SMatrix::<f64, N, N>::zeros();
+    for k in 0..N {
+        let l = eigenvalues[k];
         if l > rtol * lambda_max && l > 0.0 {
-            let u = eig.eigenvectors.column(k);
+            let u = eigenvectors.column(k);
             inv += (u * u.transpose()) / l;
         }
     }
@@ -359,6 +393,34 @@ mod tests {
         let (p, path) = sym_pinv_6_with_path(&d, 1e-6);
         assert_eq!(path, PinvPath::Eigen);
         assert_eq!(p[(5, 5)], 0.0);
+    }
+
+    /// The hand blocks of 9 and 12 rows (`pose` hands): the same two paths as for 6.
+    #[test]
+    fn symmetric_pinv_of_9_and_12_rows() {
+        macro_rules! check {
+            ($n:literal, $seed:literal) => {{
+                type M = SMatrix<f64, $n, $n>;
+                let b = random_6xn(2 * $n, $seed);
+                // A well-conditioned SPD matrix from the random entries.
+                let c = M::from_iterator(b.iter().take($n * $n).copied());
+                let g = c * c.transpose() + M::identity() * 0.1;
+                let (fast, path) = g.sym_pinv_with_path(1e-6);
+                assert_eq!(path, PinvPath::Cholesky, "N = {}", $n);
+                assert!((fast * g - M::identity()).amax() < 1e-10, "N = {}", $n);
+                let eig = SymmetricEigen::new(g);
+                let slow = sym_pinv_from_eigen(&eig.eigenvalues, &eig.eigenvectors, 1e-6);
+                assert!(rel_diff(&fast, &slow) < 1e-12, "N = {}", $n);
+                // Rank N − 3: the eigen path truncates, A A⁺ A = A.
+                let low = c.columns(0, $n - 3) * c.columns(0, $n - 3).transpose();
+                let (p, path) = low.sym_pinv_with_path(1e-6);
+                assert_eq!(path, PinvPath::Eigen, "N = {}", $n);
+                assert!((low * p * low - low).amax() < 1e-9 * low.amax(), "N = {}", $n);
+                assert!(p.amax() < 1e6, "N = {}", $n);
+            }};
+        }
+        check!(9, 31);
+        check!(12, 32);
     }
 
     #[test]

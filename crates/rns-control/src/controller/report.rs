@@ -30,6 +30,9 @@ pub struct StepReport {
     pub null_space_acceleration: DVector<f64>,
     /// `V̇_H^ref` of eq. (11), translational, per hand.
     pub hand_acceleration_ref: [Vector3<f64>; 2],
+    /// The angular rows of `V̇_H^ref` of eq. (11) with `axes = "pose"`,
+    /// `K_Hw (0 − ω) + K_Ho e_o`, rad/s², per hand; zero for a `position` hand.
+    pub hand_angular_acceleration_ref: [Vector3<f64>; 2],
     /// `𝓕_imp = 𝓛̇^ref + G_B`, the resultant end-link wrench on B.
     pub impressed_wrench: Vector6<f64>,
     /// Foot reference wrenches `𝓕_F^ref` (on the robot, `[f; n]`, at the sole frames) used by
@@ -64,6 +67,10 @@ pub struct StepReport {
     pub hand_position: [Vector3<f64>; 2],
     /// `X_H^err` per hand, m.
     pub hand_position_error: [Vector3<f64>; 2],
+    /// Orientation error per hand, `e_o = log(R_H(0) R_Hᵀ)`: the rotation vector (rad, world
+    /// axes) that turns the hand from its current orientation back to the one at t = 0. Computed
+    /// for both modes; only `axes = "pose"` feeds it back.
+    pub hand_orientation_error: [Vector3<f64>; 2],
     /// Desired push force of each hand on the environment, N.
     pub hand_push_force_desired: [Vector3<f64>; 2],
     /// Measured push force of each hand on the environment, N.
@@ -81,6 +88,7 @@ impl StepReport {
             acceleration_ref: DVector::zeros(nv),
             null_space_acceleration: DVector::zeros(nv),
             hand_acceleration_ref: [z3; 2],
+            hand_angular_acceleration_ref: [z3; 2],
             impressed_wrench: Vector6::zeros(),
             foot_wrench_ref: [Vector6::zeros(); 2],
             foot_wrench_paper: [Vector6::zeros(); 2],
@@ -97,6 +105,7 @@ impl StepReport {
             hand_position_desired: [z3; 2],
             hand_position: [z3; 2],
             hand_position_error: [z3; 2],
+            hand_orientation_error: [z3; 2],
             hand_push_force_desired: [z3; 2],
             hand_push_force: [z3; 2],
             hand_force_error: [z3; 2],

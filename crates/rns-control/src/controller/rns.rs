@@ -1,10 +1,10 @@
 //! The Reaction Null-Space motion/force controller step (paper eqs. 5–15).
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, SMatrix, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 
-use super::linalg::{cholesky_in_place, cholesky_solve_in_place, pinv_6xn, sym_pinv_6, Mat6xN, MatNx6};
+use super::linalg::{cholesky_in_place, cholesky_solve_in_place, pinv_6xn, Mat6xN, MatNx6, SymPinv};
 use super::{ContactQp, ContactQpInput, ControllerError, Distribution, Gains, QpStepReport, Relaxation, StepReport};
-use crate::task::{TaskDesired, TaskSpec, TaskTimeline};
+use crate::task::{HandAxes, TaskDesired, TaskSpec, TaskTimeline};
 use crate::SolePolygon;
 use crate::{frame_jacobian, update_all, Configuration, Data, FrameId, Model};
 
@@ -32,6 +32,8 @@ struct Workspace {
     m_bbl: Mat6xN,
     m_bbl_pinv: MatNx6,
     ml_chol: DMatrix<f64>,
+    /// `M_l⁻¹ J_Hᵀ`, n × m with m = 6, 9 or 12 hand rows (3 per `position` hand, 6 per `pose`
+    /// hand, right hand first), sized at construction.
     minv_jht: DMatrix<f64>,
     nu_n: DVector<f64>,
     nu_ref: DVector<f64>,
@@ -54,8 +56,8 @@ pub struct RnsController {
     frames: [FrameId; 4],
     /// CoM at t = 0 (task offsets are added to it).
     com0: Vector3<f64>,
-    /// Hand positions at t = 0.
-    hand0: [Vector3<f64>; 2],
+    /// Hand positions and orientations at t = 0, and the rows of each hand.
+    hands: Hands,
     /// Diagonal of `S_H` per hand (1 = force axis).
     select: [Vector3<f64>; 2],
     ws: Workspace,
@@ -64,13 +66,43 @@ pub struct RnsController {
     qp: Option<ContactQp>,
 }
 
+/// The hands' targets at t = 0 and their rows (`task.*_hand.axes`).
+struct Hands {
+    /// Positions at t = 0 (the task's offsets are added to them).
+    position0: [Vector3<f64>; 2],
+    /// Orientations at t = 0 (held with `axes = "pose"`; the orientation error is reported for
+    /// both modes).
+    rotation0: [UnitQuaternion<f64>; 2],
+    /// Rows per hand in `J_H`, `M_H`, `V̇_H`: 3 (`position`) or 6 (`pose`).
+    rows: [usize; 2],
+}
+
 fn skew(r: &Vector3<f64>) -> Matrix3<f64> {
     r.cross_matrix()
 }
 
+/// The movable joints between the model's root and `frame`, root first: the columns of the
+/// frame's Jacobian that can be non-zero besides the base's.
+fn chain_joints(model: &Model, frame: FrameId) -> Vec<&str> {
+    let bodies = model.bodies();
+    let mut link = Some(model.frame(frame).body);
+    let mut names = Vec::new();
+    while let Some(l) = link {
+        let body = &bodies[l.index()];
+        if let Some(j) = body.dof {
+            names.push(model.joint_names()[j.index()].as_str());
+        }
+        link = body.parent;
+    }
+    names.reverse();
+    names
+}
+
 impl RnsController {
     /// Builds the controller for `model` from validated gains and a task, taking the initial CoM
-    /// and hand positions from `initial` (the state at t = 0, which is also written into `data`).
+    /// and hand poses from `initial` (the state at t = 0, which is also written into `data`).
+    /// A hand task with `axes = "pose"` on fewer than six joints is refused
+    /// ([`ControllerError::PoseNeedsSixJoints`]).
     pub fn new(
         model: &Model,
         data: &mut Data,
@@ -101,12 +133,28 @@ impl RnsController {
         if initial_v.len() != nv {
             return Err(ControllerError::StateSize { what: "velocity", got: initial_v.len(), expected: nv });
         }
+        let axes = [task.right_hand.axes, task.left_hand.axes];
+        for (h, key) in ["task.right_hand", "task.left_hand"].into_iter().enumerate() {
+            let joints = chain_joints(model, frames[RH + h]);
+            // Six rows need six independent joint columns: with fewer, J_H M_l⁻¹ J_Hᵀ is singular
+            // and the pseudo-inverse would silently give up on some pose directions.
+            if axes[h] == HandAxes::Pose && joints.len() < 6 {
+                return Err(ControllerError::PoseNeedsSixJoints {
+                    key: format!("{key}.axes"),
+                    frame: model.frame(frames[RH + h]).name.clone(),
+                    joints: joints.len(),
+                    names: joints.join(", "),
+                });
+            }
+        }
         update_all(model, data, initial_q, initial_v);
         let com0 = data.com;
-        let hand0 = [
-            data.frame_pose[frames[RH].index()].translation.vector,
-            data.frame_pose[frames[LH].index()].translation.vector,
-        ];
+        let pose = |k: usize| data.frame_pose[frames[k].index()];
+        let hands = Hands {
+            position0: [pose(RH).translation.vector, pose(LH).translation.vector],
+            rotation0: [pose(RH).rotation, pose(LH).rotation],
+            rows: [axes[0].rows(), axes[1].rows()],
+        };
         let sel = |a: [u8; 3]| Vector3::new(a[0] as f64, a[1] as f64, a[2] as f64);
         let select = [sel(gains.right_hand.force_axes), sel(gains.left_hand.force_axes)];
         let ws = Workspace {
@@ -114,7 +162,7 @@ impl RnsController {
             m_bbl: Mat6xN::zeros(nv),
             m_bbl_pinv: MatNx6::zeros(nv),
             ml_chol: DMatrix::zeros(n, n),
-            minv_jht: DMatrix::zeros(n, 6),
+            minv_jht: DMatrix::zeros(n, hands.rows[0] + hands.rows[1]),
             nu_n: DVector::zeros(nv),
             nu_ref: DVector::zeros(nv),
             m_nu: DVector::zeros(nv),
@@ -128,7 +176,7 @@ impl RnsController {
             Distribution::PseudoInverse => None,
             Distribution::Qp => Some(build_contact_qp(model, data, &gains, &frames, initial_q)?),
         };
-        Ok(Self { gains, timeline, frames, com0, hand0, select, ws, report: StepReport::new(nv, n), qp })
+        Ok(Self { gains, timeline, frames, com0, hands, select, ws, report: StepReport::new(nv, n), qp })
     }
 
     /// The contact QP, with `distribution = "qp"`.
@@ -149,6 +197,12 @@ impl RnsController {
     /// End-link frames: right foot, left foot, right hand, left hand.
     pub fn frames(&self) -> [FrameId; 4] {
         self.frames
+    }
+
+    /// Rows of each hand (right, left) in `J_H`, `M_H` and `V̇_H`: 3 with `axes = "position"`,
+    /// 6 with `axes = "pose"`.
+    pub fn hand_rows(&self) -> [usize; 2] {
+        self.hands.rows
     }
 
     /// The report of the last step.
@@ -192,7 +246,15 @@ impl RnsController {
         r.t = t;
         let d = self.timeline.desired(t);
         momentum_rate_references(model, data, g, &self.com0, &d, state, r);
-        null_space_motion(data, g, &self.frames, &self.hand0, &self.select, &d, state, ws, r)?;
+        let hands = HandRows { frames: &self.frames, hands: &self.hands, select: &self.select };
+        // The hand block is 6, 9 or 12 rows (fixed when the controller was built); each size is
+        // its own fixed-size instance, so that two `position` hands compute exactly what the
+        // 3-row form always did.
+        match ws.minv_jht.ncols() {
+            6 => null_space_motion::<6>(data, g, &hands, &d, state, ws, r)?,
+            9 => null_space_motion::<9>(data, g, &hands, &d, state, ws, r)?,
+            _ => null_space_motion::<12>(data, g, &hands, &d, state, ws, r)?,
+        }
         acceleration_references(data, g.pinv_rtol, &r.momentum_rate_ref, ws);
         r.acceleration_ref.copy_from(&ws.nu_ref);
         let ends = EndLinks { frames: &self.frames, select: &self.select };
@@ -211,6 +273,15 @@ impl RnsController {
         joint_torques(data, n, ws, r);
         Ok(&self.report)
     }
+}
+
+/// The hands as [`null_space_motion`] needs them.
+struct HandRows<'a> {
+    /// RF, LF, RH, LH.
+    frames: &'a [FrameId; 4],
+    hands: &'a Hands,
+    /// Diagonal of `S_H` per hand (translational axes; rotational axes are motion-controlled).
+    select: &'a [Vector3<f64>; 2],
 }
 
 /// The end-link frames and the hand selections, as [`wrench_distribution`] needs them.
@@ -269,44 +340,51 @@ fn momentum_rate_references(
 
 /// Eqs. (11)(12): the null-space vector `[V̇_Bn^ref; θ̈_n^ref] = [0; θ̈_nH^ref − K_d θ̇]` with
 /// `θ̈_nH^ref = M_l⁻¹ J_Hᵀ S_H^⊥ M_H V̇_H^ref`, `M_H = (J_H M_l⁻¹ J_Hᵀ)⁺` and
-/// `V̇_H^ref = V̇_H^des + K_Hv V_H^err + K_Hp X_H^err` (translational rows of both hands).
+/// `V̇_H^ref = V̇_H^des + K_Hv V_H^err + K_Hp X_H^err` over the `M` hand rows: the translational
+/// rows of each hand, and with `axes = "pose"` its angular rows too, right hand first. The
+/// angular rows of `V̇_H^ref` are `K_Hw (0 − ω) + K_Ho e_o` with `e_o = log(R_H(0) R_Hᵀ)` (the
+/// orientation is held at its value at t = 0); they are motion-controlled (`S_H^⊥ = 1`).
 /// Writes `ws.nu_n`, `null_space_acceleration` and the hand fields; fails when `M_l` is not
 /// positive definite.
-#[allow(clippy::too_many_arguments)]
-fn null_space_motion(
+fn null_space_motion<const M: usize>(
     data: &Data,
     g: &Gains,
-    frames: &[FrameId; 4],
-    hand0: &[Vector3<f64>; 2],
-    select: &[Vector3<f64>; 2],
+    hands: &HandRows,
     d: &TaskDesired,
     state: &MeasuredState,
     ws: &mut Workspace,
     r: &mut StepReport,
-) -> Result<(), ControllerError> {
+) -> Result<(), ControllerError>
+where
+    SMatrix<f64, M, M>: SymPinv,
+{
     let v = state.v;
     let n = ws.ml_chol.nrows();
-    // M_l (with armature) → Cholesky; M_l⁻¹ J_Hᵀ with J_H the translational rows of both hands.
+    let rows = hands.hands.rows;
+    debug_assert_eq!(rows[0] + rows[1], M);
+    // Hand row a of J_H: (hand, row of its frame Jacobian), rows 0..3 linear, 3..6 angular.
+    let row_of = |a: usize| if a < rows[0] { (0, a) } else { (1, a - rows[0]) };
+    // Where hand h's rows start.
+    let offset = [0, rows[0]];
+    // M_l (with armature) → Cholesky; M_l⁻¹ J_Hᵀ with J_H the hand rows (joint columns).
     ws.ml_chol.copy_from(&data.mass_matrix.view((6, 6), (n, n)));
     if !cholesky_in_place(&mut ws.ml_chol) {
         return Err(ControllerError::SingularInertia { t: r.t });
     }
-    for h in 0..2 {
-        let jac = &ws.jac[RH + h];
-        for row in 0..3 {
-            for j in 0..n {
-                ws.minv_jht[(j, 3 * h + row)] = jac[(row, 6 + j)];
-            }
+    for a in 0..M {
+        let (h, row) = row_of(a);
+        for j in 0..n {
+            ws.minv_jht[(j, a)] = ws.jac[RH + h][(row, 6 + j)];
         }
     }
     // Λ⁻¹ = J_H M_l⁻¹ J_Hᵀ needs J_H, so form it before solving in place.
-    let mut lambda_inv = Matrix6::<f64>::zeros();
+    let mut lambda_inv = SMatrix::<f64, M, M>::zeros();
     {
         // Solve a copy column by column: minv_jht currently holds J_Hᵀ.
         cholesky_solve_in_place(&ws.ml_chol, &mut ws.minv_jht);
-        for a in 0..6 {
-            let (ha, ra) = (a / 3, a % 3);
-            for b in 0..6 {
+        for a in 0..M {
+            let (ha, ra) = row_of(a);
+            for b in 0..M {
                 let mut s = 0.0;
                 for j in 0..n {
                     s += ws.jac[RH + ha][(ra, 6 + j)] * ws.minv_jht[(j, b)];
@@ -317,28 +395,41 @@ fn null_space_motion(
     }
     // M_H = (J_H M_l⁻¹ J_Hᵀ)⁻¹, as a pseudo-inverse so that an arm singularity drops only the
     // direction it loses.
-    let m_h = sym_pinv_6(&lambda_inv, g.pinv_rtol);
-    let mut vdot_h = Vector6::zeros();
+    let m_h = lambda_inv.sym_pinv_with_path(g.pinv_rtol).0;
+    let mut vdot_h = SVector::<f64, M>::zeros();
+    let mut s_perp = SVector::<f64, M>::zeros();
     for h in 0..2 {
         let hg = if h == 0 { &g.right_hand } else { &g.left_hand };
         let des = &d.hands[h];
-        let x_des = hand0[h] + des.position;
-        let x = data.frame_pose[frames[RH + h].index()].translation.vector;
+        let pose = data.frame_pose[hands.frames[RH + h].index()];
+        let x_des = hands.hands.position0[h] + des.position;
+        let x = pose.translation.vector;
         let vel = ws.jac[RH + h].fixed_rows::<3>(0) * v;
         let e_x = x_des - x;
         let acc =
             des.acceleration + gain(hg.k_hv).component_mul(&(des.velocity - vel)) + gain(hg.k_hp).component_mul(&e_x);
-        vdot_h.fixed_rows_mut::<3>(3 * h).copy_from(&acc);
+        vdot_h.fixed_rows_mut::<3>(offset[h]).copy_from(&acc);
+        for a in 0..3 {
+            s_perp[offset[h] + a] = 1.0 - hands.select[h][a];
+        }
         r.hand_acceleration_ref[h] = acc;
         r.hand_position_desired[h] = x_des;
         r.hand_position[h] = x;
         r.hand_position_error[h] = e_x;
-    }
-    let mut s_perp = Vector6::zeros();
-    for h in 0..2 {
-        for a in 0..3 {
-            s_perp[3 * h + a] = 1.0 - select[h][a];
-        }
+        // Orientation error, world axes: the rotation vector of R_des Rᵀ (R_des = R(0)), i.e.
+        // the rotation that takes the current orientation to the desired one.
+        let e_o = (hands.hands.rotation0[h] * pose.rotation.inverse()).scaled_axis();
+        r.hand_orientation_error[h] = e_o;
+        r.hand_angular_acceleration_ref[h] = if rows[h] == 6 {
+            let omega = ws.jac[RH + h].fixed_rows::<3>(3) * v;
+            let alpha = gain(hg.k_hw).component_mul(&(-omega)) + gain(hg.k_ho).component_mul(&e_o);
+            vdot_h.fixed_rows_mut::<3>(offset[h] + 3).copy_from(&alpha);
+            // Rotational axes are motion-controlled (S_H stays on the translational axes).
+            s_perp.fixed_rows_mut::<3>(offset[h] + 3).fill(1.0);
+            alpha
+        } else {
+            Vector3::zeros()
+        };
     }
     // θ̈_nH^ref = M_l⁻¹ J_Hᵀ S_H^⊥ M_H V̇_H^ref
     let w = s_perp.component_mul(&(m_h * vdot_h));
@@ -346,7 +437,7 @@ fn null_space_motion(
     ws.nu_n.fixed_rows_mut::<6>(0).fill(0.0);
     for j in 0..n {
         let mut s = 0.0;
-        for b in 0..6 {
+        for b in 0..M {
             s += ws.minv_jht[(j, b)] * w[b];
         }
         ws.nu_n[6 + j] = s - g.k_d * v[6 + j];
@@ -377,6 +468,12 @@ fn acceleration_particular_solution(data: &Data, ldot_ref: &Vector6<f64>, ws: &m
 /// internal forces `f_I` (virtual linkage `E`) and the internal foot moments `m_I`, chosen so that
 /// the hands get `S_H f_H^ref`, `f_H^ref = f_H^des + K_Hf (f_H^des − f_H)`. Writes the foot
 /// wrenches, hand forces, internal forces and moments, `𝓕_imp`, the force fields and `ws.pos`.
+///
+/// A `pose` hand's wrench has a moment too. Its rows of (14) are `m_I,H = S_H,m n_H^ref` (the
+/// second block row of (13) is `m_FH = m_I`), with `S_H,m = 0` (rotational axes motion-controlled)
+/// and `n_H^ref = 0`: the hand moment is exactly zero, so its columns `−P_f⁺ P_m` add nothing to
+/// the forces and the remaining rows are the force rows solved here. The 6-row hand wrench
+/// therefore distributes exactly as the 3-row one, and (15) gets `J_H,ωᵀ · 0`.
 fn wrench_distribution(
     data: &Data,
     g: &Gains,
