@@ -10,8 +10,12 @@ use thiserror::Error;
 /// refused.
 #[derive(Debug, Error)]
 pub enum ModelError {
-    /// A visual's dimensions are not all finite and positive.
-    #[error("{file}: link `{link}` has a visual with dimensions {dims:?}; sizes, radii, lengths and mesh scales must be finite and > 0")]
+    /// A visual's dimensions are not allowed: a box size, radius or length that is not finite
+    /// and > 0, or a mesh scale component that is not finite or is 0.
+    #[error(
+        "{file}: link `{link}` has a visual with dimensions {dims:?}; box sizes, radii and lengths \
+         must be finite and > 0, mesh scales finite and non-zero (a negative scale mirrors the mesh)"
+    )]
     InvalidGeometry {
         /// Source file name.
         file: String,
@@ -49,13 +53,31 @@ pub enum ModelError {
         #[source]
         source: std::io::Error,
     },
-    /// The text is not well-formed XML or not a URDF `<robot>`.
-    #[error("{file}: not a valid URDF document: {message}")]
+    /// The text is not well-formed XML (roxmltree's message and position).
+    #[error("{file}:{line}:{column}: not well-formed XML: {message}")]
     Parse {
         /// Source file name.
         file: String,
-        /// What the parser said.
+        /// Line of the error, from 1.
+        line: u32,
+        /// Column of the error, from 1.
+        column: u32,
+        /// What the XML parser said.
         message: String,
+    },
+    /// Well-formed XML, but an element of the URDF is malformed: a required attribute or child
+    /// is missing, a number does not parse, an element is repeated, a value is not one of the
+    /// allowed ones.
+    #[error("{file}:{line}: {element}: {problem}")]
+    Element {
+        /// Source file name.
+        file: String,
+        /// Line of the element's start tag, from 1.
+        line: u32,
+        /// The element as `<tag name="..">`, with the link or joint it belongs to.
+        element: String,
+        /// What is wrong and what is allowed.
+        problem: String,
     },
     /// The document has no `<link>` at all.
     #[error("{file}: the robot has no links; a URDF needs at least the root link (the floating base)")]
@@ -130,6 +152,75 @@ pub enum ModelError {
         /// The root link names, comma separated.
         roots: String,
     },
+    /// A joint named in [`LoadOptions::locked_joints`](crate::LoadOptions::locked_joints) that
+    /// cannot be locked, or a locked joint's angle that is not allowed.
+    #[error("{file}: locked joint `{joint}`: {problem}")]
+    LockedJoint {
+        /// Source file name.
+        file: String,
+        /// The joint as named.
+        joint: String,
+        /// What is wrong and what is allowed.
+        problem: String,
+    },
+    /// An entry of [`LoadOptions::reference_angles`](crate::LoadOptions::reference_angles) that
+    /// is not allowed.
+    #[error("{file}: reference angle {value} for `{joint}`: {problem}")]
+    ReferenceAngle {
+        /// Source file name.
+        file: String,
+        /// The joint as named.
+        joint: String,
+        /// The angle given, rad (m for a prismatic joint).
+        value: f64,
+        /// What is wrong and what is allowed.
+        problem: String,
+    },
+    /// `<mimic>` joints that follow each other in a circle.
+    #[error("{file}: the <mimic> joints {joints} follow each other in a circle; a mimic joint must lead back to a joint without <mimic>")]
+    MimicCycle {
+        /// Source file name.
+        file: String,
+        /// The joints on the circle, comma separated.
+        joints: String,
+    },
+    /// Joints that move no mass: their diagonal entry of `M` (armature included) vanishes, so
+    /// `M` is singular and no controller can invert it.
+    #[error(
+        "{file}: {} {joints} moving no mass: the diagonal entry of M (armature included) is \
+         <= {tolerance:.1e} kg·m² (kg for prismatic joints) at the neutral configuration, so M is \
+         singular and no controller can invert it; lock {} (LoadOptions::locked_joints, \
+         `locked_joints` of a robot profile), or give the links beyond mass off the joint axis, or \
+         an <rns:armature>",
+        if *count == 1 { "joint" } else { "joints" },
+        if *count == 1 { "it" } else { "them" }
+    )]
+    MasslessJoints {
+        /// Source file name.
+        file: String,
+        /// How many joints.
+        count: usize,
+        /// The joints, comma separated, in DOF order.
+        joints: String,
+        /// The threshold, `1e-11 m_total L²` (see `docs/model.md`).
+        tolerance: f64,
+    },
+    /// Every link has mass 0: `M` has no mass to invert.
+    #[error("{file}: the robot has a total mass of 0 kg; give its links an <inertial><mass value=\"…\"/> (kg)")]
+    NoMass {
+        /// Source file name.
+        file: String,
+    },
+    /// [`Model::add_frame`](crate::Model::add_frame) got a name or placement it cannot take.
+    #[error("{file}: cannot add frame `{frame}`: {problem}")]
+    AddFrame {
+        /// Source file name.
+        file: String,
+        /// The frame's name.
+        frame: String,
+        /// What is wrong and what is allowed.
+        problem: String,
+    },
     /// A joint type this model cannot represent.
     #[error(
         "{file}: joint `{joint}` has unsupported type `{kind}`; allowed: revolute, continuous, \
@@ -188,12 +279,12 @@ pub enum ModelError {
         /// The mass as written.
         mass: f64,
     },
-    /// An inertia tensor that is not positive definite (positive semi-definite is allowed for
-    /// massless links only).
+    /// A link's inertia tensor that is not positive semi-definite: an eigenvalue below
+    /// `−(1e-6 λ_max + 1e-9 m ℓ²)` (rounding noise is accepted; see `docs/model.md`).
     #[error(
-        "{file}: link `{link}` has an inertia tensor with eigenvalues {eigenvalues:?}; a link \
-         with mass must have a positive-definite inertia (a massless link a positive \
-         semi-definite one)"
+        "{file}: link `{link}` has an inertia tensor with eigenvalues {eigenvalues:?}; a link's \
+         inertia must be positive semi-definite (eigenvalues >= 0 up to rounding; a point mass \
+         may have a zero tensor)"
     )]
     InertiaNotPositiveDefinite {
         /// Source file name.
@@ -231,29 +322,18 @@ pub enum ModelError {
     },
     /// A malformed `<rns:armature value=".."/>`.
     #[error(
-        "{file}: joint `{joint}`: <rns:armature value=\"{value}\"/> must be a finite number >= 0 \
+        "{file}:{line}: joint `{joint}`: <rns:armature value=\"{value}\"/> must be a finite number >= 0 \
          (kg·m² for revolute, kg for prismatic joints)"
     )]
     InvalidArmature {
         /// Source file name.
         file: String,
+        /// Line of the element, from 1.
+        line: u32,
         /// The joint.
         joint: String,
         /// The attribute text.
         value: String,
-    },
-    /// A visual references a material name that is not defined.
-    #[error(
-        "{file}: a visual of link `{link}` uses material `{material}`, which has no colour \
-         and is not defined at <robot> level"
-    )]
-    UnknownMaterial {
-        /// Source file name.
-        file: String,
-        /// The link.
-        link: String,
-        /// The material name.
-        material: String,
     },
     /// [`Model::set_armature`](crate::Model::set_armature) got the wrong number of entries.
     #[error("{file}: armature has {got} entries but the model has {expected} joints (one per DOF)")]

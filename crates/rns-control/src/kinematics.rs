@@ -13,9 +13,16 @@ use crate::spatial::{ang, lin, motion_cross, stack, SpatialInertia};
 /// `q` and `v = ν = [v_B; ω_B; θ̇]`. Allocation free.
 ///
 /// # Panics
-/// If `q.joints` or `v` has the wrong length for `model`.
+/// If `q.joints` or `v` has the wrong length for `model`, or `data` has fewer frames than
+/// `model` (made before [`Model::add_frame`](crate::Model::add_frame) added some).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &Configuration, v: &DVector<f64>) {
     let n = model.n_joints();
+    assert!(
+        data.frame_pose.len() >= model.frames.len(),
+        "forward_kinematics: data has room for {} frames, the model has {}; make Data::new after Model::add_frame",
+        data.frame_pose.len(),
+        model.frames.len()
+    );
     assert_eq!(q.joints.len(), n, "forward_kinematics: configuration has {} joints, model {}", q.joints.len(), n);
     assert_eq!(v.len(), n + 6, "forward_kinematics: velocity has {} entries, model nv = {}", v.len(), n + 6);
     let rb = q.base.translation.vector;

@@ -31,7 +31,9 @@ pub use data::Data;
 pub use error::ModelError;
 pub use jacobian::{frame_jacobian, frame_jacobian_dot_times_v};
 pub use kinematics::{forward_kinematics, frame_velocity};
-pub use model::{Body, CollisionBox, Frame, FrameId, Geometry, JointIndex, JointKind, LinkId, Model, Visual};
+pub use model::{
+    Body, CollisionBox, Frame, FrameId, Geometry, JointIndex, JointKind, LinkId, LoadOptions, Model, Visual,
+};
 pub use rnea::{bias_terms, rnea};
 pub use sole::{PolygonError, SolePolygon};
 pub use urdf::RNS_NAMESPACE;

@@ -10,7 +10,11 @@
 //!   LLEG1..6, RARM1..4, LARM1..4. Bodies are kept in a separate topological order (parents
 //!   before children) so that a file listing a child joint before its parent still works;
 //!   when the file is already topological (HOAP-2), body `k + 1` carries DOF `k`.
+//! - A *locked* joint ([`LoadOptions`]) is a movable joint held at a fixed angle: it is merged
+//!   like a fixed joint whose origin is the joint's origin moved by that angle (Pinocchio's
+//!   reduced model), and is no DOF. `<mimic>` joints are locked by default.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
@@ -28,7 +32,35 @@ impl LinkId {
     }
 }
 
-/// Index of a named frame (one per URDF link).
+/// How [`Model::from_urdf_file_with`] and [`Model::from_urdf_str_with`] build the model.
+/// The default locks the `<mimic>` joints and nothing else.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadOptions {
+    /// Movable joints held at a fixed angle and merged into their parent body like fixed
+    /// joints (Pinocchio's reduced model): they are no DOF of the model. Each must be a
+    /// revolute, continuous or prismatic joint of the URDF.
+    pub locked_joints: Vec<String>,
+    /// Angle of each locked joint, rad (m for a prismatic joint). A locked joint not named here
+    /// is held at 0; a locked `<mimic>` joint not named here at `multiplier · q_leader + offset`,
+    /// with its leader's angle: the leader's locked angle when the leader is locked too,
+    /// otherwise the leader's entry here, or 0. Entries for joints that stay movable are allowed
+    /// and ignored (so a robot's whole posture can be passed). Every name must be a joint of the
+    /// URDF or the leader of a `<mimic>`; an angle given here must be finite and, for a joint
+    /// with a `<limit>`, within it.
+    pub reference_angles: BTreeMap<String, f64>,
+    /// Locks every joint with a `<mimic>` (default `true`; a note names them). When `false`,
+    /// a mimic joint not in [`locked_joints`](Self::locked_joints) is an independent DOF: its
+    /// coupling is ignored, as by Pinocchio's `buildModel` without `mimic`, and a note says so.
+    pub lock_mimic_joints: bool,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self { locked_joints: Vec::new(), reference_angles: BTreeMap::new(), lock_mimic_joints: true }
+    }
+}
+
+/// Index of a named frame (one per URDF link, then those of [`Model::add_frame`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct FrameId(pub(crate) usize);
 
@@ -53,7 +85,7 @@ impl JointIndex {
 /// A named frame rigidly attached to a body.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
-    /// The URDF link name.
+    /// The URDF link name (or the name given to [`Model::add_frame`]).
     pub name: String,
     /// The body it is attached to.
     pub body: LinkId,
@@ -100,11 +132,18 @@ pub enum Geometry {
         /// Radius, m.
         radius: f64,
     },
-    /// A mesh file (path as written in the URDF, not resolved).
+    /// A mesh file (path as written in the URDF, not resolved), scaled per axis in the
+    /// visual's frame.
+    ///
+    /// Each scale component is finite and non-zero but may be negative: a scale whose product
+    /// (the determinant of `diag(scale)`) is negative mirrors the mesh, as URDFs do to reuse a
+    /// left part's mesh for the right one (Talos's arms: `scale="1 -1 1"`). Mirroring reverses
+    /// the orientation of the triangles, so a renderer must flip their winding (and the sign of
+    /// the normals it computes from it) when `scale.x * scale.y * scale.z < 0`.
     Mesh {
         /// File name as written.
         filename: String,
-        /// Scale per axis (1, 1, 1 if absent).
+        /// Scale per axis ((1, 1, 1) if absent); finite, non-zero, negative = mirrored.
         scale: Vector3<f64>,
     },
 }
@@ -161,7 +200,7 @@ pub struct Body {
     pub visuals: Vec<Visual>,
 }
 
-/// The floating-base model (immutable except for armature and gravity).
+/// The floating-base model (immutable except for armature, gravity and added frames).
 #[derive(Clone, Debug)]
 pub struct Model {
     pub(crate) source: String,
@@ -187,20 +226,86 @@ pub struct Model {
     pub(crate) body_armature: Vec<f64>,
     /// Parent body index (`usize::MAX` for body 0).
     pub(crate) parent_idx: Vec<usize>,
+    /// What the loader changed or assumed (see [`Model::notes`]).
+    pub(crate) notes: Vec<String>,
+    /// The locked joints and their angles, file order.
+    pub(crate) locked: Vec<(String, f64)>,
 }
 
 impl Model {
-    /// Reads and builds a model from a URDF file.
+    /// Reads and builds a model from a URDF file with [`LoadOptions::default`] (the `<mimic>`
+    /// joints locked).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
+        Self::from_urdf_file_with(path, &LoadOptions::default())
+    }
+
+    /// Reads and builds a model from a URDF file with `options` (locked joints).
+    pub fn from_urdf_file_with(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Model, ModelError> {
         let path = path.as_ref();
         let xml = std::fs::read_to_string(path)
             .map_err(|source| ModelError::Io { path: path.display().to_string(), source })?;
-        Self::from_urdf_str(&xml, &path.display().to_string())
+        Self::from_urdf_str_with(&xml, &path.display().to_string(), options)
     }
 
-    /// Builds a model from URDF text; `source` names the file in error messages.
+    /// Builds a model from URDF text with [`LoadOptions::default`]; `source` names the file in
+    /// error messages.
     pub fn from_urdf_str(xml: &str, source: &str) -> Result<Model, ModelError> {
-        crate::urdf::build_model(xml, source)
+        Self::from_urdf_str_with(xml, source, &LoadOptions::default())
+    }
+
+    /// Builds a model from URDF text with `options`; `source` names the file in error messages.
+    pub fn from_urdf_str_with(xml: &str, source: &str, options: &LoadOptions) -> Result<Model, ModelError> {
+        crate::urdf::build_model(xml, source, options)
+    }
+
+    /// What the loader changed or assumed while building the model, one sentence each, without
+    /// the file name (e.g. the `<texture>` elements it ignored, the `<mimic>` joints it locked).
+    /// Empty for a URDF taken as written (HOAP-2's).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// The locked joints (see [`LoadOptions`]) with the angle each is held at, rad (m), in file
+    /// order. They are no DOF: [`Model::joint_index`] does not know them.
+    pub fn locked_joints(&self) -> &[(String, f64)] {
+        &self.locked
+    }
+
+    /// Adds an operational frame fixed to the frame `parent` at `placement` (in `parent`'s
+    /// frame), like Pinocchio's `addFrame`: e.g. a sole frame below an ankle link when the URDF
+    /// has no sole link. Its id follows the existing frames'. Create [`Data`](crate::Data) after
+    /// adding frames: a `Data` made before has no room for them.
+    ///
+    /// # Errors
+    /// [`ModelError::AddFrame`] when a frame (a URDF link or an added frame) already has the
+    /// name, the name is empty, `parent` is no frame of this model, or `placement` is not
+    /// finite.
+    pub fn add_frame(&mut self, name: &str, parent: FrameId, placement: Isometry3<f64>) -> Result<FrameId, ModelError> {
+        let err =
+            |problem: String| ModelError::AddFrame { file: self.source.clone(), frame: name.to_string(), problem };
+        if name.is_empty() {
+            return Err(err("a frame needs a non-empty name".into()));
+        }
+        if self.frame_id(name).is_some() {
+            return Err(err(
+                "a frame of that name exists already (frame names are unique: one per URDF link, then the added ones)"
+                    .into(),
+            ));
+        }
+        let Some(p) = self.frames.get(parent.0) else {
+            return Err(err(format!(
+                "its parent frame id {} is not a frame of this model (it has {} frames)",
+                parent.0,
+                self.frames.len()
+            )));
+        };
+        let finite = placement.translation.vector.iter().chain(placement.rotation.coords.iter()).all(|v| v.is_finite());
+        if !finite {
+            return Err(err("its placement is not finite; give a finite translation (m) and rotation".into()));
+        }
+        let frame = Frame { name: name.to_string(), body: p.body, placement: p.placement * placement };
+        self.frames.push(frame);
+        Ok(FrameId(self.frames.len() - 1))
     }
 
     /// Name of the file (or source) the model was built from.
@@ -218,7 +323,7 @@ impl Model {
         self.joint_names.len()
     }
 
-    /// The frame of the URDF link `name`.
+    /// The frame of the URDF link (or added frame) `name`.
     pub fn frame_id(&self, name: &str) -> Option<FrameId> {
         self.frames.iter().position(|f| f.name == name).map(FrameId)
     }
@@ -231,7 +336,7 @@ impl Model {
         &self.frames[id.0]
     }
 
-    /// All frames, one per URDF link, in file order.
+    /// All frames: one per URDF link, in file order, then the frames of [`Model::add_frame`].
     pub fn frames(&self) -> &[Frame] {
         &self.frames
     }

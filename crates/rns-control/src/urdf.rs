@@ -1,17 +1,23 @@
-//! URDF → [`Model`]: parsing (urdf-rs), the `rns:armature` extension (roxmltree), validation,
-//! tree ordering and fixed-joint merging.
+//! URDF → [`Model`]: the XML pre-pass and element check (roxmltree, [`xml`]), parsing
+//! (urdf-rs), the `rns:armature` extension, validation, locking, tree ordering, fixed-joint
+//! merging and the check that every joint moves mass.
 //!
 //! The armature (reflected rotor inertia) of a movable joint is written inside its `<joint>` as
 //! `<rns:armature value="0.0187"/>`, with `xmlns:rns="urn:rns-control:urdf"` declared on
 //! `<robot>`; a missing element means 0. urdf-rs ignores unknown elements, so a second, small
 //! pass over the XML reads it.
 
+mod lock;
+mod xml;
+
 use std::collections::{HashMap, HashSet};
 
-use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::ModelError;
-use crate::model::{Body, CollisionBox, Frame, FrameId, Geometry, JointIndex, JointKind, LinkId, Model, Visual};
+use crate::model::{
+    Body, CollisionBox, Frame, FrameId, Geometry, JointIndex, JointKind, LinkId, LoadOptions, Model, Visual,
+};
 
 /// XML namespace of the project's URDF extension elements.
 pub const RNS_NAMESPACE: &str = "urn:rns-control:urdf";
@@ -26,10 +32,7 @@ struct JointExtras {
     armature: Option<f64>,
 }
 
-fn read_extras(xml: &str, file: &str) -> Result<HashMap<String, JointExtras>, ModelError> {
-    let options = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
-    let doc = roxmltree::Document::parse_with_options(xml, options)
-        .map_err(|e| ModelError::Parse { file: file.to_string(), message: e.to_string() })?;
+fn read_extras(doc: &roxmltree::Document, file: &str) -> Result<HashMap<String, JointExtras>, ModelError> {
     let mut out = HashMap::new();
     for joint in doc.root_element().children().filter(|n| n.is_element() && n.has_tag_name("joint")) {
         let name = joint.attribute("name").unwrap_or_default().to_string();
@@ -47,6 +50,7 @@ fn read_extras(xml: &str, file: &str) -> Result<HashMap<String, JointExtras>, Mo
                     None => {
                         return Err(ModelError::InvalidArmature {
                             file: file.to_string(),
+                            line: xml::line_of(doc, child),
                             joint: name,
                             value: text.to_string(),
                         })
@@ -70,7 +74,10 @@ fn pose_finite(p: &urdf_rs::Pose) -> bool {
     p.xyz.0.iter().chain(p.rpy.0.iter()).all(|v| v.is_finite())
 }
 
-fn check_inertial(link: &urdf_rs::Link, file: &str) -> Result<Matrix3<f64>, ModelError> {
+/// Checks a link's mass and inertia and returns its tensor. `size` is the link's length scale
+/// ℓ (m): the longest of its CoM offset and the offsets of the joints that place it and its
+/// children (a URDF gives no extent of a mesh).
+fn check_inertial(link: &urdf_rs::Link, size: f64, file: &str) -> Result<Matrix3<f64>, ModelError> {
     let nf = |what| ModelError::NonFinite { file: file.to_string(), item: "link", name: link.name.clone(), what };
     let inertial = &link.inertial;
     let m = inertial.mass.value;
@@ -89,14 +96,14 @@ fn check_inertial(link: &urdf_rs::Link, file: &str) -> Result<Matrix3<f64>, Mode
         return Err(nf("inertia"));
     }
     let eig = SymmetricEigen::new(tensor).eigenvalues;
-    let scale = eig.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let min = eig.min();
-    // A link with mass needs a positive-definite tensor (a point mass has none and makes M
-    // singular for some joints); "positive" means above 1e-9 of the largest eigenvalue, so that
-    // a singular tensor is refused even when the eigen-solver rounds its zero eigenvalue up.
-    // A massless link may have a zero tensor; that tolerance only absorbs rounding.
-    let ok = if m > 0.0 { min > 1e-9 * scale } else { min >= -1e-12 * scale };
-    if !ok {
+    let largest = eig.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    // Positive semi-definite up to rounding (docs/model.md, "Inertias"): a tensor printed with
+    // six significant digits moves its eigenvalues by ~1e-6 of the largest; a generator's
+    // floating-point noise on a point mass's zero tensor is ~1e-16 m ℓ² (iCub's ±2.4e-35 on
+    // 1.34 kg). A singular tensor (a point mass, a rod) is accepted here: what matters is that
+    // every joint moves mass, which the loader checks on M at the end.
+    let tolerance = 1e-6 * largest + 1e-9 * m * size * size;
+    if eig.min() < -tolerance {
         return Err(ModelError::InertiaNotPositiveDefinite {
             file: file.to_string(),
             link: link.name.clone(),
@@ -106,12 +113,16 @@ fn check_inertial(link: &urdf_rs::Link, file: &str) -> Result<Matrix3<f64>, Mode
     Ok(tensor)
 }
 
+/// A visual in its body's frame. A material name defined nowhere (no colour of its own, no
+/// `<robot>`-level material) gives the default grey and is pushed to `undefined` as
+/// `(material, link)` for a note (urdfdom takes such a name as a new, colourless material).
 fn visual_of(
     v: &urdf_rs::Visual,
     place: &Isometry3<f64>,
     link: &str,
     robot: &urdf_rs::Robot,
     file: &str,
+    undefined: &mut Vec<(String, String)>,
 ) -> Result<Visual, ModelError> {
     if !pose_finite(&v.origin) {
         return Err(ModelError::NonFinite {
@@ -137,7 +148,12 @@ fn visual_of(
         Geometry::Sphere { radius } => vec![*radius],
         Geometry::Mesh { scale, .. } => scale.iter().copied().collect(),
     };
-    if dims.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+    // A negative mesh scale mirrors the mesh (see `Geometry::Mesh`); zero flattens it.
+    let allowed = |d: &f64| match geometry {
+        Geometry::Mesh { .. } => d.is_finite() && *d != 0.0,
+        _ => d.is_finite() && *d > 0.0,
+    };
+    if !dims.iter().all(allowed) {
         return Err(ModelError::InvalidGeometry { file: file.to_string(), link: link.to_string(), dims });
     }
     let to_rgba = |c: &urdf_rs::Color| c.rgba.0.map(|x| x as f32);
@@ -149,11 +165,8 @@ fn visual_of(
             None => match robot.materials.iter().find(|m| m.name == mat.name) {
                 Some(global) => global.color.as_ref().map(to_rgba).unwrap_or(DEFAULT_RGBA),
                 None => {
-                    return Err(ModelError::UnknownMaterial {
-                        file: file.to_string(),
-                        link: link.to_string(),
-                        material: mat.name.clone(),
-                    })
+                    undefined.push((mat.name.clone(), link.to_string()));
+                    DEFAULT_RGBA
                 }
             },
         },
@@ -194,11 +207,25 @@ fn collision_boxes_of(link: &urdf_rs::Link, frame: usize, file: &str) -> Result<
     Ok(out)
 }
 
+/// The transform a locked joint `j` puts between its parent and child link frames: its origin,
+/// then the joint's motion by `angle` (rotation about the unit axis, or translation along it).
+fn locked_transform(j: &urdf_rs::Joint, angle: f64) -> Isometry3<f64> {
+    let axis = Unit::new_normalize(Vector3::from(j.axis.xyz.0));
+    let motion = if j.joint_type == urdf_rs::JointType::Prismatic {
+        Isometry3::from_parts(Translation3::from(axis.into_inner() * angle), UnitQuaternion::identity())
+    } else {
+        Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&axis, angle))
+    };
+    pose_to_isometry(&j.origin) * motion
+}
+
 /// Builds the model (see the module docs of [`crate::model`] for the rules).
-pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
-    let robot = urdf_rs::read_from_string(xml)
-        .map_err(|e| ModelError::Parse { file: file.to_string(), message: e.to_string() })?;
-    let extras = read_extras(xml, file)?;
+pub(crate) fn build_model(text: &str, file: &str, options: &LoadOptions) -> Result<Model, ModelError> {
+    let prepared = xml::prepare(text, file)?;
+    let robot = urdf_rs::read_from_string(&prepared.cleaned)
+        .map_err(|e| xml::locate_urdf_rs_error(&prepared, text, file, &e.to_string()))?;
+    let extras = read_extras(&prepared.doc, file)?;
+    let mut notes = prepared.notes.clone();
     let f = || file.to_string();
 
     if robot.links.is_empty() {
@@ -229,9 +256,6 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
             urdf_rs::JointType::Floating => return Err(unsupported("floating")),
             urdf_rs::JointType::Planar => return Err(unsupported("planar")),
             urdf_rs::JointType::Spherical => return Err(unsupported("spherical")),
-        }
-        if j.mimic.is_some() && j.joint_type != urdf_rs::JointType::Fixed {
-            return Err(unsupported("mimic (coupled joints)"));
         }
         let find = |name: &str, role: &'static str| {
             link_index.get(name).copied().ok_or_else(|| ModelError::UnknownLink {
@@ -304,8 +328,11 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         return Err(cycle_error(first));
     }
 
-    // Movable joints: DOF index = file order.
-    let is_movable = |k: usize| robot.joints[k].joint_type != urdf_rs::JointType::Fixed;
+    // Locked joints (fixed for the tree below, at their angle), then the movable ones: DOF
+    // index = file order.
+    let has_limit: HashSet<&str> = extras.iter().filter(|(_, e)| e.has_limit).map(|(name, _)| name.as_str()).collect();
+    let lock = lock::resolve(&robot, &has_limit, options, file, &mut notes)?;
+    let is_movable = |k: usize| robot.joints[k].joint_type != urdf_rs::JointType::Fixed && lock[k].is_none();
     let movable: Vec<usize> = (0..robot.joints.len()).filter(|&k| is_movable(k)).collect();
     let mut dof_of_joint = vec![usize::MAX; robot.joints.len()];
     for (d, &k) in movable.iter().enumerate() {
@@ -355,8 +382,27 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
                     what: "origin",
                 });
             }
+            let j = &robot.joints[k];
+            let transform = match lock[k] {
+                None => pose_to_isometry(&j.origin),
+                Some(angle) => {
+                    let axis = Vector3::from(j.axis.xyz.0);
+                    if axis.iter().any(|v| !v.is_finite()) {
+                        return Err(ModelError::NonFinite {
+                            file: f(),
+                            item: "joint",
+                            name: j.name.clone(),
+                            what: "axis",
+                        });
+                    }
+                    if axis.norm() < 1e-12 {
+                        return Err(ModelError::ZeroAxis { file: f(), joint: j.name.clone(), axis: j.axis.xyz.0 });
+                    }
+                    locked_transform(j, angle)
+                }
+            };
             link_body[l] = link_body[p];
-            link_place[l] = link_place[p] * pose_to_isometry(&robot.joints[k].origin);
+            link_place[l] = link_place[p] * transform;
         }
     }
 
@@ -462,8 +508,18 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
     let mut first = vec![Vector3::zeros(); n_bodies];
     let mut second = vec![Matrix3::zeros(); n_bodies];
     let mut total_mass = 0.0;
+    // Each link's length scale for the inertia check: its CoM offset and the offsets of the
+    // joints that place it and its children.
+    let mut size: Vec<f64> = robot.links.iter().map(|l| Vector3::from(l.inertial.origin.xyz.0).norm()).collect();
+    for (k, j) in robot.joints.iter().enumerate() {
+        let offset = Vector3::from(j.origin.xyz.0).norm();
+        for l in [joint_parent_link[k], joint_child_link[k]] {
+            size[l] = size[l].max(offset);
+        }
+    }
+    let mut undefined_materials = Vec::new();
     for (l, link) in robot.links.iter().enumerate() {
-        let tensor = check_inertial(link, file)?;
+        let tensor = check_inertial(link, size[l], file)?;
         let b = link_body[l];
         let m = link.inertial.mass.value;
         let o = link_place[l] * pose_to_isometry(&link.inertial.origin);
@@ -475,9 +531,17 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         second[b] += i_c + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
         total_mass += m;
         for v in &link.visual {
-            let vis = visual_of(v, &link_place[l], &link.name, &robot, file)?;
+            let vis = visual_of(v, &link_place[l], &link.name, &robot, file, &mut undefined_materials)?;
             bodies[b].visuals.push(vis);
         }
+    }
+    if let Some((material, link)) = undefined_materials.first() {
+        let n = undefined_materials.len();
+        notes.push(format!(
+            "{n} visual{} a material defined nowhere (no colour of its own and no <robot>-level material of \
+             that name), drawn in the default grey; the first: `{material}` on link `{link}`",
+            if n == 1 { " uses" } else { "s use" }
+        ));
     }
     for (b, body) in bodies.iter_mut().enumerate() {
         body.mass = mass[b];
@@ -508,7 +572,8 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
     let body_col = bodies.iter().map(|b| b.dof.map_or(0, |d| 6 + d.0)).collect();
     let body_armature = bodies.iter().map(|b| b.dof.map_or(0.0, |d| armature[d.0])).collect();
     let parent_idx = bodies.iter().map(|b| b.parent.map_or(usize::MAX, |p| p.0)).collect();
-    Ok(Model {
+    let locked = (0..robot.joints.len()).filter_map(|k| lock[k].map(|a| (robot.joints[k].name.clone(), a))).collect();
+    let model = Model {
         source: file.to_string(),
         bodies,
         frames,
@@ -526,5 +591,41 @@ pub(crate) fn build_model(xml: &str, file: &str) -> Result<Model, ModelError> {
         body_col,
         body_armature,
         parent_idx,
+        notes,
+        locked,
+    };
+    check_joints_move_mass(&model)?;
+    Ok(model)
+}
+
+/// Refuses a model without mass, or with a joint that moves no mass: a diagonal entry of `M`
+/// (armature included) at the neutral configuration (`Configuration::neutral`, the locked joints
+/// at their angles) at or below `1e-11 m_total L²`, `L` the largest distance of a frame from the
+/// base (docs/model.md, "Joints that move no mass").
+fn check_joints_move_mass(model: &Model) -> Result<(), ModelError> {
+    if model.total_mass <= 0.0 {
+        return Err(ModelError::NoMass { file: model.source.clone() });
+    }
+    if model.n_joints() == 0 {
+        return Ok(());
+    }
+    let mut data = crate::Data::new(model);
+    let q = crate::Configuration::neutral(model);
+    crate::forward_kinematics(model, &mut data, &q, &DVector::zeros(model.nv()));
+    crate::mass_matrix(model, &mut data);
+    let reach = data.frame_pose.iter().map(|p| p.translation.vector.norm()).fold(0.0f64, f64::max);
+    let tolerance = 1e-11 * model.total_mass * reach * reach;
+    let zero: Vec<&str> = (0..model.n_joints())
+        .filter(|&d| data.mass_matrix[(6 + d, 6 + d)] <= tolerance)
+        .map(|d| model.joint_names[d].as_str())
+        .collect();
+    if zero.is_empty() {
+        return Ok(());
+    }
+    Err(ModelError::MasslessJoints {
+        file: model.source.clone(),
+        count: zero.len(),
+        joints: zero.join(", "),
+        tolerance,
     })
 }

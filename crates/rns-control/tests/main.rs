@@ -26,3 +26,5 @@ mod model_no_alloc;
 mod model_sole;
 mod pinocchio_reference;
 mod urdf_asset;
+mod urdf_loader;
+mod urdf_wild;

@@ -50,15 +50,17 @@ fn missing_file() {
 
 #[test]
 fn unparsable_xml() {
-    let err = fails("<robot name=\"r\"><link name=\"a\"></robot>", &[]);
-    assert!(matches!(err, ModelError::Parse { .. }), "{err:?}");
+    // roxmltree's position: line 1, column 36 (the `</robot>` that closes no `<link>`).
+    let err = fails("<robot name=\"r\"><link name=\"a\"></robot>", &["bad_robot.urdf:1:", "not well-formed XML"]);
+    assert!(matches!(err, ModelError::Parse { line: 1, .. }), "{err:?}");
 }
 
 #[test]
 fn not_a_urdf_joint_type() {
-    // An unknown type string is refused by the URDF parser itself.
+    // An unknown type string: the element, its line and the allowed types.
     let xml = robot(&format!("{}{}{}", link("a"), link("b"), joint("j", "screw", "a", "b", LIMIT)));
-    assert!(matches!(fails(&xml, &[]), ModelError::Parse { .. }));
+    let err = fails(&xml, &["bad_robot.urdf:1:", "<joint name=\"j\">", "screw", "allowed: revolute, continuous"]);
+    assert!(matches!(err, ModelError::Element { line: 1, .. }), "{err:?}");
 }
 
 #[test]
@@ -116,21 +118,6 @@ fn planar_joint_unsupported() {
 }
 
 #[test]
-fn mimic_joint_unsupported() {
-    let extra = format!("{LIMIT}<mimic joint=\"j1\"/>");
-    let xml = robot(&format!(
-        "{}{}{}{}{}",
-        link("a"),
-        link("b"),
-        link("c"),
-        joint("j1", "revolute", "a", "b", LIMIT),
-        joint("j2", "revolute", "a", "c", &extra)
-    ));
-    let err = fails(&xml, &["j2", "mimic"]);
-    assert!(matches!(err, ModelError::UnsupportedJoint { .. }));
-}
-
-#[test]
 fn zero_axis() {
     let extra = r#"<axis xyz="0 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>"#;
     let xml = robot(&format!("{}{}{}", link("a"), link("b"), joint("jz", "revolute", "a", "b", extra)));
@@ -146,10 +133,16 @@ fn negative_mass() {
 
 #[test]
 fn inertia_not_positive_definite() {
-    // Eigenvalues 0.02, 0.0, 0.01: singular (and ixy = 0.01 makes one eigenvalue exactly 0).
-    let bad = LINK_A.replace("\"a\"", "\"flat\"").replace("ixy=\"0\"", "ixy=\"0.01\"");
-    let xml = robot(&format!("{}{}{}", link("a"), bad, joint("j", "revolute", "a", "flat", LIMIT)));
-    assert!(matches!(fails(&xml, &["flat"]), ModelError::InertiaNotPositiveDefinite { .. }));
+    // Eigenvalues 0.02, 0.0, 0.01: singular, which a link may be (a point mass, a rod: only the
+    // joints' rows of M must not vanish, urdf_loader.rs); joint axis z sees izz = 0.01.
+    let flat = LINK_A.replace("\"a\"", "\"flat\"").replace("ixy=\"0\"", "ixy=\"0.01\"");
+    let xml = robot(&format!("{}{}{}", link("a"), flat, joint("j", "revolute", "a", "flat", LIMIT)));
+    Model::from_urdf_str(&xml, FILE).expect("a singular, positive semi-definite tensor is accepted");
+    // Indefinite: one eigenvalue -1e-3 beside two of 1e-2, far beyond rounding.
+    let bad = LINK_A.replace("\"a\"", "\"neg\"").replace("izz=\"0.01\"", "izz=\"-0.001\"");
+    let xml = robot(&format!("{}{}{}", link("a"), bad, joint("j", "revolute", "a", "neg", LIMIT)));
+    let err = fails(&xml, &["neg", "-0.001", "positive semi-definite"]);
+    assert!(matches!(err, ModelError::InertiaNotPositiveDefinite { .. }));
     // Indefinite tensor.
     let bad = LINK_A.replace("\"a\"", "\"neg\"").replace("izz=\"0.01\"", "izz=\"-0.01\"");
     let xml = robot(&format!("{}{}{}", link("a"), bad, joint("j", "revolute", "a", "neg", LIMIT)));
@@ -220,7 +213,7 @@ fn lower_limit_above_upper() {
 fn bad_armature_value_in_urdf() {
     let extra = format!("{LIMIT}<rns:armature value=\"-0.1\"/>");
     let xml = robot(&format!("{}{}{}", link("a"), link("b"), joint("ja", "revolute", "a", "b", &extra)));
-    assert!(matches!(fails(&xml, &["ja", "-0.1"]), ModelError::InvalidArmature { .. }));
+    assert!(matches!(fails(&xml, &["bad_robot.urdf:1:", "ja", "-0.1"]), ModelError::InvalidArmature { line: 1, .. }));
     let extra = format!("{LIMIT}<rns:armature value=\"lots\"/>");
     let xml = robot(&format!("{}{}{}", link("a"), link("b"), joint("ja", "revolute", "a", "b", &extra)));
     assert!(matches!(fails(&xml, &["ja", "lots"]), ModelError::InvalidArmature { .. }));
@@ -235,10 +228,19 @@ fn armature_of_another_namespace_is_ignored() {
 }
 
 #[test]
-fn unknown_material() {
+fn material_defined_nowhere_is_grey_with_a_note() {
+    // As urdfdom (and so Pinocchio) reads it: a new material without colour; Talos's
+    // talos_reduced_corrected.urdf uses `FlatBlack` this way.
     let vis = r#"<link name="painted"><visual><geometry><sphere radius="0.1"/></geometry><material name="nope"/></visual></link>"#;
     let xml = robot(&format!("{}{}{}", link("a"), vis, joint("j", "fixed", "a", "painted", "")));
-    assert!(matches!(fails(&xml, &["painted", "nope"]), ModelError::UnknownMaterial { .. }));
+    let m = Model::from_urdf_str(&xml, FILE).unwrap();
+    assert_eq!(m.bodies()[0].visuals[0].rgba, [0.7, 0.7, 0.7, 1.0]);
+    assert_eq!(m.notes().len(), 1, "{:?}", m.notes());
+    assert!(
+        m.notes()[0].contains("`nope` on link `painted`") && m.notes()[0].contains("default grey"),
+        "{:?}",
+        m.notes()
+    );
 }
 
 #[test]
