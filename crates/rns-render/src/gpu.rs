@@ -1,5 +1,6 @@
 //! The wgpu side: device, pipelines, reusable buffers, the frame and the readback.
 
+use std::path::Path;
 use std::sync::mpsc;
 
 use nalgebra::{Matrix4, Point3, Vector3};
@@ -8,7 +9,8 @@ use wgpu::util::DeviceExt;
 use super::dirty::{box_corners, mark_box_and_shadow, screen_box, Aabb, Shadowing, TileMask};
 use super::fxaa::Fxaa;
 use super::meshes::{self, Mesh, Vertex};
-use super::scene::{InstanceLists, InstanceRaw, Lod, MESH_KINDS, N_KINDS};
+use super::robot_meshes::{self, RobotMeshes};
+use super::scene::{InstanceLists, InstanceRaw, Lod, N_KINDS};
 use super::{Camera, RenderError, RenderSettings, Scene};
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -94,7 +96,14 @@ pub struct Renderer {
     shadow_clear_pipeline: wgpu::RenderPipeline,
     /// FXAA over the frame read back (when `settings.fxaa`), with its reusable buffers.
     fxaa: Option<Fxaa>,
-    meshes: [GpuMesh; N_KINDS],
+    /// The unit meshes of the [`super::scene::MeshKind`]s, then the robot's meshes.
+    meshes: Vec<GpuMesh>,
+    /// What could not be drawn ([`Renderer::warnings`]), and whether a scene's mesh instance
+    /// that this renderer has no mesh for was reported already.
+    warnings: Vec<String>,
+    warned_unknown_meshes: bool,
+    /// This frame's instance ranges (reused).
+    ranges: Ranges,
     instance_buffer: wgpu::Buffer,
     instance_capacity: usize,
     /// CPU copy of the instance buffer, concatenated per mesh kind (reused).
@@ -157,12 +166,24 @@ struct SlotFrame {
     changed: TileMask,
 }
 
-/// Instance ranges in the instance buffer: the solid objects of each mesh kind, then the
-/// annotations of each mesh kind.
-#[derive(Clone, PartialEq, Eq)]
+/// Instance ranges in the instance buffer: the solid objects of each mesh kind and robot mesh
+/// (the lists of `InstanceLists::lists`), then the annotations of each mesh kind.
+#[derive(Default, PartialEq, Eq)]
 struct Ranges {
-    solids: [std::ops::Range<u32>; N_KINDS],
+    solids: Vec<std::ops::Range<u32>>,
     annotations: [std::ops::Range<u32>; N_KINDS],
+}
+
+impl Clone for Ranges {
+    fn clone(&self) -> Self {
+        Ranges { solids: self.solids.clone(), annotations: self.annotations.clone() }
+    }
+
+    /// Reuses `solids` (no allocation per frame).
+    fn clone_from(&mut self, source: &Self) {
+        self.solids.clone_from(&source.solids);
+        self.annotations.clone_from(&source.annotations);
+    }
 }
 
 fn new_instance_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
@@ -563,7 +584,7 @@ impl Renderer {
 
         let fxaa = settings.fxaa.then(Fxaa::default);
 
-        let meshes = [
+        let meshes = vec![
             GpuMesh::new(&device, &meshes::unit_box(), "box"),
             GpuMesh::new(&device, &meshes::unit_cylinder(meshes::SEGMENTS), "cylinder"),
             GpuMesh::new(&device, &meshes::unit_cone(), "cone"),
@@ -624,6 +645,9 @@ impl Renderer {
             shadow_clear_pipeline,
             fxaa,
             meshes,
+            warnings: Vec::new(),
+            warned_unknown_meshes: false,
+            ranges: Ranges::default(),
             instance_buffer,
             instance_capacity: MIN_INSTANCE_CAPACITY,
             staging: Vec::with_capacity(MIN_INSTANCE_CAPACITY),
@@ -651,6 +675,60 @@ impl Renderer {
             still_receivers: Vec::new(),
             last_redrawn: 1.0,
         }
+    }
+
+    /// [`Renderer::new`] that also draws `model`'s mesh visuals ([`super::Shape::Mesh`], from
+    /// [`super::robot_instances`]): their files are read once, here ([`RobotMeshes::load`]:
+    /// `package://` URIs are resolved under `mesh_root`, by default the URDF file's folder). What
+    /// cannot be loaded is not drawn and is reported in [`Renderer::warnings`].
+    ///
+    /// # Errors
+    /// As [`Renderer::new`]; a mesh that cannot be loaded is a warning, not an error.
+    pub fn with_robot(
+        settings: &RenderSettings,
+        model: &rns_control::Model,
+        mesh_root: Option<&Path>,
+    ) -> Result<Renderer, RenderError> {
+        let meshes = RobotMeshes::load(model, mesh_root);
+        let mut r = Self::new(settings)?;
+        r.set_robot_meshes(&meshes)?;
+        Ok(r)
+    }
+
+    /// Uploads `meshes` (replacing the robot meshes this renderer had): from now on the
+    /// [`super::Shape::Mesh`] instances of their model are drawn. Their warnings become this
+    /// renderer's [`Renderer::warnings`].
+    ///
+    /// # Errors
+    /// [`RenderError::Gpu`] when the device refuses the buffers.
+    pub fn set_robot_meshes(&mut self, meshes: &RobotMeshes) -> Result<(), RenderError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        self.meshes.truncate(N_KINDS);
+        for (k, (mesh, mirrored)) in meshes.variants().enumerate() {
+            let label = format!("robot mesh {k}{}", if mirrored { " (mirrored)" } else { "" });
+            let gpu = if mirrored {
+                GpuMesh::new(&self.device, &robot_meshes::mirrored(mesh), &label)
+            } else {
+                GpuMesh::new(&self.device, mesh, &label)
+            };
+            self.meshes.push(gpu);
+        }
+        self.lists.set_meshes(meshes.table().clone(), self.meshes.len() - N_KINDS);
+        self.warnings.clear();
+        self.warnings.extend_from_slice(meshes.warnings());
+        self.warned_unknown_meshes = false;
+        self.drawn = None;
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu(format!("uploading the robot meshes: {e}")));
+        }
+        Ok(())
+    }
+
+    /// What this renderer cannot draw, one line each: the mesh files that could not be loaded
+    /// (one line per file, from [`RobotMeshes::warnings`]), and, once, mesh instances of a scene
+    /// that it has no mesh for. For the application to print; empty when everything is drawn.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Whether spheres that lie wholly inside another solid of the scene are drawn: off by
@@ -860,17 +938,18 @@ impl Renderer {
         }
     }
 
-    fn upload_instances(&mut self) -> Ranges {
+    fn upload_instances(&mut self, ranges: &mut Ranges) {
         self.staging.clear();
-        let mut ranges = Ranges { solids: Default::default(), annotations: Default::default() };
-        for (lists, out) in
-            [(&self.lists.lists, &mut ranges.solids), (&self.lists.annotations, &mut ranges.annotations)]
-        {
-            for kind in MESH_KINDS {
-                let start = self.staging.len() as u32;
-                self.staging.extend_from_slice(&lists[kind as usize]);
-                out[kind as usize] = start..self.staging.len() as u32;
-            }
+        ranges.solids.clear();
+        for list in &self.lists.lists {
+            let start = self.staging.len() as u32;
+            self.staging.extend_from_slice(list);
+            ranges.solids.push(start..self.staging.len() as u32);
+        }
+        for (list, out) in self.lists.annotations.iter().zip(&mut ranges.annotations) {
+            let start = self.staging.len() as u32;
+            self.staging.extend_from_slice(list);
+            *out = start..self.staging.len() as u32;
         }
         if self.staging.len() > self.instance_capacity {
             self.instance_capacity = self.staging.len().next_power_of_two();
@@ -879,7 +958,6 @@ impl Renderer {
         if !self.staging.is_empty() {
             self.queue.write_buffer(&self.instance_buffer, 0, bytemuck::cast_slice(&self.staging));
         }
-        ranges
     }
 
     /// Records and submits one frame; with `copy_out = Some(slot)` the resolved image is copied
@@ -890,21 +968,49 @@ impl Renderer {
         camera: &Camera,
         copy_out: Option<usize>,
     ) -> Result<wgpu::SubmissionIndex, RenderError> {
+        // The ranges live in `self` between frames so that their list is reused.
+        let mut ranges = std::mem::take(&mut self.ranges);
+        let submitted = self.submit_with(scene, camera, copy_out, &mut ranges);
+        self.ranges = ranges;
+        submitted
+    }
+
+    fn submit_with(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        copy_out: Option<usize>,
+        ranges: &mut Ranges,
+    ) -> Result<wgpu::SubmissionIndex, RenderError> {
         camera.validate()?;
         self.lists.lod = Some(Lod {
             eye: camera.eye.coords,
             px_per_rad: 0.5 * self.settings.height as f32 / (0.5 * camera.fov_y_deg.to_radians()).tan(),
         });
         self.lists.build(scene)?;
+        if self.lists.unknown_meshes > 0 && !self.warned_unknown_meshes {
+            self.warned_unknown_meshes = true;
+            let first = self.lists.first_unknown_mesh;
+            let shape = scene.instances[first].shape;
+            self.warnings.push(format!(
+                "{} mesh instance{} of the scene (the first: instances[{first}], {shape:?}) {} not drawn: this \
+                 renderer has no mesh for {}; make it with Renderer::with_robot for the model",
+                self.lists.unknown_meshes,
+                if self.lists.unknown_meshes == 1 { "" } else { "s" },
+                if self.lists.unknown_meshes == 1 { "is" } else { "are" },
+                if self.lists.unknown_meshes == 1 { "it" } else { "them" },
+            ));
+        }
         let mut globals = self.globals_for(camera);
         globals.floor[0] = scene.floor_height;
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         self.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        let ranges = self.upload_instances();
+        self.upload_instances(ranges);
+        let ranges = &*ranges;
         let frame = self.next_frame;
         self.next_frame += 1;
         // Some(frame before): only `self.dirty` is redrawn, the rest is kept.
-        let base = if copy_out.is_some() { self.changed_tiles(&globals, &ranges) } else { None };
+        let base = if copy_out.is_some() { self.changed_tiles(&globals, ranges) } else { None };
         self.last_redrawn = 1.0;
         if base.is_some() {
             self.dirty.scissor_rects(&mut self.rects);
@@ -995,16 +1101,16 @@ impl Renderer {
                     pass.draw(0..3, 0..1);
                 }
                 pass.set_scissor_rect(bounds[0], bounds[1], bounds[2], bounds[3]);
-                self.draw_opaque(&mut pass, &ranges, Some(&bounds));
+                self.draw_opaque(&mut pass, ranges, Some(&bounds));
                 // The x-ray test ("greater") would pass outside the changed tiles: per
                 // rectangle, which are disjoint so the blend touches a pixel once.
                 for rect in &self.rects {
                     pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
-                    self.draw_xray(&mut pass, &ranges, Some(rect));
+                    self.draw_xray(&mut pass, ranges, Some(rect));
                 }
             } else if base.is_none() {
-                self.draw_opaque(&mut pass, &ranges, None);
-                self.draw_xray(&mut pass, &ranges, None);
+                self.draw_opaque(&mut pass, ranges, None);
+                self.draw_xray(&mut pass, ranges, None);
             }
         }
         if self.incremental {
@@ -1017,7 +1123,7 @@ impl Renderer {
             drawn.frame = frame;
             drawn.globals = globals;
             drawn.staging.clone_from(&self.staging);
-            drawn.ranges = ranges;
+            drawn.ranges.clone_from(ranges);
             self.drawn = Some(drawn);
         }
         if let Some(slot) = copy_out {
@@ -1071,7 +1177,7 @@ impl Renderer {
         self.draw_meshes_in(pass, &ranges.annotations, rect, &self.screen_boxes);
     }
 
-    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[std::ops::Range<u32>; N_KINDS]) {
+    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[std::ops::Range<u32>]) {
         self.draw_meshes_in(pass, ranges, None, &[]);
     }
 
@@ -1081,7 +1187,7 @@ impl Renderer {
     fn draw_meshes_in(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
-        ranges: &[std::ops::Range<u32>; N_KINDS],
+        ranges: &[std::ops::Range<u32>],
         rect: Option<&[u32; 4]>,
         boxes: &[[f32; 4]],
     ) {
@@ -1095,12 +1201,12 @@ impl Renderer {
                     && b[1] <= (r[1] + r[3]) as f32
             }
         };
-        for kind in MESH_KINDS {
-            let range = ranges[kind as usize].clone();
+        // One list per mesh, in the order of `self.meshes`.
+        for (range, mesh) in ranges.iter().zip(&self.meshes) {
+            let range = range.clone();
             if range.is_empty() {
                 continue;
             }
-            let mesh = &self.meshes[kind as usize];
             let mut bound = false;
             let mut i = range.start;
             while i < range.end {
@@ -1374,6 +1480,27 @@ mod tests {
             } else {
                 assert!(*f < 0.8, "frame {k} redrew {f} of the image");
             }
+        }
+    }
+
+    /// The instance ranges of a frame (one per mesh list, robot meshes included) are kept in
+    /// the renderer and reused, for the frame drawn and for the incremental frames' copy of it.
+    #[test]
+    fn frames_reuse_their_instance_ranges() {
+        let settings =
+            RenderSettings { width: 64, height: 48, msaa: 1, fxaa: false, shadows: true, shadow_map_size: 256 };
+        let mut r = Renderer::new(&settings).unwrap_or_else(|e| panic!("{e}"));
+        r.set_incremental(true);
+        let buffers = |r: &Renderer| {
+            let drawn = &r.drawn.as_ref().expect("a frame drawn").ranges.solids;
+            (r.ranges.solids.as_ptr(), r.ranges.solids.capacity(), drawn.as_ptr(), drawn.capacity())
+        };
+        r.draw(&moving_scene(1), &Camera::default()).expect("draw");
+        let first = buffers(&r);
+        assert_eq!(r.ranges.solids.len(), N_KINDS);
+        for k in 2..5 {
+            r.draw(&moving_scene(k), &Camera::default()).expect("draw");
+            assert_eq!(buffers(&r), first, "frame {k}");
         }
     }
 

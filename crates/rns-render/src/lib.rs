@@ -2,10 +2,13 @@
 //! [`image::RgbaImage`].
 //!
 //! The renderer draws a [`Scene`], a plain description that knows nothing about the physics:
-//! solid [`Instance`]s (boxes, cylinders, spheres with a world pose and a colour), a floor plane,
-//! force [`Arrow`]s, [`Polyline`] tubes (the wiped stripe) and [`FloorMarker`] discs (the CoM
-//! projection). Frames follow `docs/conventions.md`: world z up, +x forward, metres.
-//! [`robot_instances`] turns the HOAP-2 model's visuals and body poses into instances.
+//! solid [`Instance`]s (boxes, cylinders, spheres and the robot's meshes, with a world pose and a
+//! colour), a floor plane, force [`Arrow`]s, [`Polyline`] tubes (the wiped stripe) and
+//! [`FloorMarker`] discs (the CoM projection). Frames follow `docs/conventions.md`: world z up, +x
+//! forward, metres. [`robot_instances`] turns a model's visuals and body poses into instances; its
+//! `<mesh>` visuals (STL files, binary or ASCII) are drawn by a renderer that read them once
+//! ([`Renderer::with_robot`], [`RobotMeshes`]; the files are found by [`resolve_mesh_uri`]), and
+//! what cannot be drawn is listed in [`Renderer::warnings`].
 //!
 //! Look: one directional light (Lambert + hemisphere ambient + a little Blinn-Phong specular),
 //! shadow mapping from the light (4-tap bilinear PCF), a sky gradient, and a floor with a
@@ -29,11 +32,14 @@ pub use fxaa::Fxaa;
 mod gpu;
 mod meshes;
 mod robot;
+mod robot_meshes;
 pub mod scene;
+mod stl;
 mod text;
 
 pub use gpu::Renderer;
 pub use robot::robot_instances;
+pub use robot_meshes::{resolve_mesh_uri, RobotMeshes};
 pub use scene::{Arrow, Camera, FloorMarker, Instance, Polyline, RenderSettings, Scene, Shape};
 pub use text::{contact_sheet, draw_text, text_width};
 

@@ -12,6 +12,7 @@ pub(crate) struct Vertex {
 }
 
 /// Indexed triangle list.
+#[derive(Clone)]
 pub(crate) struct Mesh {
     pub vertices: Vec<Vertex>,
     pub indices: Vec<u32>,

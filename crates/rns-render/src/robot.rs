@@ -1,21 +1,23 @@
-//! HOAP-2 adapter: model visuals + body poses → scene instances.
+//! Robot adapter: model visuals + body poses → scene instances.
 
 use nalgebra::Isometry3;
 use rns_control::{Geometry, Model};
 
 use super::{Instance, Shape};
 
-/// Appends one [`Instance`] per primitive visual of every body, posed at
-/// `body_poses[i] * visual.origin` (world), with the visual's URDF colour.
+/// Appends one [`Instance`] per visual of every body, posed at `body_poses[i] * visual.origin`
+/// (world), with the visual's URDF colour.
 ///
 /// `body_poses` is `rns_control::Data::body_pose` after `forward_kinematics` (or the plant's
 /// body poses), one per `model.bodies()` entry; extra bodies on either side are ignored.
-/// Capsules become a cylinder plus two end spheres. Mesh visuals are skipped: the renderer
-/// loads no mesh files, and the HOAP-2 URDF uses primitives only. `out` is not cleared, so a
-/// caller can add the robot to a scene that already holds the wall.
+/// Capsules become a cylinder plus two end spheres. A mesh visual becomes a [`Shape::Mesh`]
+/// naming the visual, drawn by a renderer that loaded the model's meshes
+/// ([`crate::Renderer::with_robot`]); the others leave it out and say so in
+/// [`crate::Renderer::warnings`]. `out` is not cleared, so a caller can add the robot to a
+/// scene that already holds the wall.
 pub fn robot_instances(model: &Model, body_poses: &[Isometry3<f64>], out: &mut Vec<Instance>) {
-    for (body, pose) in model.bodies().iter().zip(body_poses) {
-        for visual in &body.visuals {
+    for (b, (body, pose)) in model.bodies().iter().zip(body_poses).enumerate() {
+        for (v, visual) in body.visuals.iter().enumerate() {
             let world: Isometry3<f32> = (pose * visual.origin).cast();
             let color = visual.rgba;
             match &visual.geometry {
@@ -41,7 +43,9 @@ pub fn robot_instances(model: &Model, body_poses: &[Isometry3<f64>], out: &mut V
                 Geometry::Sphere { radius } => {
                     out.push(Instance { shape: Shape::Sphere { radius: *radius as f32 }, pose: world, color })
                 }
-                Geometry::Mesh { .. } => {}
+                Geometry::Mesh { .. } => {
+                    out.push(Instance { shape: Shape::Mesh { body: b, visual: v }, pose: world, color })
+                }
             }
         }
     }
@@ -76,7 +80,6 @@ mod tests {
             .iter()
             .flat_map(|b| &b.visuals)
             .map(|v| match v.geometry {
-                Geometry::Mesh { .. } => 0,
                 Geometry::Capsule { .. } => 3,
                 _ => 1,
             })

@@ -2,9 +2,10 @@
 
 use nalgebra::{Isometry3, Matrix4, Point3, Translation3, UnitQuaternion, Vector3};
 
+use super::robot_meshes::{Lookup, MeshTable};
 use super::RenderError;
 
-/// A solid primitive, centred on its pose origin.
+/// A solid: a primitive centred on its pose origin, or a mesh visual of the robot.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     /// Axis-aligned box in the local frame, `half_extents` along local x, y, z (m).
@@ -23,6 +24,18 @@ pub enum Shape {
     Sphere {
         /// Radius (m), ≥ 0.
         radius: f32,
+    },
+    /// A mesh visual of the robot: the `visual`-th visual of body `body` of the model
+    /// (indices into `Model::bodies()` and its `visuals`), as [`crate::robot_instances`] makes
+    /// them. The renderer draws it from the mesh it loaded for that visual
+    /// ([`crate::Renderer::with_robot`]), with its URDF scale and the file's own frame after
+    /// the instance's pose (the body pose times the visual origin). A renderer that has no mesh
+    /// for it leaves it out and says so once in [`crate::Renderer::warnings`].
+    Mesh {
+        /// Index of the body in `Model::bodies()`.
+        body: usize,
+        /// Index of the visual in that body's `visuals`.
+        visual: usize,
     },
 }
 
@@ -236,9 +249,6 @@ pub(crate) enum MeshKind {
 /// Number of mesh kinds.
 pub(crate) const N_KINDS: usize = 6;
 
-pub(crate) const MESH_KINDS: [MeshKind; N_KINDS] =
-    [MeshKind::Box, MeshKind::Cylinder, MeshKind::Cone, MeshKind::Sphere, MeshKind::CylinderLow, MeshKind::SphereLow];
-
 /// Level of detail: round parts whose radius projects to fewer than [`Lod::LOW_BELOW_PX`]
 /// pixels use the low-detail meshes (the difference is invisible at that size).
 #[derive(Clone, Copy, Debug)]
@@ -261,12 +271,12 @@ pub(crate) struct InstanceRaw {
 }
 
 /// Reusable per-kind instance lists (cleared, never shrunk, so steady-state frames do not
-/// allocate) plus the bounds of what casts shadows. `lists` are the solid objects,
-/// `annotations` the arrows, polylines and floor markers, which are drawn a second time where
-/// something hides them (see [`Scene`]).
-#[derive(Default)]
+/// allocate) plus the bounds of what casts shadows. `lists` are the solid objects: one list per
+/// [`MeshKind`], then one per robot mesh (`MeshTable`'s variants); `annotations` the arrows,
+/// polylines and floor markers, which are drawn a second time where something hides them (see
+/// [`Scene`]).
 pub(crate) struct InstanceLists {
-    pub lists: [Vec<InstanceRaw>; N_KINDS],
+    pub lists: Vec<Vec<InstanceRaw>>,
     pub annotations: [Vec<InstanceRaw>; N_KINDS],
     /// `None`: always the detailed meshes.
     pub lod: Option<Lod>,
@@ -278,6 +288,30 @@ pub(crate) struct InstanceLists {
     /// Per solid instance of the scene being lowered: a sphere wholly inside another solid
     /// ([`sphere_is_inside`]), not drawn.
     hidden: Vec<bool>,
+    /// The robot's mesh visuals: how each is drawn.
+    meshes: MeshTable,
+    /// Mesh instances of the last scene that [`InstanceLists::meshes`] knows nothing of (not
+    /// drawn), and the index of the first.
+    pub unknown_meshes: usize,
+    pub first_unknown_mesh: usize,
+}
+
+impl Default for InstanceLists {
+    fn default() -> Self {
+        InstanceLists {
+            lists: vec![Vec::new(); N_KINDS],
+            annotations: Default::default(),
+            lod: None,
+            bounds_min: Vector3::repeat(f32::MAX),
+            bounds_max: Vector3::repeat(f32::MIN),
+            any: false,
+            keep_enclosed: false,
+            hidden: Vec::new(),
+            meshes: MeshTable::default(),
+            unknown_meshes: 0,
+            first_unknown_mesh: 0,
+        }
+    }
 }
 
 /// Whether the sphere (centre `c`, world; `radius`) lies strictly inside the solid `shape`
@@ -298,7 +332,7 @@ fn sphere_is_inside(c: &Vector3<f32>, radius: f32, shape: &Shape, pose: &Isometr
             let inradius = r * (std::f32::consts::PI / super::meshes::SEGMENTS_LOW as f32).cos();
             q.xy().norm() + radius < inradius && q.z.abs() + radius < half_length
         }
-        Shape::Sphere { .. } => false,
+        Shape::Sphere { .. } | Shape::Mesh { .. } => false,
     }
 }
 
@@ -354,11 +388,19 @@ fn z_to(dir: &Vector3<f32>) -> UnitQuaternion<f32> {
 }
 
 impl InstanceLists {
+    /// Draws the robot's mesh visuals with `table`, whose variants are the meshes after the
+    /// [`MeshKind`]s.
+    pub fn set_meshes(&mut self, table: MeshTable, variants: usize) {
+        self.meshes = table;
+        self.lists.resize_with(N_KINDS + variants, Vec::new);
+    }
+
     pub fn clear(&mut self) {
         for l in self.lists.iter_mut().chain(self.annotations.iter_mut()) {
             l.clear();
         }
         self.any = false;
+        self.unknown_meshes = 0;
         self.bounds_min = Vector3::repeat(f32::MAX);
         self.bounds_max = Vector3::repeat(f32::MIN);
     }
@@ -403,9 +445,25 @@ impl InstanceLists {
             _ => kind,
         };
         // Alpha tells the shader what it is: 1 a solid, 0 an annotation (not shadowed).
-        let (lists, alpha) = if annotation { (&mut self.annotations, 0.0) } else { (&mut self.lists, 1.0) };
+        let (lists, alpha): (&mut [Vec<InstanceRaw>], f32) =
+            if annotation { (&mut self.annotations, 0.0) } else { (&mut self.lists, 1.0) };
         lists[kind as usize].push(InstanceRaw { model, color: [color[0], color[1], color[2], alpha] });
         self.extend_bounds(&t, radius);
+    }
+
+    /// Adds a solid instance of robot mesh `mesh`: `local` (its unit frame to the visual's)
+    /// then `pose`.
+    fn push_mesh(&mut self, mesh: &super::robot_meshes::VisualMesh, pose: &Isometry3<f32>, color: [f32; 4]) {
+        let m = pose.to_homogeneous() * mesh.local;
+        let mut model = [[0.0; 4]; 4];
+        for (c, col) in model.iter_mut().enumerate() {
+            for (r, v) in col.iter_mut().enumerate() {
+                *v = m[(r, c)];
+            }
+        }
+        self.lists[N_KINDS + mesh.variant as usize]
+            .push(InstanceRaw { model, color: [color[0], color[1], color[2], 1.0] });
+        self.extend_bounds(&Vector3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), mesh.radius);
     }
 
     fn extend_bounds(&mut self, centre: &Vector3<f32>, radius: f32) {
@@ -433,7 +491,7 @@ impl InstanceLists {
                 let reach = match solid.shape {
                     Shape::Box { half_extents: h } => h.norm(),
                     Shape::Cylinder { radius, half_length } => radius.hypot(half_length),
-                    Shape::Sphere { .. } => return false,
+                    Shape::Sphere { .. } | Shape::Mesh { .. } => return false,
                 };
                 j != i
                     && (c - solid.pose.translation.vector).norm() + radius < reach
@@ -468,6 +526,7 @@ impl InstanceLists {
                     check_len(&what, "half_length", half_length)?;
                 }
                 Shape::Sphere { radius } => check_len(&what, "radius", radius)?,
+                Shape::Mesh { .. } => {}
             }
         }
         self.hide_enclosed_spheres(&scene.instances);
@@ -490,6 +549,20 @@ impl InstanceLists {
                 Shape::Sphere { radius } => {
                     self.push(false, MeshKind::Sphere, p, Vector3::repeat(radius), radius, color)
                 }
+                Shape::Mesh { body, visual } => match self.meshes.get(body, visual) {
+                    Lookup::Drawn(mesh) => {
+                        let mesh = *mesh;
+                        self.push_mesh(&mesh, p, color);
+                    }
+                    // Reported once, when the meshes were loaded.
+                    Lookup::NotLoaded => {}
+                    Lookup::Unknown => {
+                        if self.unknown_meshes == 0 {
+                            self.first_unknown_mesh = i;
+                        }
+                        self.unknown_meshes += 1;
+                    }
+                },
             }
         }
         for (i, a) in scene.arrows.iter().enumerate() {
@@ -630,6 +703,38 @@ mod tests {
         l.build(&scene).unwrap();
         assert_eq!(l.annotations[MeshKind::Sphere as usize].len(), 4);
         assert_eq!(l.annotations[MeshKind::Cylinder as usize].len(), 2);
+    }
+
+    /// A robot mesh instance: its list (after the mesh kinds), its model matrix (pose, then the
+    /// unit frame), its bounds for the light; unknown ones counted; and a second frame reuses
+    /// every list (the per-frame path does not allocate).
+    #[test]
+    fn mesh_instances_go_to_their_mesh_list_and_frames_reuse_the_lists() {
+        use crate::robot_meshes::{MeshTable, VisualMesh};
+        let local = Matrix4::new_translation(&Vector3::new(0.0, 0.1, 0.0))
+            * Matrix4::new_nonuniform_scaling(&Vector3::new(0.1, -0.2, 0.3));
+        let mesh = VisualMesh { variant: 1, local, radius: 0.4 };
+        let mut l = InstanceLists::default();
+        l.set_meshes(MeshTable::one_body(vec![None, Some(mesh)]), 2);
+        assert_eq!(l.lists.len(), N_KINDS + 2);
+        let inst = |visual: usize| Instance {
+            shape: Shape::Mesh { body: 0, visual },
+            pose: Isometry3::translation(1.0, 2.0, 3.0),
+            color: [1.0; 4],
+        };
+        let scene = Scene { instances: vec![inst(1), inst(0), inst(5), inst(1)], ..Scene::default() };
+        l.build(&scene).unwrap();
+        assert_eq!(l.lists[N_KINDS + 1].len(), 2);
+        assert!(l.lists[..N_KINDS + 1].iter().all(|k| k.is_empty()), "visual 0 did not load: not drawn");
+        assert_eq!((l.unknown_meshes, l.first_unknown_mesh), (1, 2), "visual 5 does not exist");
+        let m = l.lists[N_KINDS + 1][0].model;
+        assert_eq!(m[3][..3], [1.0, 2.1, 3.0], "pose after the unit frame's offset");
+        assert_eq!([m[0][0], m[1][1], m[2][2]], [0.1, -0.2, 0.3]);
+        assert!((l.bounds_min - Vector3::new(0.6, 1.7, 2.6)).norm() < 1e-6, "{}", l.bounds_min);
+        let buffers = |l: &InstanceLists| l.lists.iter().map(|v| (v.as_ptr(), v.capacity())).collect::<Vec<_>>();
+        let before = buffers(&l);
+        l.build(&scene).unwrap();
+        assert_eq!(buffers(&l), before, "the lists of the frame before are reused");
     }
 
     #[test]
