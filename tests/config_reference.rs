@@ -79,7 +79,9 @@ fn the_configuration_page_lists_every_key_of_the_shipped_file() {
             let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
             match v {
                 toml::Value::Table(sub) => {
-                    if !generated.contains(&format!("**`[{path}]`**")) {
+                    // A table is a section header, or an inline table (`{}`) written as a key.
+                    if !generated.contains(&format!("**`[{path}]`**")) && !generated.contains(&format!("| `{path}` |"))
+                    {
                         missing.push(path.clone());
                     }
                     walk(&path, sub, generated, missing);

@@ -13,4 +13,5 @@ mod docs_links;
 mod docs_numbers;
 mod paper_outcome;
 mod qp_outcome;
+mod robots;
 mod visual;

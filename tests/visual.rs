@@ -87,7 +87,7 @@ pub struct Fixture {
     wall: WallGeometry,
     floor_z: f64,
     /// Joint angles at t = 0 (the shipped `robot.initial_posture`), DOF order.
-    pub standing_q: [f64; 20],
+    pub standing_q: Vec<f64>,
     /// Right hand (RARMEE) at t = 0, world.
     hand0: Vector3<f64>,
     closed_loop: OnceLock<Vec<FrameState>>,
@@ -98,7 +98,7 @@ impl Fixture {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/sandbox.toml");
         let config = load_config(&path, &[]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let setup = setup(&config).unwrap_or_else(|e| panic!("{e}"));
-        let standing_q = config.robot.initial_posture.joint_angles();
+        let standing_q = sandbox::config::Robot::load(&config).unwrap_or_else(|e| panic!("{e}")).initial_angles;
         let (_, hand0) = fk(&setup.model, &standing_q);
         Fixture {
             wall: setup.wall,
@@ -112,7 +112,7 @@ impl Fixture {
     }
 
     /// Body poses (world) for joint angles `joints` with the waist at the origin.
-    pub fn body_poses(&self, joints: &[f64; 20]) -> Vec<Isometry3<f64>> {
+    pub fn body_poses(&self, joints: &[f64]) -> Vec<Isometry3<f64>> {
         fk(&self.model, joints).0
     }
 
@@ -148,7 +148,7 @@ impl Fixture {
     }
 
     /// [`Fixture::scene`] for a static posture.
-    pub fn standing(&self, joints: &[f64; 20], overlays: bool) -> Scene {
+    pub fn standing(&self, joints: &[f64], overlays: bool) -> Scene {
         self.scene(&self.body_poses(joints), overlays)
     }
 
@@ -167,7 +167,7 @@ impl Fixture {
     }
 }
 
-fn fk(model: &Model, joints: &[f64; 20]) -> (Vec<Isometry3<f64>>, Vector3<f64>) {
+fn fk(model: &Model, joints: &[f64]) -> (Vec<Isometry3<f64>>, Vector3<f64>) {
     let mut data = Data::new(model);
     let mut q = Configuration::neutral(model);
     q.joints = DVector::from_row_slice(joints);
@@ -280,7 +280,7 @@ fn perturbed_rarm1_by_3_degrees_fails_and_sub_degree_noise_passes() {
     let reference = standing_reference();
     let mut fails_at = Vec::new();
     for deg in [0.25, 1.0, 3.0, -3.0] {
-        let mut q = f.standing_q;
+        let mut q = f.standing_q.clone();
         q[RARM1] += f64::to_radians(deg);
         let img = render(&f.standing(&q, false), &test_camera());
         let c = score(&reference, &img);

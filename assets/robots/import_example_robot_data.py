@@ -66,7 +66,7 @@ def write_stl(path, points, faces):
     import numpy as np
 
     with open(path, "wb") as out:
-        out.write(b"decimated from example-robot-data %s".ljust(80, b" ")[:80] % VERSION.encode())
+        out.write((b"decimated from example-robot-data %s" % VERSION.encode()).ljust(80, b" ")[:80])
         out.write(struct.pack("<I", len(faces)))
         for f in faces:
             a, b, c = (points[i] for i in f)

@@ -87,9 +87,7 @@ mod tree_factor;
 use nalgebra::{DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 use rns_control::{Configuration, Data, FrameId, Model};
 
-use super::{
-    spring_push, FootModel, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel, HAND_FRAME, SOLE_FRAMES,
-};
+use super::{spring_push, FootModel, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel};
 use tree_factor::{TreeFactor, ROOT};
 
 /// Rapier 0.36's default joint softness (`SpringCoefficients::joint_defaults`): natural
@@ -177,17 +175,18 @@ impl ExactPlant {
         let n = model.n_joints();
         let nv = model.nv();
         super::check_initial_configuration(model, q0)?;
-        let frame = |name: &'static str, why: &'static str| {
+        let frame = |name: &str, why: &'static str| {
             model.frame_id(name).ok_or_else(|| PlantError::MissingFrame {
                 model: model.source().to_string(),
-                name,
+                name: name.to_string(),
                 why,
             })
         };
-        let hand = frame(HAND_FRAME, "the right hand the wall acts on")?;
+        let f = &settings.frames;
+        let hand = frame(&f.hand, "the right hand the wall acts on")?;
         let soles = [
-            frame(SOLE_FRAMES[0], "the right sole welded to the ground")?,
-            frame(SOLE_FRAMES[1], "the left sole welded to the ground")?,
+            frame(&f.soles[0], "the right sole welded to the ground")?,
+            frame(&f.soles[1], "the left sole welded to the ground")?,
         ];
 
         let mut model = model.clone();
@@ -466,8 +465,8 @@ impl ExactPlant {
             return Err(PlantError::Diverged { t: self.t, quantity: "non-finite base pose".into() });
         }
         if self.settings.feet_fixed {
-            for (s, name) in SOLE_FRAMES.iter().enumerate() {
-                self.settings.check_sole_drift(self.t, name, self.sole_drift(s))?;
+            for s in 0..2 {
+                self.settings.check_sole_drift(self.t, &self.settings.frames.soles[s], self.sole_drift(s))?;
             }
         }
         Ok(())

@@ -79,10 +79,21 @@ pub trait Plant {
     fn torque_saturated_steps(&self) -> u64;
 }
 
-/// Name of the right-hand frame the wall acts on.
-pub const HAND_FRAME: &str = "RARMEE";
-/// Names of the sole frames welded to the ground: `[right, left]`.
-pub const SOLE_FRAMES: [&str; 2] = ["RLEGEE", "LLEGEE"];
+/// The frames a plant acts on: the hand the wall pushes and the two soles. A run takes them from
+/// its robot profile; the default is the shipped HOAP-2's (`RARMEE`, `RLEGEE`, `LLEGEE`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlantFrames {
+    /// The hand frame the wall acts on (the wiping hand).
+    pub hand: String,
+    /// The sole frames welded to (or standing on) the ground: `[right, left]`.
+    pub soles: [String; 2],
+}
+
+impl Default for PlantFrames {
+    fn default() -> Self {
+        Self { hand: "RARMEE".into(), soles: ["RLEGEE".into(), "LLEGEE".into()] }
+    }
+}
 
 /// How the soles meet the ground (`feet.model`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -160,6 +171,8 @@ pub struct PlantSettings {
     /// Effort limit `τ_max` per joint, N·m (`INFINITY` = none); empty: the model's URDF
     /// `effort` ([`rns_control::Model::effort_limits`]).
     pub effort_limits: Vec<f64>,
+    /// The hand and sole frames.
+    pub frames: PlantFrames,
 }
 
 impl Default for PlantSettings {
@@ -177,6 +190,7 @@ impl Default for PlantSettings {
             feet: FeetSettings::default(),
             torque_limits: TorqueLimitMode::Monitor,
             effort_limits: Vec::new(),
+            frames: PlantFrames::default(),
         }
     }
 }
@@ -285,7 +299,7 @@ pub enum PlantError {
         /// Model source file.
         model: String,
         /// The missing link name.
-        name: &'static str,
+        name: String,
         /// What it is used for.
         why: &'static str,
     },

@@ -2,9 +2,9 @@
 //! late, on a symptom (a joint limit after 1.5 s, `τ[0] = NaN`), fails at load time on its
 //! cause, naming the config key and the limit it breaks.
 //!
-//! * **Mass**: the model's total mass is positive and every movable joint moves some mass (a
-//!   massless subtree makes its rows of the mass matrix zero: the controller's `M⁻¹` and the
-//!   CoM are undefined).
+//! * **Standing**: the CoM of the initial posture lies over the soles (inside the convex hull of
+//!   both sole polygons, in x and y). (That the robot has mass and every joint moves some is
+//!   the model loader's check: `rns_control::Model::from_urdf_file_with`.)
 //! * **CoM target inside the support polygon**: the desired CoM (`task.com`, offsets from the
 //!   CoM at t = 0) stays, in x and y, inside the convex hull of both soles' polygons at
 //!   t = 0 ([`rns_control::Model::sole_polygon`], the URDF's sole collision boxes). With the
@@ -24,10 +24,10 @@
 //! task the controller could do.
 
 use nalgebra::{DVector, Point3, Vector2, Vector3};
-use rns_control::task::{AxesSpec, SegmentSpec, TaskTimeline};
-use rns_control::{Data, FrameId, Geometry, JointKind, Model};
+use rns_control::task::{AxesSpec, SegmentSpec, TaskSpec, TaskTimeline};
+use rns_control::{Data, FrameId, JointKind, Model};
 
-use crate::config::{ConfigError, SandboxConfig};
+use crate::config::{ConfigError, Robot, SandboxConfig};
 
 /// How much farther than the arm's length (plus the CoM displacement) a hand target may be
 /// from the shoulder's start, m: the torso can lean and the waist move a little more than the
@@ -39,98 +39,25 @@ const SAMPLES: usize = 1000;
 
 /// Runs every check of the module docs; the first problem is returned as a [`ConfigError`]
 /// naming its key (the loader adds the file position of that key).
-pub fn check(config: &SandboxConfig, model: &Model) -> Result<(), ConfigError> {
-    check_mass(model)?;
-    let Ok(timeline) = TaskTimeline::from_spec(&config.task) else {
+pub fn check(config: &SandboxConfig, robot: &Robot) -> Result<(), ConfigError> {
+    let model = &robot.model;
+    let task = robot.task(&config.task);
+    let Ok(timeline) = TaskTimeline::from_spec(&task) else {
         return Ok(()); // the task's own validation reports it
     };
-    let q = config.robot.initial_posture.configuration(model);
+    let q = robot.initial_configuration(model);
     let mut data = Data::new(model);
     rns_control::update_all(model, &mut data, &q, &DVector::zeros(model.nv()));
     let times = sample_times(config);
-    check_com(config, model, &data, &timeline, &times)?;
+    check_com(config, robot, &task, &data, &timeline, &times)?;
     let com_travel = times.iter().map(|&t| timeline.desired(t).com.position.norm()).fold(0.0, f64::max);
-    let hands = [(&config.task.right_hand, 0usize, "task.right_hand"), (&config.task.left_hand, 1, "task.left_hand")];
+    let hands = [(&task.right_hand, 0usize, "task.right_hand"), (&task.left_hand, 1, "task.left_hand")];
     for (spec, i, key) in hands {
         let Some(frame) = model.frame_id(&spec.frame) else { continue };
         let Some(arm) = Arm::of(model, &data, frame) else { continue };
         check_hand_reach(&arm, &spec.position, key, &timeline, i, &times, com_travel)?;
         if i == 0 {
             check_wall_reach(config, &arm, &timeline, &times, com_travel)?;
-        }
-    }
-    Ok(())
-}
-
-/// The `<mesh>` visuals of a model, `(link, file)`: the renderer draws boxes, cylinders,
-/// capsules and spheres, and leaves meshes out.
-pub fn mesh_visuals(model: &Model) -> Vec<(String, String)> {
-    let mut out = Vec::new();
-    for body in model.bodies() {
-        for v in &body.visuals {
-            if let Geometry::Mesh { filename, .. } = &v.geometry {
-                out.push((body.name.clone(), filename.clone()));
-            }
-        }
-    }
-    out
-}
-
-/// The one-line warning about [`mesh_visuals`], if there are any.
-pub fn mesh_warning(model: &Model) -> Option<String> {
-    let meshes = mesh_visuals(model);
-    let (link, file) = meshes.first()?;
-    let more = match meshes.len() {
-        1 => String::new(),
-        n => format!(" and {} more", n - 1),
-    };
-    Some(format!(
-        "{}: {} <mesh> visual{} (link {link}: {file}{more}) will not be drawn; the renderer draws \
-         <box>, <cylinder>, <capsule> and <sphere> visuals only",
-        model.source(),
-        meshes.len(),
-        if meshes.len() == 1 { "" } else { "s" },
-    ))
-}
-
-fn urdf_value(model: &Model) -> String {
-    format!("\"{}\"", model.source())
-}
-
-fn check_mass(model: &Model) -> Result<(), ConfigError> {
-    let bodies = model.bodies();
-    if model.total_mass().is_nan() || model.total_mass() <= 0.0 {
-        return Err(ConfigError::invalid(
-            "robot.urdf",
-            urdf_value(model),
-            format!(
-                "has a total mass of {} kg; the CoM, the momentum and the controller need mass: \
-                 give the links their <inertial><mass>",
-                crate::console::num(model.total_mass())
-            ),
-        ));
-    }
-    // Bodies are in topological order (parents first): accumulate subtree masses backwards.
-    let mut subtree: Vec<f64> = bodies.iter().map(|b| b.mass).collect();
-    for b in (1..bodies.len()).rev() {
-        if let Some(p) = bodies[b].parent {
-            subtree[p.index()] += subtree[b];
-        }
-    }
-    for (b, body) in bodies.iter().enumerate().skip(1) {
-        let Some(dof) = body.dof else { continue };
-        if subtree[b] <= 0.0 {
-            let joint = &model.joint_names()[dof.index()];
-            return Err(ConfigError::invalid(
-                "robot.urdf",
-                urdf_value(model),
-                format!(
-                    "has joint {joint} moving no mass (link {} and every link beyond it have mass 0): \
-                     its rows of the mass matrix are zero and the controller cannot drive it; give \
-                     those links their <inertial><mass>",
-                    body.name
-                ),
-            ));
         }
     }
     Ok(())
@@ -174,15 +101,24 @@ fn blame(prefix: &str, spec: &AxesSpec, offset: &Vector3<f64>, t: f64, axes: &[u
 
 fn check_com(
     config: &SandboxConfig,
-    model: &Model,
+    robot: &Robot,
+    task: &TaskSpec,
     data: &Data,
     timeline: &TaskTimeline,
     times: &[f64],
 ) -> Result<(), ConfigError> {
+    let model = &robot.model;
     let mut points = Vec::new();
-    for name in &config.task.feet {
+    let given = [&config.feet.right_sole, &config.feet.left_sole];
+    for (side, name) in task.feet.iter().enumerate() {
         let Some(frame) = model.frame_id(name) else { return Ok(()) };
-        let Ok(polygon) = model.sole_polygon(frame) else { return Ok(()) };
+        let vertices = robot.sole_polygon(given[side], side);
+        let polygon = if vertices.is_empty() {
+            model.sole_polygon(frame).ok()
+        } else {
+            rns_control::SolePolygon::from_vertices(vertices).ok()
+        };
+        let Some(polygon) = polygon else { return Ok(()) };
         let pose = data.frame_pose[frame.index()];
         for v in polygon.vertices() {
             let w = pose * Point3::new(v.x, v.y, 0.0);
@@ -194,6 +130,29 @@ fn check_com(
         return Ok(());
     }
     let c0 = Vector2::new(data.com.x, data.com.y);
+    let outside0 = signed_distance(&hull, &c0);
+    if outside0 > 0.0 {
+        // The robot cannot even stand in its initial posture: blame the posture, not the task.
+        let (key, value) = if config.robot.initial_posture.is_empty() {
+            ("robot.profile".to_string(), format!("\"{}\"", config.robot.profile))
+        } else {
+            ("robot.initial_posture".to_string(), "{ .. }".to_string())
+        };
+        return Err(ConfigError::invalid(
+            key,
+            value,
+            format!(
+                "puts the CoM at (x, y) = ({}, {}) m in the initial posture, {} m outside the support \
+                 polygon of the soles {} and {} ({}); a standing posture has its CoM over its feet",
+                fmt_m(c0.x),
+                fmt_m(c0.y),
+                fmt_m(outside0),
+                task.feet[0],
+                task.feet[1],
+                extent(&hull),
+            ),
+        ));
+    }
     let at = |t: f64| {
         let offset = timeline.desired(t).com.position;
         (offset, c0 + Vector2::new(offset.x, offset.y))
@@ -226,8 +185,8 @@ fn check_com(
                 fmt_m(c.y),
                 fmt_s(t),
                 fmt_m(outside),
-                config.task.feet[0],
-                config.task.feet[1],
+                task.feet[0],
+                task.feet[1],
                 extent(&hull),
             ),
         ));
@@ -452,13 +411,9 @@ mod tests {
         ])
     }
 
-    fn shipped_model() -> Model {
-        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap()
-    }
-
     fn checked(text: &str) -> Result<(), ConfigError> {
         let config = crate::config::load_config_str(text, "t.toml", &[]).unwrap();
-        check(&config, &shipped_model())
+        check(&config, &Robot::load(&config).unwrap())
     }
 
     #[test]
@@ -484,16 +439,29 @@ mod tests {
     }
 
     #[test]
-    fn massless_models_are_refused() {
+    fn a_posture_that_cannot_stand_is_refused() {
+        // Ankles pitched forward: the CoM falls behind the heels.
+        let e = checked("[robot.initial_posture]\nRLEG5 = 0.5\nLLEG5 = 0.5\n").unwrap_err();
+        assert_eq!(e.key(), Some("robot.initial_posture"), "{e}");
+        assert!(
+            e.to_string().contains("in the initial posture") && e.to_string().contains("outside the support polygon"),
+            "{e}"
+        );
+        checked("[robot.initial_posture]\nRLEG5 = -0.5\nLLEG5 = -0.5\nRLEG3 = -0.5\nLLEG3 = -0.5\n").unwrap();
+    }
+
+    /// Massless links are the loader's to refuse, before any check of the sandbox.
+    #[test]
+    fn massless_models_are_refused_by_the_loader() {
         let urdf = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf")).unwrap();
-        let config = SandboxConfig::default();
-        let zero = zero_masses(&urdf, |_| true);
-        let e = check(&config, &Model::from_urdf_str(&zero, "zero.urdf").unwrap()).unwrap_err();
+        let e = Model::from_urdf_str(&zero_masses(&urdf, |_| true), "zero.urdf").err().unwrap();
         assert!(e.to_string().contains("total mass of 0 kg"), "{e}");
-        // The right forearm and hand without mass: RARM4 moves nothing.
+        // The right forearm and hand without mass and the rotors without inertia: RARM4 moves
+        // nothing, its row of M is zero. (With its rotor's armature it would move that.)
         let arm = zero_masses(&urdf, |link| link == "RARM4" || link == "RARMEE");
-        let e = check(&config, &Model::from_urdf_str(&arm, "arm.urdf").unwrap()).unwrap_err();
-        assert!(e.to_string().contains("joint RARM4 moving no mass"), "{e}");
+        let bare: String = arm.lines().filter(|l| !l.contains("<rns:armature")).collect::<Vec<_>>().join("\n");
+        let e = Model::from_urdf_str(&bare, "arm.urdf").err().unwrap();
+        assert!(e.to_string().contains("RARM4 moving no mass"), "{e}");
     }
 
     /// `urdf` with mass and inertia 0 in every link `pick` accepts.

@@ -14,15 +14,15 @@ use nalgebra::{DVector, Point3, Vector3, Vector6};
 use rns_control::controller::{ControllerError, MeasuredState, RnsController, StepReport};
 use rns_control::{Configuration, Data, Model, ModelError};
 
-use crate::config::{Engine, FeetModel, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
+use crate::config::{Engine, FeetModel, Robot, SandboxConfig, TorqueLimits, WallModel as ConfigWallModel};
 use crate::feasibility::{Feasibility, FeasibilityRecorder, FeasibilityRow};
 use crate::output::{write_feasibility_png, write_fig2, Channels, PlotSeries, Recorder, RunSummary, Sample};
 use crate::overlay::{FrameState, WallGeometry};
 use crate::perturb::{Perturbation, TaskTruth};
 use crate::video::FramePipeline;
 use rns_plant::{
-    ExactPlant, FeetSettings, FootModel, Plant, PlantError, PlantSettings, RapierPlant, TorqueLimitMode, WallModel,
-    WallSettings,
+    ExactPlant, FeetSettings, FootModel, Plant, PlantError, PlantFrames, PlantSettings, RapierPlant, TorqueLimitMode,
+    WallModel, WallSettings,
 };
 
 /// What one run writes and shows, beyond what the config says.
@@ -50,9 +50,9 @@ pub enum RunError {
     /// The URDF could not be loaded.
     #[error("robot model: {0}")]
     Model(#[from] ModelError),
-    /// The model is not a HOAP-2-like robot the scenario can drive.
-    #[error("robot model: {0}")]
-    WrongRobot(String),
+    /// The robot profile or its model is unusable (the message names the file and the key).
+    #[error("{0}")]
+    Robot(String),
     /// The controller refused its gains, the task or a state.
     #[error("controller: {0}")]
     Controller(#[from] ControllerError),
@@ -109,26 +109,29 @@ pub struct Setup {
     /// The plant settled before t = 0 (`simulation.settle_time`), so the t = 0 sample carries
     /// a measured foot reaction.
     pub settled: bool,
+    /// The logged joints and the robot's limb groups.
+    pub channels: Channels,
 }
 
-/// Loads the model, builds the plant and the controller of `config`.
+/// Loads the robot of `config` ([`Robot::load`]: its profile and model), builds the plant and
+/// the controller.
 pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
-    let mut model = Model::from_urdf_file(&config.robot.urdf)?;
-    if model.n_joints() != crate::config::N_JOINTS {
-        return Err(RunError::WrongRobot(format!(
-            "{}: the scenario drives HOAP-2's {} joints (legs 6 + 6, arms 4 + 4); this model has {}",
-            model.source(),
-            crate::config::N_JOINTS,
-            model.n_joints()
-        )));
-    }
+    let robot = Robot::load(config).map_err(|e| RunError::Robot(e.to_string()))?;
+    setup_robot(config, &robot)
+}
+
+/// [`setup`] with the robot already loaded.
+pub fn setup_robot(config: &SandboxConfig, robot: &Robot) -> Result<Setup, RunError> {
+    let mut model = robot.model.clone();
     let scaled: Vec<f64> = model.armature().iter().map(|a| a * config.robot.armature_scale).collect();
     model.set_armature(&scaled)?;
     model.set_gravity(Vector3::new(0.0, 0.0, -config.simulation.gravity));
-    let q = config.robot.initial_posture.configuration(&model);
+    let q = robot.initial_configuration(&model);
     let v = DVector::zeros(model.nv());
     let w = &config.wall;
-    let feasibility = Feasibility::new(&model, config).map_err(RunError::Feasibility)?;
+    let task = robot.task(&config.task);
+    let gains = robot.gains(&config.controller);
+    let feasibility = Feasibility::new(&model, config, robot).map_err(RunError::Feasibility)?;
     let f = &config.feet;
     let settings = PlantSettings {
         dt: config.simulation.dt,
@@ -149,7 +152,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         feet_fixed: true,
         foot_drift_limit: config.simulation.foot_drift_limit,
         joint_damper_kd: config.controller.k_d,
-        joint_friction: crate::perturb::joint_friction(&config.perturbation.friction, model.n_joints()),
+        joint_friction: crate::perturb::joint_friction(&config.perturbation.friction, model.joint_names()),
         feet: FeetSettings {
             model: match f.model {
                 FeetModel::Welded => FootModel::Welded,
@@ -166,13 +169,13 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
             TorqueLimits::Saturate => TorqueLimitMode::Saturate,
         },
         effort_limits: feasibility.effort_limits().to_vec(),
+        frames: PlantFrames { hand: task.right_hand.frame.clone(), soles: task.feet.clone() },
     };
     let mut plant = build_plant(config.simulation.engine, &model, &q, &settings)?;
     let believed = crate::perturb::shared_controller_model(&model, &config.perturbation)?;
     let controller_model = believed.as_deref().unwrap_or(&model);
     let mut data = Data::new(controller_model);
-    let mut controller =
-        RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+    let mut controller = RnsController::new(controller_model, &mut data, gains.clone(), &task, &q, &v)?;
     let mut q = q;
     let mut v = v;
     let settle_steps = (config.simulation.settle_time / config.simulation.dt).round() as usize;
@@ -189,7 +192,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
             other => RunError::Plant(other),
         })?;
         plant.state(&mut q, &mut v);
-        controller = RnsController::new(controller_model, &mut data, config.controller.clone(), &config.task, &q, &v)?;
+        controller = RnsController::new(controller_model, &mut data, gains.clone(), &task, &q, &v)?;
     }
     let hands = [controller.frames()[2], controller.frames()[3]];
     let perturbation = Perturbation::new(&config.perturbation, config.simulation.dt, &model, believed, &q, &v, hands);
@@ -214,6 +217,7 @@ pub fn setup(config: &SandboxConfig) -> Result<Setup, RunError> {
         perturbation,
         feasibility,
         settled: settle_steps > 0,
+        channels: Channels::of(robot),
     })
 }
 
@@ -626,7 +630,7 @@ fn run_in_folder(
 
     let csv_path = out.join("timeseries.csv");
     let recorder = Recorder::new(
-        Channels { joint_names: setup.model.joint_names().to_vec() },
+        setup.channels.clone(),
         (opts.write_csv && config.output.csv).then_some(csv_path.as_path()),
         config.output.log_every as usize,
     )
@@ -785,8 +789,8 @@ fn start_rerun(setup: &Setup, config: &SandboxConfig, steps: usize, path: PathBu
         floor_z: setup.floor_z,
         wall: setup.wall,
     };
-    let channels = Channels { joint_names: setup.model.joint_names().to_vec() };
-    let recording = RerunRecording::create(&setup.model, &channels, settings).map_err(|e| output_err(&path, e))?;
+    let recording =
+        RerunRecording::create(&setup.model, &setup.channels, settings).map_err(|e| output_err(&path, e))?;
     Ok(RerunSink { recording, path })
 }
 

@@ -76,7 +76,7 @@ pub fn load_checked(path: &Path, sets: &[SetArg], overrides: &Overrides) -> Resu
     if let Some(note) = keep_config_folder(path, &mut config, overrides.out.is_some())? {
         crate::console::err(format!("note: {note}"));
     }
-    warn_about_meshes_once(&config.robot.urdf);
+    note_robot_once(&config);
     Ok(config)
 }
 
@@ -125,17 +125,25 @@ fn keep_config_folder(
     )))
 }
 
-/// Prints the `<mesh>` warning of a URDF ([`crate::preflight::mesh_warning`]) the first time
-/// this process loads it (a sweep loads it once per variant, `--watch` once per save).
-fn warn_about_meshes_once(urdf: &Path) {
-    static WARNED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
-    let mut warned = WARNED.lock().unwrap_or_else(|p| p.into_inner());
-    if warned.iter().any(|p| p == urdf) {
-        return;
+/// Prints the notes of loading the robot (joints locked, elements ignored: `Model::notes`) and
+/// a warning for each mesh visual that cannot be drawn (`rns_render::RobotMeshes::warnings`) the
+/// first time this process loads that profile and URDF (a sweep loads it once per variant,
+/// `--watch` once per save).
+fn note_robot_once(config: &SandboxConfig) {
+    static NOTED: std::sync::Mutex<Vec<(String, PathBuf)>> = std::sync::Mutex::new(Vec::new());
+    let key = (config.robot.profile.clone(), config.robot.urdf.clone());
+    {
+        let mut noted = NOTED.lock().unwrap_or_else(|p| p.into_inner());
+        if noted.contains(&key) {
+            return;
+        }
+        noted.push(key);
     }
-    warned.push(urdf.to_path_buf());
-    if let Ok(model) = rns_control::Model::from_urdf_file(urdf) {
-        if let Some(w) = crate::preflight::mesh_warning(&model) {
+    if let Ok(robot) = crate::config::Robot::load(config) {
+        for note in robot.model.notes() {
+            crate::console::err(format!("note: {}: {note}", robot.model.source()));
+        }
+        for w in rns_render::RobotMeshes::load(&robot.model, None).warnings() {
             crate::console::err(format!("warning: {w}"));
         }
     }

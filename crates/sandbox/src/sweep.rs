@@ -188,10 +188,10 @@ pub fn expand_runs(variants: &[Variant], seeds: usize, sweep_dir: &Path) -> Vec<
 /// A real summary (one sample of zeros), whose JSON shape gives the columns and which fields
 /// are numbers.
 pub fn probe_summary() -> RunSummary {
-    let channels = crate::output::Channels::hoap2();
+    let channels = crate::output::Channels::shipped();
     let n = channels.len();
     let zeros = vec![0.0; n];
-    let mut rec = crate::output::Recorder::new(channels, None, 1).expect("the HOAP-2 channels are valid");
+    let mut rec = crate::output::Recorder::new(channels, None, 1).expect("the shipped robot's channels are valid");
     let sample = crate::output::Sample::zeros(0.0, &zeros);
     rec.push(&sample).expect("a valid sample");
     rec.summary(1.0).expect("one sample pushed")
@@ -789,7 +789,7 @@ mod tests {
         let opts = sweep_opts("one", &["controller.k_d=1,2,3"], 2);
         let runner = |c: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
             if c.controller.k_d == 2.0 {
-                Err(RunError::WrongRobot("stand-in failure".into()))
+                Err(RunError::Robot("stand-in failure".into()))
             } else {
                 Ok(fake_summary(c))
             }
@@ -802,12 +802,12 @@ mod tests {
         let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
         let failed: Vec<&str> = csv.lines().filter(|l| l.contains(",failed,")).collect();
         assert_eq!(failed.len(), 1, "{csv}");
-        let why = RunError::WrongRobot("stand-in failure".into()).to_string();
+        let why = RunError::Robot("stand-in failure".into()).to_string();
         assert!(failed[0].starts_with("1,1,0,2,failed,") && failed[0].ends_with(&why), "{csv}");
 
         let all_fail = sweep_opts("fail", &["controller.k_d=1,2"], 2);
         let e = sweep_with(&all_fail, |_: &SandboxConfig, _: &RunOptions, _: Option<&AtomicBool>| {
-            Err(RunError::WrongRobot("stand-in failure".into()))
+            Err(RunError::Robot("stand-in failure".into()))
         })
         .unwrap_err()
         .to_string();

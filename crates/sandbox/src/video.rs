@@ -335,7 +335,9 @@ fn render_thread(
     init: SyncSender<Result<RenderInfo, String>>,
     status: &Arc<Status>,
 ) -> Result<FramesWritten, String> {
-    let mut renderer = match Renderer::new(&s.render) {
+    // Mesh visuals resolve against the URDF's folder; what cannot be loaded the session has
+    // warned about once (`session::load_checked`).
+    let mut renderer = match Renderer::with_robot(&s.render, &model, None) {
         Ok(r) => r,
         Err(e) => {
             let _ = init.send(Err(e.to_string()));

@@ -234,7 +234,7 @@ mod tests {
                     std::thread::sleep(Duration::from_millis(1));
                 }
             }
-            Err(RunError::WrongRobot("stand-in failure".into()))
+            Err(RunError::Robot("stand-in failure".into()))
         };
         let editor = std::thread::spawn({
             let cfg = cfg.clone();
@@ -250,7 +250,7 @@ mod tests {
         let text = String::from_utf8(out).unwrap();
         assert!(started.elapsed() < Duration::from_secs(5), "the first run was cancelled, not waited for");
         assert!(text.contains("[watch] run 1: cancelled (the config changed); restarting"), "{text}");
-        let failed = format!("[watch] run 2 failed: {}", RunError::WrongRobot("stand-in failure".into()));
+        let failed = format!("[watch] run 2 failed: {}", RunError::Robot("stand-in failure".into()));
         assert!(text.contains(&failed), "{text}");
         assert!(text.contains("stopping after 2 loads"), "{text}");
         assert_eq!(*seen.lock().unwrap(), [1.0, 7.0], "the restart ran the new content");

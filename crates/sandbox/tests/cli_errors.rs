@@ -195,12 +195,12 @@ fn urdf_with_negative_mass() {
     config_case_in(
         &dir,
         "[robot]\nurdf = \"neg.urdf\"\n",
-        &["robot.urdf: the robot model cannot be loaded", "neg.urdf", "link `RLEG1` has negative mass", ">= 0"],
+        &["robot model: the URDF cannot be loaded", "neg.urdf", "link `RLEG1` has negative mass", ">= 0"],
     );
 }
 
 #[test]
-fn urdf_with_the_wrong_joint_count() {
+fn urdf_without_the_profiles_frames() {
     let dir = scratch("one_link");
     std::fs::write(
         dir.join("one.urdf"),
@@ -210,7 +210,7 @@ fn urdf_with_the_wrong_joint_count() {
     config_case_in(
         &dir,
         "[robot]\nurdf = \"one.urdf\"\n",
-        &["bad.toml:2:8: robot.urdf = ", "has 0 movable joints", "needs 20"],
+        &["robot.profile: ", "assets/robots/hoap2/robot.toml: posture.LARM1 = 1.745329", "names no joint of the URDF"],
     );
 }
 
@@ -218,8 +218,11 @@ fn urdf_with_the_wrong_joint_count() {
 fn posture_outside_joint_limits() {
     config_case(
         "limits",
-        "[robot.initial_posture]\nright_leg = [0.0, 0.0, -0.523599, 3.0, -0.523599, 0.0]\n",
-        &["robot.initial_posture.right_leg[3] = 3 is outside the limits of joint RLEG4", "rad"],
+        "[robot.initial_posture]\nRLEG4 = 3.0\n",
+        &[
+            "bad.toml:5:9: robot.initial_posture.RLEG4 = 3 is outside the limits of joint RLEG4",
+            "allowed: 0 ..= 2.251475 rad",
+        ],
     );
 }
 

@@ -179,7 +179,7 @@ proptest! {
     fn random_set_arguments(
         key in prop::sample::select(vec![
             "simulation.dt", "controller.k_pv", "controller.right_hand.force_axes", "render.msaa", "wall.model",
-            "robot.initial_posture.left_arm", "task.com.y", "output.dir", "controler.k_d", "simulation", "a.b.c.d",
+            "robot.initial_posture.LARM1", "task.com.y", "output.dir", "controler.k_d", "simulation", "a.b.c.d",
         ]),
         value in prop_oneof![
             prop::sample::select(NUMBERS.to_vec()).prop_map(str::to_string),

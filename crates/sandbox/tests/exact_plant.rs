@@ -6,7 +6,7 @@
 use nalgebra::{DVector, Isometry3, Matrix6xX, Translation3, Vector3};
 use rns_control::controller::MeasuredState;
 use rns_control::{Configuration, Data, Model};
-use rns_plant::{ExactPlant, Plant, PlantError, PlantSettings, RapierPlant, WallModel, SOLE_FRAMES};
+use rns_plant::{ExactPlant, Plant, PlantError, PlantFrames, PlantSettings, RapierPlant, WallModel};
 use sandbox::config::{load_config, Engine};
 use sandbox::scenario::setup;
 
@@ -65,7 +65,7 @@ fn one_step_is_the_equation_of_motion_with_ideal_welds() {
     rns_control::frame_jacobian(&model, &data, model.frame_id("RARMEE").unwrap(), &mut j);
     res += j.row(0).transpose() * push;
     let mut weld_velocity = 0.0_f64;
-    for (s, name) in SOLE_FRAMES.iter().enumerate() {
+    for (s, name) in PlantFrames::default().soles.iter().enumerate() {
         rns_control::frame_jacobian(&model, &data, model.frame_id(name).unwrap(), &mut j);
         res -= j.transpose() * w[s];
         weld_velocity = weld_velocity.max((&j * &v1).amax());
@@ -99,7 +99,7 @@ fn standing_still_the_welds_carry_the_weight() {
     rns_control::update_all(&s.model, &mut data, &q, &v);
     let weight = s.model.total_mass() * config.simulation.gravity;
     let (mut f, mut n) = (Vector3::zeros(), Vector3::zeros());
-    for (w, name) in s.plant.foot_wrenches().iter().zip(SOLE_FRAMES) {
+    for (w, name) in s.plant.foot_wrenches().iter().zip(&PlantFrames::default().soles) {
         let p = data.frame_pose[s.model.frame_id(name).unwrap().index()].translation.vector;
         let fs = w.fixed_rows::<3>(0).into_owned();
         f += fs;

@@ -60,7 +60,10 @@ fn bad_values_name_the_key_and_what_is_allowed() {
         ("feasibility.cop_margin=0.2", &["feasibility.cop_margin = 0.2", "< 0.1 m"]),
         ("feasibility.min_normal_force=-1", &["feasibility.min_normal_force = -1"]),
         ("robot.effort_limits={RLEG4=-1}", &["robot.effort_limits.RLEG4 = -1", "> 0 N·m"]),
-        ("robot.velocity_limits={RLEG9=1}", &["robot.velocity_limits.RLEG9", "names no joint", "did you mean `RLEG1`"]),
+        (
+            "robot.velocity_limits={RLEG9=1}",
+            &["robot.velocity_limits.RLEG9", "names no movable joint", "did you mean `RLEG1`"],
+        ),
         ("feasibility.strict=yes", &["feasibility.strict", "bool"]),
     ] {
         let e = with(&[set]).expect_err(set);

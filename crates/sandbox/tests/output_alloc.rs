@@ -6,7 +6,7 @@ use sandbox::output::{Channels, Recorder};
 #[test]
 fn push_does_not_allocate() {
     let path = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("output_alloc.csv");
-    let mut rec = Recorder::new(Channels::hoap2(), Some(&path), 1).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), Some(&path), 1).unwrap();
     rec.reserve_duration(3.0);
     let mut f = Frame::new(20);
     let steps = 3001;

@@ -27,7 +27,7 @@ fn parse(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
 }
 
 fn run(path: &std::path::Path, steps: usize, log_every: usize) -> Recorder {
-    let mut rec = Recorder::new(Channels::hoap2(), Some(path), log_every).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), Some(path), log_every).unwrap();
     let mut f = Frame::new(20);
     for k in 0..steps {
         realistic(&mut f, k, 1e-3);
@@ -140,7 +140,7 @@ fn identical_runs_give_identical_bytes() {
 #[test]
 fn flushed_file_is_valid_mid_run() {
     let path = tmp("flushed.csv");
-    let mut rec = Recorder::new(Channels::hoap2(), Some(&path), 1).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), Some(&path), 1).unwrap();
     let mut f = Frame::new(20);
     for k in 0..777 {
         realistic(&mut f, k, 1e-3);
@@ -164,13 +164,13 @@ fn flushed_file_is_valid_mid_run() {
 #[test]
 fn bad_input_is_refused_with_a_clear_error() {
     let err = |r: std::io::Result<()>| r.unwrap_err().to_string();
-    let e = Recorder::new(Channels::hoap2(), None, 0).err().unwrap().to_string();
+    let e = Recorder::new(Channels::shipped(), None, 0).err().unwrap().to_string();
     assert!(e.contains("log_every"), "{e}");
     let bad_path = tmp("no_such_dir").join("x.csv");
-    let e = Recorder::new(Channels::hoap2(), Some(&bad_path), 1).err().unwrap().to_string();
+    let e = Recorder::new(Channels::shipped(), Some(&bad_path), 1).err().unwrap().to_string();
     assert!(e.contains("no_such_dir"), "{e}");
 
-    let mut rec = Recorder::new(Channels::hoap2(), None, 1).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), None, 1).unwrap();
     let mut f = Frame::new(19);
     let e = err(rec.push(&f.sample()));
     assert!(e.contains("19 joint_positions") && e.contains("20 joints"), "{e}");
@@ -185,7 +185,7 @@ fn bad_input_is_refused_with_a_clear_error() {
     // Refused samples were not recorded.
     assert_eq!(rec.steps(), 1);
 
-    let empty = Recorder::new(Channels::hoap2(), None, 1).unwrap();
+    let empty = Recorder::new(Channels::shipped(), None, 1).unwrap();
     let e = empty.finish(0.0).err().unwrap().to_string();
     assert!(e.contains("before any sample"), "{e}");
 }

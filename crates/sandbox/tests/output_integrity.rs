@@ -408,10 +408,24 @@ fn impossible_tasks_fail_before_the_run_on_their_cause() {
     };
     std::fs::write(dir.join("zero.urdf"), zero(&|_| true)).unwrap();
     let c = config(&dir, "[robot]\nurdf = \"zero.urdf\"\n");
-    refused(&dir, &["--config", c.to_str().unwrap()], &["c.toml:2:8: robot.urdf = ", "total mass of 0 kg"]);
-    std::fs::write(dir.join("arm.urdf"), zero(&|l| l == "RARM4" || l == "RARMEE")).unwrap();
+    refused(
+        &dir,
+        &["--config", c.to_str().unwrap()],
+        &["c.toml:2:8: robot model: the URDF cannot be loaded", "total mass of 0 kg"],
+    );
+    // Without rotor inertia too: RARM4 then moves nothing at all.
+    let arm: String = zero(&|l| l == "RARM4" || l == "RARMEE")
+        .lines()
+        .filter(|l| !l.contains("<rns:armature"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("arm.urdf"), arm).unwrap();
     let c = config(&dir, "[robot]\nurdf = \"arm.urdf\"\n");
-    refused(&dir, &["--config", c.to_str().unwrap()], &["robot.urdf", "joint RARM4 moving no mass"]);
+    refused(
+        &dir,
+        &["--config", c.to_str().unwrap()],
+        &["robot model: the URDF cannot be loaded", "RARM4 moving no mass"],
+    );
 }
 
 #[test]
@@ -579,7 +593,7 @@ fn messages_are_short_plain_and_exit_codes_consistent() {
 }
 
 #[test]
-fn mesh_visuals_are_warned_about_once() {
+fn a_mesh_that_cannot_be_drawn_is_warned_about_once() {
     let dir = scratch("mesh");
     let urdf = std::fs::read_to_string(shipped_urdf()).unwrap();
     // Two box visuals become meshes.
@@ -615,14 +629,10 @@ fn mesh_visuals_are_warned_about_once() {
     );
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(0), "{e}");
-    let warnings: Vec<&str> = e.lines().filter(|l| l.contains("<mesh>")).collect();
+    // Both visuals name the one missing file: one line, once, not per variant.
+    let warnings: Vec<&str> = e.lines().filter(|l| l.contains("part.stl")).collect();
     assert_eq!(warnings.len(), 1, "once, not per variant:\n{e}");
-    assert!(
-        warnings[0].starts_with("warning: ")
-            && warnings[0].contains("2 <mesh> visuals")
-            && warnings[0].contains("part.stl"),
-        "{e}"
-    );
+    assert!(warnings[0].starts_with("warning: ") && warnings[0].contains("is not drawn"), "{e}");
 }
 
 #[test]
@@ -644,8 +654,10 @@ fn a_config_outside_assets_needs_only_the_keys_it_changes() {
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let used = std::fs::read_to_string(dir.join("out/config_used.toml")).unwrap();
-    let urdf = std::fs::canonicalize(shipped_urdf()).unwrap();
-    let line = used.lines().find(|l| l.starts_with("urdf = ")).unwrap();
-    let used_urdf = std::fs::canonicalize(line.trim_start_matches("urdf = ").trim_matches('"')).unwrap();
-    assert_eq!(used_urdf, urdf, "the shipped model: {line}");
+    // The shipped robot, by name: its profile names the shipped model wherever the config is.
+    assert!(used.lines().any(|l| l == "profile = \"hoap2\""), "{used}");
+    assert!(used.lines().any(|l| l == "urdf = \"\""), "{used}");
+    let again = sandbox::config::load_config(&dir.join("out/config_used.toml"), &[]).unwrap();
+    let model = sandbox::config::Robot::load(&again).unwrap().model;
+    assert_eq!(Path::new(model.source()), std::fs::canonicalize(shipped_urdf()).unwrap(), "the shipped model");
 }

@@ -19,7 +19,7 @@ fn assert_close(what: &str, got: f64, want: f64) {
 /// 3 s at 1 ms (3001 samples, t = 0 … 3 s) with peaks and finals placed by hand.
 fn known_run() -> RunSummary {
     let dt = 1e-3;
-    let mut rec = Recorder::new(Channels::hoap2(), None, 7).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), None, 7).unwrap();
     let mut f = Frame::new(20);
     for k in 0..=3000usize {
         let t = k as f64 * dt;
@@ -104,7 +104,7 @@ fn last_second_window_follows_the_end_of_the_run() {
     // One joint at 2 rad/s at t = 0.5 s, everything else still: the maximum over the last
     // second is 2 while the run ends before 1.5 s and 0 once it ends after.
     for (end_k, want) in [(1500usize, 2.0), (1501, 0.0)] {
-        let mut rec = Recorder::new(Channels::hoap2(), None, 1).unwrap();
+        let mut rec = Recorder::new(Channels::shipped(), None, 1).unwrap();
         let mut f = Frame::new(20);
         for k in 0..=end_k {
             f.t = k as f64 * 1e-3;
@@ -121,7 +121,7 @@ fn last_second_window_follows_the_end_of_the_run() {
 
 #[test]
 fn rms_of_constant_and_alternating_errors() {
-    let mut rec = Recorder::new(Channels::hoap2(), None, 1).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), None, 1).unwrap();
     let mut f = Frame::new(20);
     for k in 0..1000usize {
         f.t = k as f64 * 1e-3;
@@ -144,7 +144,7 @@ fn rms_of_constant_and_alternating_errors() {
 
 #[test]
 fn non_finite_samples_are_counted_not_spread() {
-    let mut rec = Recorder::new(Channels::hoap2(), None, 1).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), None, 1).unwrap();
     let mut f = Frame::new(20);
     for k in 0..100usize {
         f.t = k as f64 * 1e-3;
@@ -163,7 +163,7 @@ fn non_finite_samples_are_counted_not_spread() {
 
 #[test]
 fn summary_json_round_trips_including_nan() {
-    let mut rec = Recorder::new(Channels::hoap2(), None, 1).unwrap();
+    let mut rec = Recorder::new(Channels::shipped(), None, 1).unwrap();
     let mut f = Frame::new(20);
     for k in 0..3000 {
         realistic(&mut f, k, 1e-3);

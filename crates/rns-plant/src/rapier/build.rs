@@ -7,7 +7,7 @@ use rns_control::{Configuration, Data, JointKind, Model};
 
 use super::convert::{pose_from_r, pose_to_r, rot_to_r, vec_to_r};
 use super::{RapierPlant, Sole, Wall};
-use crate::{FootModel, PlantError, PlantSettings, TorqueLimiter, WallModel, HAND_FRAME, HAND_RADIUS, SOLE_FRAMES};
+use crate::{FootModel, PlantError, PlantSettings, TorqueLimiter, WallModel, HAND_RADIUS};
 
 /// Rapier's link poses must reproduce `rns_control`'s forward kinematics at t = 0 to this
 /// distance (m) / angle (rad): both compose the same f64 isometries, so only rounding differs.
@@ -66,8 +66,12 @@ fn mass_properties(com: &Vector3<f64>, mass: f64, inertia: &Matrix3<f64>) -> Mas
     MassProperties::with_principal_inertia_frame(vec_to_r(com), mass, principal, rot_to_r(&rot))
 }
 
-fn frame_of(model: &Model, name: &'static str, why: &'static str) -> Result<rns_control::FrameId, PlantError> {
-    model.frame_id(name).ok_or_else(|| PlantError::MissingFrame { model: model.source().to_string(), name, why })
+fn frame_of(model: &Model, name: &str, why: &'static str) -> Result<rns_control::FrameId, PlantError> {
+    model.frame_id(name).ok_or_else(|| PlantError::MissingFrame {
+        model: model.source().to_string(),
+        name: name.to_string(),
+        why,
+    })
 }
 
 pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings) -> Result<RapierPlant, PlantError> {
@@ -91,10 +95,11 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
             });
         }
     }
-    let hand_frame = frame_of(model, HAND_FRAME, "the right hand the wall acts on")?;
+    let f = &settings.frames;
+    let hand_frame = frame_of(model, &f.hand, "the right hand the wall acts on")?;
     let sole_frames = [
-        frame_of(model, SOLE_FRAMES[0], "the right sole welded to the ground")?,
-        frame_of(model, SOLE_FRAMES[1], "the left sole welded to the ground")?,
+        frame_of(model, &f.soles[0], "the right sole welded to the ground")?,
+        frame_of(model, &f.soles[1], "the left sole welded to the ground")?,
     ];
 
     // The model's own kinematics at t = 0: initial poses and the damper margin.

@@ -74,7 +74,7 @@ use convert::{pose_from_r, vec_to_r};
 
 #[cfg(doc)]
 use super::FootModel;
-use super::{spring_push, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel, SOLE_FRAMES};
+use super::{spring_push, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel};
 
 /// A sole: welded to the ground (`joint`), standing on the floor (`collider`), or free.
 #[derive(Clone, Debug)]
@@ -348,7 +348,7 @@ impl RapierPlant {
         if !(root.translation.is_finite() && root.rotation.is_finite()) {
             return Err(PlantError::Diverged { t: self.t, quantity: "non-finite base pose".into() });
         }
-        for (sole, name) in self.soles.iter().zip(SOLE_FRAMES) {
+        for (sole, name) in self.soles.iter().zip(&self.settings.frames.soles) {
             if sole.joint.is_none() && sole.collider.is_none() {
                 continue;
             }

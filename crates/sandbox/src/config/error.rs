@@ -115,13 +115,22 @@ pub enum ConfigError {
         /// Where the key is in the file or the `--set` arguments; `None` for a default.
         location: Option<Box<Location>>,
     },
-    /// The robot model named by `robot.urdf` cannot be built (the message names the URDF file
-    /// and the link or joint).
-    #[error("{}", located(location, &format!("robot.urdf: the robot model cannot be loaded: {message}")))]
+    /// The robot model of the profile (or `robot.urdf`) cannot be built (the message names the
+    /// URDF file and the link or joint).
+    #[error("{}", located(location, &format!("robot model: the URDF cannot be loaded: {message}")))]
     Model {
         /// The model loader's message.
         message: String,
         /// Where `robot.urdf` is set, if in the file or a `--set`.
+        location: Option<Box<Location>>,
+    },
+    /// The robot profile of `robot.profile` cannot be read or is inconsistent with its URDF
+    /// (the message names the profile file, the key and what is allowed).
+    #[error("{}", located(location, &format!("robot.profile: {message}")))]
+    Profile {
+        /// What is wrong.
+        message: String,
+        /// Where `robot.profile` is set, if in the file or a `--set`.
         location: Option<Box<Location>>,
     },
     /// The task timelines are inconsistent.
@@ -151,7 +160,8 @@ impl ConfigError {
             Self::Syntax { location, .. }
             | Self::Invalid { location, .. }
             | Self::Task { location, .. }
-            | Self::Model { location, .. } => location.as_deref(),
+            | Self::Model { location, .. }
+            | Self::Profile { location, .. } => location.as_deref(),
             Self::Io { .. } | Self::BadSetArg { .. } => None,
         }
     }

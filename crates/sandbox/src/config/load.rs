@@ -100,48 +100,36 @@ pub fn parse_set_arg(raw: &str) -> Result<SetArg, ConfigError> {
     Ok(SetArg { flag: "--set", raw: raw.to_string(), key, key_spans, value_span })
 }
 
-/// A check of a loaded config against its robot model, run by [`load_config_checked`] after the
-/// config's own checks. Its errors name a key; the loader adds that key's position in the file or
-/// the `--set` argument. The application passes its checks before simulating
-/// (`crate::preflight::check`); the configuration itself knows nothing of them.
-pub type ModelCheck = fn(&SandboxConfig, &rns_control::Model) -> Result<(), ConfigError>;
+/// A check of a loaded config against its robot (profile and model), run by
+/// [`load_config_checked`] after the config's own checks. Its errors name a key; the loader adds
+/// that key's position in the file or the `--set` argument. The application passes its checks
+/// before simulating (`crate::preflight::check`); the configuration itself knows nothing of them.
+pub type ModelCheck = fn(&SandboxConfig, &super::Robot) -> Result<(), ConfigError>;
 
 /// Load, override, deserialise and validate the config file at `path`. A relative
-/// `robot.urdf` is resolved against the file's folder, the model is built from it and checked
-/// against the config ([`SandboxConfig::check_model`]): the joint count, the task's frame names
-/// and the initial posture inside the joint limits. [`load_config_checked`] adds the checks of
-/// the caller.
+/// `robot.profile` or `robot.urdf` is resolved against the file's folder, the robot is built from
+/// its profile ([`super::Robot::load`]) and checked against the config
+/// ([`SandboxConfig::check_model`]): the task's frame names, the joints the config names and the
+/// initial posture inside the joint limits. [`load_config_checked`] adds the checks of the caller.
 pub fn load_config(path: &Path, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
     load_config_checked(path, sets, |_, _| Ok(()))
 }
 
-/// [`load_config`], then `check` against the model, with the same error positions.
+/// [`load_config`], then `check` against the robot, with the same error positions.
 pub fn load_config_checked(path: &Path, sets: &[SetArg], check: ModelCheck) -> Result<SandboxConfig, ConfigError> {
     let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
-    parse_with_sets(&text, &path.display().to_string(), sets, |c, urdf_given| {
-        // A config that does not name a URDF runs the shipped model, wherever the file is.
-        if !urdf_given {
-            c.robot.urdf = super::shipped_urdf();
-        }
+    parse_with_sets(&text, &path.display().to_string(), sets, |c| {
         c.resolve_paths(path.parent().unwrap_or(Path::new("")));
-        if !c.robot.urdf.is_file() {
-            return Err(ConfigError::invalid(
-                "robot.urdf",
-                format!("\"{}\"", c.robot.urdf.display()),
-                "does not exist or is not a file (a relative path is resolved against the config file's folder)",
-            ));
-        }
-        let model = rns_control::Model::from_urdf_file(&c.robot.urdf)
-            .map_err(|e| ConfigError::Model { message: e.to_string(), location: None })?;
-        c.check_model(&model)?;
-        check(c, &model)
+        let robot = super::Robot::load(c)?;
+        c.check_model(&robot)?;
+        check(c, &robot)
     })
 }
 
-/// Load a config from TOML text; `origin` names it in errors (a file name, `<string>`).
-/// Relative paths are left as written.
+/// Parse `text` (named `origin` in errors) with `--set` overrides, deserialise and validate it;
+/// no file paths are resolved and no model is loaded.
 pub fn load_config_str(text: &str, origin: &str, sets: &[SetArg]) -> Result<SandboxConfig, ConfigError> {
-    parse_with_sets(text, origin, sets, |_, _| Ok(()))
+    parse_with_sets(text, origin, sets, |_| Ok(()))
 }
 
 /// The virtual source: the file text at offset 0, then every `--set` argument, each after a
@@ -255,7 +243,7 @@ fn parse_with_sets(
     text: &str,
     origin: &str,
     sets: &[SetArg],
-    resolve: impl FnOnce(&mut SandboxConfig, bool) -> Result<(), ConfigError>,
+    resolve: impl FnOnce(&mut SandboxConfig) -> Result<(), ConfigError>,
 ) -> Result<SandboxConfig, ConfigError> {
     let sources = Sources::new(origin, text, sets);
     let mut root = match DeTable::parse(text) {
@@ -283,8 +271,7 @@ fn parse_with_sets(
         syntax(sources.locate(span), message)
     })?;
     config.validate().map_err(|e| attach_location(e, &index, &sources))?;
-    let urdf_given = index.entries.iter().any(|(p, _, _)| p == "robot.urdf");
-    resolve(&mut config, urdf_given).map_err(|e| attach_location(e, &index, &sources))?;
+    resolve(&mut config).map_err(|e| attach_location(e, &index, &sources))?;
     Ok(config)
 }
 
@@ -296,8 +283,13 @@ fn attach_location(e: ConfigError, index: &SpanIndex, sources: &Sources<'_>) -> 
             ConfigError::Invalid { key, value, reason, location }
         }
         ConfigError::Model { message, location: None } => {
-            let location = index.value_span("robot.urdf").map(|s| Box::new(sources.locate(s)));
+            let key = if index.value_span("robot.urdf").is_some() { "robot.urdf" } else { "robot.profile" };
+            let location = index.value_span(key).map(|s| Box::new(sources.locate(s)));
             ConfigError::Model { message, location }
+        }
+        ConfigError::Profile { message, location: None } => {
+            let location = index.value_span("robot.profile").map(|s| Box::new(sources.locate(s)));
+            ConfigError::Profile { message, location }
         }
         ConfigError::Task { key, message, location: None } => {
             let location = index.value_span(&key).map(|s| Box::new(sources.locate(s)));
@@ -402,7 +394,13 @@ fn shift_table(table: DeTable<'_>, offset: usize) -> DeTable<'_> {
 
 /// Tables that are one value, maps by joint name: a file that gives one replaces the shipped one
 /// whole instead of adding to it.
-const WHOLE_TABLES: &[&str] = &["robot.effort_limits", "robot.velocity_limits"];
+const WHOLE_TABLES: &[&str] = &[
+    "robot.initial_posture",
+    "robot.effort_limits",
+    "robot.velocity_limits",
+    "perturbation.friction.coulomb_per_joint",
+    "perturbation.friction.viscous_per_joint",
+];
 
 /// Adds to `into` (at the dotted path `prefix`) every entry of `defaults` it lacks; tables present
 /// in both are merged the same way, except [`WHOLE_TABLES`]; any other value the user gave (an

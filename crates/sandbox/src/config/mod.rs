@@ -12,6 +12,7 @@
 mod error;
 mod load;
 mod perturbation;
+pub mod robot;
 mod suggest;
 mod units;
 mod validate;
@@ -24,25 +25,9 @@ use serde::{Deserialize, Serialize};
 pub use error::{ConfigError, Location};
 pub use load::{load_config, load_config_checked, load_config_str, parse_set_arg, ModelCheck, SetArg, SHIPPED_CONFIG};
 pub use perturbation::{FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED};
+pub use robot::{LoadedProfile, Robot, RobotProfile};
 pub use suggest::{did_you_mean, edit_distance};
 pub use units::key_unit;
-
-/// Number of movable joints of HOAP-2 (legs 6 + 6, arms 4 + 4).
-pub const N_JOINTS: usize = 20;
-
-/// The shipped HOAP-2 model in the source tree this binary was built from.
-const COMPILED_SHIPPED_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/hoap2.urdf");
-
-/// The model a config runs when it does not set `robot.urdf`: `assets/hoap2.urdf` in the current
-/// folder, else the one of the source tree (the same rule as for the default config file).
-pub fn shipped_urdf() -> PathBuf {
-    let local = Path::new("assets/hoap2.urdf");
-    if local.is_file() {
-        std::path::absolute(local).unwrap_or_else(|_| local.to_path_buf())
-    } else {
-        PathBuf::from(COMPILED_SHIPPED_URDF)
-    }
-}
 
 /// The whole configuration of one sandbox run. A key a config file leaves out takes the shipped
 /// `assets/sandbox.toml`'s value ([`SHIPPED_CONFIG`], merged in by the loader), so that file is
@@ -72,37 +57,27 @@ pub struct SandboxConfig {
     pub feasibility: FeasibilityConfig,
 }
 
-/// `[robot]`: the model file, the rotor-inertia scale and the initial posture.
+/// `[robot]`: the robot profile, its overrides, the rotor-inertia scale.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotConfig {
-    /// The URDF file. A relative path is resolved against the folder of the config file when the
-    /// config is loaded (so the shipped `hoap2.urdf` sits next to `assets/sandbox.toml`).
+    /// The robot profile: the name of a shipped robot (`hoap2`, `g1`, `talos`: the folders of
+    /// `assets/robots/`) or the path of a `robot.toml` (a relative one is resolved against the
+    /// config file's folder). See [`robot`].
+    pub profile: String,
+    /// A URDF replacing the profile's (same joints and frames, other numbers: a perturbed copy,
+    /// say); empty: the profile's. A relative path is resolved against the config file's folder.
     pub urdf: PathBuf,
     /// Factor applied to every joint armature (reflected rotor inertia) read from the URDF:
     /// 1 = as modelled, 0 = no rotor inertia. One scalar rather than a list of 20 values so that
     /// `sandbox sweep --vary robot.armature_scale=0,0.5,1` studies its effect.
     pub armature_scale: f64,
-    /// Joint angles at t = 0.
-    pub initial_posture: InitialPosture,
+    /// Joint angles at t = 0 overriding the profile's posture, rad, by joint name.
+    pub initial_posture: BTreeMap<String, f64>,
     /// Effort limits `τ_max` overriding the URDF's `effort`, N·m, by joint name.
     pub effort_limits: BTreeMap<String, f64>,
     /// Speed limits overriding the URDF's `velocity`, rad/s, by joint name.
     pub velocity_limits: BTreeMap<String, f64>,
-}
-
-/// `[robot.initial_posture]`: joint angles at t = 0, rad, in the URDF joint order of each limb.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InitialPosture {
-    /// RLEG1..6, rad.
-    pub right_leg: [f64; 6],
-    /// LLEG1..6, rad.
-    pub left_leg: [f64; 6],
-    /// RARM1..4, rad.
-    pub right_arm: [f64; 4],
-    /// LARM1..4, rad.
-    pub left_arm: [f64; 4],
 }
 
 /// How the wall pushes back on the hand.
@@ -307,28 +282,6 @@ pub struct CameraConfig {
     pub fov_deg: f64,
 }
 
-impl InitialPosture {
-    /// The initial configuration of a run: base at the world origin (the inertial frame
-    /// coincides with B at t = 0, as in the paper), joints from these angles.
-    pub fn configuration(&self, model: &rns_control::Model) -> rns_control::Configuration {
-        let mut q = rns_control::Configuration::neutral(model);
-        for (j, a) in self.joint_angles().iter().enumerate().take(model.n_joints()) {
-            q.joints[j] = *a;
-        }
-        q
-    }
-
-    /// The 20 joint angles in URDF order (RLEG1..6, LLEG1..6, RARM1..4, LARM1..4), rad.
-    pub fn joint_angles(&self) -> [f64; N_JOINTS] {
-        let mut q = [0.0; N_JOINTS];
-        q[0..6].copy_from_slice(&self.right_leg);
-        q[6..12].copy_from_slice(&self.left_leg);
-        q[12..16].copy_from_slice(&self.right_arm);
-        q[16..20].copy_from_slice(&self.left_arm);
-        q
-    }
-}
-
 impl Default for SandboxConfig {
     /// The shipped `assets/sandbox.toml` (as compiled in), its `robot.urdf` as written there.
     fn default() -> Self {
@@ -379,12 +332,18 @@ impl SandboxConfig {
         )
     }
 
-    /// Resolve a relative `robot.urdf` against `base_dir` (the config file's folder) and make
-    /// it absolute, so that `config_used.toml`, written elsewhere, still finds the model.
+    /// Resolve a relative `robot.urdf` and a relative profile path against `base_dir` (the
+    /// config file's folder) and make them absolute, so that `config_used.toml`, written
+    /// elsewhere, still finds the model. A profile given by name stays a name.
     pub fn resolve_paths(&mut self, base_dir: &Path) {
-        if self.robot.urdf.is_relative() {
+        if !self.robot.urdf.as_os_str().is_empty() && self.robot.urdf.is_relative() {
             let joined = base_dir.join(&self.robot.urdf);
             self.robot.urdf = std::path::absolute(&joined).unwrap_or(joined);
+        }
+        if robot::is_path(&self.robot.profile) && Path::new(&self.robot.profile).is_relative() {
+            let joined = base_dir.join(&self.robot.profile);
+            let abs = std::path::absolute(&joined).unwrap_or(joined);
+            self.robot.profile = abs.display().to_string();
         }
     }
 }
@@ -446,29 +405,53 @@ mod tests {
     }
 
     #[test]
-    fn shipped_file_loads_with_its_urdf() {
+    fn the_shipped_file_runs_the_hoap2_profile() {
         let c = load_config(&shipped(), &[]).unwrap();
-        assert!(c.robot.urdf.ends_with("assets/hoap2.urdf") && c.robot.urdf.is_file(), "{}", c.robot.urdf.display());
+        assert_eq!(c.robot.profile, "hoap2");
+        let robot = Robot::load(&c).unwrap();
+        assert!(robot.model.source().ends_with("assets/hoap2.urdf"), "{}", robot.model.source());
+        assert_eq!(robot.name(), "HOAP-2");
+        assert_eq!(robot.feet, ["RLEGEE", "LLEGEE"]);
+        assert_eq!(robot.hands, ["RARMEE", "LARMEE"]);
     }
 
-    /// `config_used.toml` lands in the output folder, so its URDF path must not depend on
-    /// where the original config was.
+    /// `config_used.toml` lands in the output folder, so its paths must not depend on where the
+    /// original config was.
     #[test]
-    fn urdf_path_is_absolute_after_loading_a_relative_config() {
-        // Unit tests run in the crate folder.
-        let c = load_config(Path::new("../../assets/sandbox.toml"), &[]).unwrap();
-        assert!(c.robot.urdf.is_absolute(), "{}", c.robot.urdf.display());
+    fn paths_are_absolute_after_loading_a_relative_config() {
+        let dir = std::env::temp_dir().join(format!("rns-config-paths-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/robots/hoap2/robot.toml");
+        let text = std::fs::read_to_string(&profile).unwrap().replace(
+            "urdf = \"../../hoap2.urdf\"",
+            &format!("urdf = {:?}", shipped().parent().unwrap().join("hoap2.urdf")),
+        );
+        std::fs::write(dir.join("robot.toml"), text).unwrap();
+        std::fs::write(dir.join("run.toml"), "[robot]\nprofile = \"robot.toml\"\nurdf = \"../hoap2-copy.urdf\"\n")
+            .unwrap();
+        std::fs::copy(shipped().parent().unwrap().join("hoap2.urdf"), dir.parent().unwrap().join("hoap2-copy.urdf"))
+            .unwrap();
+        let c = load_config(&dir.join("run.toml"), &[]).unwrap();
+        assert!(Path::new(&c.robot.profile).is_absolute(), "{}", c.robot.profile);
+        assert!(c.robot.urdf.is_absolute() && c.robot.urdf.is_file(), "{}", c.robot.urdf.display());
         let again = load_config_str(&c.to_toml_string(), "config_used.toml", &[]).unwrap();
         assert_eq!(again, c);
-        assert!(again.robot.urdf.is_file());
+        assert_eq!(Robot::load(&again).unwrap().model.source(), c.robot.urdf.display().to_string());
+        std::fs::remove_dir_all(&dir).ok();
+        std::fs::remove_file(dir.parent().unwrap().join("hoap2-copy.urdf")).ok();
     }
 
     #[test]
-    fn posture_order_is_urdf_order() {
-        let q = SandboxConfig::default().robot.initial_posture.joint_angles();
-        assert_eq!(q[3], 1.047198, "RLEG4 knee");
-        assert_eq!(q[9], 1.047198, "LLEG4 knee");
-        assert_eq!(q[12], 0.6, "RARM1");
-        assert_eq!(q[16], 1.745329, "LARM1");
+    fn the_initial_posture_is_the_profiles_with_the_configs_overrides() {
+        let c = load_config_str("[robot.initial_posture]\nRARM1 = 0.5\n", "<text>", &[]).unwrap();
+        let robot = Robot::load(&c).unwrap();
+        let q = &robot.initial_angles;
+        let j = |n: &str| robot.model.joint_index(n).unwrap().index();
+        assert_eq!(q[j("RLEG4")], 1.047198, "RLEG4 knee, the profile's");
+        assert_eq!(q[j("LARM1")], 1.745329, "LARM1, the profile's");
+        assert_eq!(q[j("RARM1")], 0.5, "the config's override");
+        let e = Robot::load(&load_config_str("[robot.initial_posture]\nRARM9 = 0.5\n", "<text>", &[]).unwrap())
+            .unwrap_err();
+        assert!(e.to_string().contains("robot.initial_posture.RARM9") && e.to_string().contains("RARM1"), "{e}");
     }
 }

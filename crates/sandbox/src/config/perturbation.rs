@@ -5,7 +5,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{ConfigError, N_JOINTS};
+use std::collections::BTreeMap;
+
+use super::ConfigError;
 
 /// Largest seed: TOML integers are signed 64-bit.
 pub const MAX_SEED: u64 = i64::MAX as u64;
@@ -87,10 +89,10 @@ pub struct FrictionConfig {
     pub coulomb: f64,
     /// Viscous friction of every joint, N·m·s/rad, 0 ..= 100.
     pub viscous: f64,
-    /// Per joint in URDF order (20 values), replacing `coulomb`; empty = `coulomb` for all.
-    pub coulomb_per_joint: Vec<f64>,
-    /// Per joint in URDF order (20 values), replacing `viscous`; empty = `viscous` for all.
-    pub viscous_per_joint: Vec<f64>,
+    /// Per joint, by joint name, replacing `coulomb` for the joints named, N·m.
+    pub coulomb_per_joint: BTreeMap<String, f64>,
+    /// Per joint, by joint name, replacing `viscous` for the joints named, N·m·s/rad.
+    pub viscous_per_joint: BTreeMap<String, f64>,
 }
 
 impl Default for ModelErrorConfig {
@@ -114,9 +116,10 @@ impl SensingConfig {
 }
 
 impl FrictionConfig {
-    /// `(coulomb, viscous)` of each of `n` joints.
-    pub fn per_joint(&self, n: usize) -> Vec<(f64, f64)> {
-        (0..n)
+    /// `(coulomb, viscous)` of each joint of `joint_names` (DOF order).
+    pub fn per_joint(&self, joint_names: &[String]) -> Vec<(f64, f64)> {
+        joint_names
+            .iter()
             .map(|j| {
                 let c = self.coulomb_per_joint.get(j).copied().unwrap_or(self.coulomb);
                 let v = self.viscous_per_joint.get(j).copied().unwrap_or(self.viscous);
@@ -127,7 +130,9 @@ impl FrictionConfig {
 
     /// True when no joint has friction.
     pub fn is_off(&self) -> bool {
-        self.per_joint(N_JOINTS).iter().all(|&(c, v)| c == 0.0 && v == 0.0)
+        self.coulomb == 0.0
+            && self.viscous == 0.0
+            && self.coulomb_per_joint.values().chain(self.viscous_per_joint.values()).all(|&v| v == 0.0)
     }
 }
 
@@ -184,15 +189,8 @@ impl PerturbationConfig {
             ("coulomb_per_joint", &f.coulomb_per_joint, " N·m"),
             ("viscous_per_joint", &f.viscous_per_joint, " N·m·s/rad"),
         ] {
-            if !(list.is_empty() || list.len() == N_JOINTS) {
-                return Err(ConfigError::invalid(
-                    format!("perturbation.friction.{key}"),
-                    format!("a list of {}", list.len()),
-                    format!("has the wrong length; allowed: [] (the single value for every joint) or {N_JOINTS} values in URDF joint order"),
-                ));
-            }
-            for (i, &v) in list.iter().enumerate() {
-                range(&format!("perturbation.friction.{key}[{i}]"), v, 0.0, 100.0, unit)?;
+            for (joint, &v) in list {
+                range(&format!("perturbation.friction.{key}.{joint}"), v, 0.0, 100.0, unit)?;
             }
         }
         Ok(())
@@ -247,9 +245,9 @@ mod tests {
             ("[perturbation.sensing]\nforce_cutoff_hz = 600.0", "perturbation.sensing.force_cutoff_hz", "= 500 Hz"),
             ("[perturbation.latency]\nsensor_steps = 1001", "perturbation.latency.sensor_steps", "0 ..= 1000"),
             (
-                "[perturbation.friction]\ncoulomb_per_joint = [0.1, 0.2]",
-                "perturbation.friction.coulomb_per_joint",
-                "20 values",
+                "[perturbation.friction]\ncoulomb_per_joint = { RLEG4 = 101.0 }",
+                "perturbation.friction.coulomb_per_joint.RLEG4",
+                "0 ..= 100",
             ),
         ] {
             let e = load_config_str(text, "t.toml", &[]).unwrap_err();
@@ -266,10 +264,11 @@ mod tests {
     #[test]
     fn per_joint_friction_replaces_the_common_value() {
         let mut f = FrictionConfig { coulomb: 0.1, viscous: 0.02, ..Default::default() };
-        assert_eq!(f.per_joint(3), vec![(0.1, 0.02); 3]);
-        f.viscous_per_joint = (0..N_JOINTS).map(|j| j as f64).collect();
-        let p = f.per_joint(N_JOINTS);
-        assert_eq!(p[5], (0.1, 5.0));
+        let names: Vec<String> = ["A", "B", "C"].map(String::from).to_vec();
+        assert_eq!(f.per_joint(&names), vec![(0.1, 0.02); 3]);
+        f.viscous_per_joint.insert("B".into(), 5.0);
+        let p = f.per_joint(&names);
+        assert_eq!(p, vec![(0.1, 0.02), (0.1, 5.0), (0.1, 0.02)]);
         let c = SandboxConfig {
             perturbation: PerturbationConfig { friction: f, ..Default::default() },
             ..Default::default()

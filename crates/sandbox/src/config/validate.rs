@@ -1,6 +1,6 @@
 //! Range checks of a [`SandboxConfig`]: every error names the key, the value and what is allowed.
 
-use super::{ConfigError, Engine, FeetModel, SandboxConfig, WallModel, N_JOINTS};
+use super::{ConfigError, Engine, FeetModel, SandboxConfig, WallModel};
 use rns_control::controller::HandGains;
 
 type Check = Result<(), ConfigError>;
@@ -33,6 +33,8 @@ fn hand(prefix: &str, h: &HandGains) -> Check {
     gains_nonneg(&format!("{prefix}.k_hp"), &h.k_hp)?;
     gains_nonneg(&format!("{prefix}.k_hv"), &h.k_hv)?;
     gains_nonneg(&format!("{prefix}.k_hf"), &h.k_hf)?;
+    gains_nonneg(&format!("{prefix}.k_ho"), &h.k_ho)?;
+    gains_nonneg(&format!("{prefix}.k_hw"), &h.k_hw)?;
     for (i, &a) in h.force_axes.iter().enumerate() {
         if a > 1 {
             return Err(ConfigError::invalid(
@@ -65,9 +67,12 @@ fn qp_settings(qp: &rns_control::controller::QpSettings) -> Check {
 
 /// With `distribution = "qp"`: each sole polygon (the override, else the URDF collision box of
 /// the task's sole frame) exists and the CoP margin leaves something of it.
-fn qp_polygons(config: &SandboxConfig, model: &rns_control::Model) -> Check {
-    let qp = &config.controller.qp;
-    let sides = [("right", &qp.right_sole, &config.task.feet[0]), ("left", &qp.left_sole, &config.task.feet[1])];
+fn qp_polygons(config: &SandboxConfig, robot: &super::Robot) -> Check {
+    let model = &robot.model;
+    let gains = robot.gains(&config.controller);
+    let qp = &gains.qp;
+    let task = robot.task(&config.task);
+    let sides = [("right", &qp.right_sole, &task.feet[0]), ("left", &qp.left_sole, &task.feet[1])];
     for (side, given, frame) in sides {
         let key = format!("controller.qp.{side}_sole");
         let polygon = if given.is_empty() {
@@ -135,22 +140,20 @@ impl SandboxConfig {
         all_finite(self)?;
 
         let r = &self.robot;
-        if r.urdf.as_os_str().is_empty() {
-            return Err(ConfigError::invalid("robot.urdf", "\"\"", "is empty; give the path of a URDF file"));
+        if r.profile.trim().is_empty() {
+            return Err(ConfigError::invalid(
+                "robot.profile",
+                "\"\"",
+                format!(
+                    "is empty; give a shipped robot ({}) or the path of a robot.toml",
+                    super::robot::shipped_profiles().join(", ")
+                ),
+            ));
         }
         in_range("robot.armature_scale", r.armature_scale, 0.0, 100.0, "")?;
-        let p = &r.initial_posture;
-        let limbs: [(&str, &[f64]); 4] = [
-            ("right_leg", &p.right_leg),
-            ("left_leg", &p.left_leg),
-            ("right_arm", &p.right_arm),
-            ("left_arm", &p.left_arm),
-        ];
-        for (limb, angles) in limbs {
-            for (i, &a) in angles.iter().enumerate() {
-                let key = format!("robot.initial_posture.{limb}[{i}]");
-                in_range(&key, a, -std::f64::consts::PI, std::f64::consts::PI, " rad")?;
-            }
+        for (joint, &a) in &r.initial_posture {
+            let key = format!("robot.initial_posture.{joint}");
+            in_range(&key, a, -std::f64::consts::PI, std::f64::consts::PI, " rad")?;
         }
 
         let g = &self.controller;
@@ -348,22 +351,13 @@ impl SandboxConfig {
         Ok(())
     }
 
-    /// Check the config against the robot model it names: 20 movable joints (the posture's
-    /// layout), the task's frame names present, the initial posture inside the joint limits.
-    pub fn check_model(&self, model: &rns_control::Model) -> Result<(), ConfigError> {
+    /// Check the config against the robot it names (the profile's own names were checked when
+    /// it was loaded): the task's frame names present, the initial posture inside the joint
+    /// limits, the contact QP's sole polygons.
+    pub fn check_model(&self, robot: &super::Robot) -> Result<(), ConfigError> {
+        let model = &robot.model;
         let urdf = model.source();
-        let n = model.n_joints();
-        if n != N_JOINTS {
-            return Err(ConfigError::invalid(
-                "robot.urdf",
-                format!("\"{urdf}\""),
-                format!(
-                    "has {n} movable joints; [robot.initial_posture] needs {N_JOINTS} \
-                     (RLEG1..6, LLEG1..6, RARM1..4, LARM1..4)"
-                ),
-            ));
-        }
-        let t = &self.task;
+        let t = robot.task(&self.task);
         let frames: [(&str, &str); 4] = [
             ("task.right_hand.frame", &t.right_hand.frame),
             ("task.left_hand.frame", &t.left_hand.frame),
@@ -384,36 +378,26 @@ impl SandboxConfig {
                 ));
             }
         }
-        for (table, limits) in
-            [("robot.effort_limits", &self.robot.effort_limits), ("robot.velocity_limits", &self.robot.velocity_limits)]
-        {
-            if let Some(joint) = limits.keys().find(|j| model.joint_index(j).is_none()) {
-                let names = model.joint_names();
-                let hint = match super::did_you_mean(joint, names.iter().map(String::as_str)) {
-                    Some(s) => format!("did you mean `{s}`? "),
-                    None => String::new(),
+        for (j, (&angle, &(lo, hi))) in robot.initial_angles.iter().zip(model.joint_limits()).enumerate() {
+            if angle < lo || angle > hi {
+                let name = &model.joint_names()[j];
+                let (key, whose) = if self.robot.initial_posture.contains_key(name) {
+                    (format!("robot.initial_posture.{name}"), String::new())
+                } else {
+                    (
+                        format!("robot.initial_posture.{name}"),
+                        format!(" (the profile {}'s posture)", robot.profile.path.display()),
+                    )
                 };
                 return Err(ConfigError::invalid(
-                    format!("{table}.{joint}"),
-                    limits[joint],
-                    format!("names no joint of {urdf}; {hint}joints: {}", names.join(", ")),
-                ));
-            }
-        }
-        let q = self.robot.initial_posture.joint_angles();
-        let limbs = [("right_leg", 0), ("left_leg", 6), ("right_arm", 12), ("left_arm", 16)];
-        for (j, (&angle, &(lo, hi))) in q.iter().zip(model.joint_limits()).enumerate() {
-            if angle < lo || angle > hi {
-                let (limb, first) = limbs.iter().rev().find(|(_, first)| j >= *first).copied().unwrap_or(limbs[0]);
-                return Err(ConfigError::invalid(
-                    format!("robot.initial_posture.{limb}[{}]", j - first),
+                    key,
                     angle,
-                    format!("is outside the limits of joint {}; allowed: {lo} ..= {hi} rad", model.joint_names()[j]),
+                    format!("is outside the limits of joint {name}{whose}; allowed: {lo} ..= {hi} rad"),
                 ));
             }
         }
         if self.controller.distribution == rns_control::controller::Distribution::Qp {
-            qp_polygons(self, model)?;
+            qp_polygons(self, robot)?;
         }
         Ok(())
     }
@@ -441,14 +425,17 @@ impl SandboxConfig {
             ));
         }
         let f = &self.perturbation.friction;
-        let first_nonzero = |v: &[f64]| v.iter().copied().find(|x| *x != 0.0);
+        let nonzero = |key: &str, v: f64| (v != 0.0).then(|| (key.to_string(), v));
+        let per_joint = |table: &str, m: &std::collections::BTreeMap<String, f64>| {
+            m.iter().find(|(_, v)| **v != 0.0).map(|(j, v)| (format!("perturbation.friction.{table}.{j}"), *v))
+        };
         let friction = [
-            ("perturbation.friction.coulomb", first_nonzero(&[f.coulomb])),
-            ("perturbation.friction.viscous", first_nonzero(&[f.viscous])),
-            ("perturbation.friction.coulomb_per_joint", first_nonzero(&f.coulomb_per_joint)),
-            ("perturbation.friction.viscous_per_joint", first_nonzero(&f.viscous_per_joint)),
+            nonzero("perturbation.friction.coulomb", f.coulomb),
+            nonzero("perturbation.friction.viscous", f.viscous),
+            per_joint("coulomb_per_joint", &f.coulomb_per_joint),
+            per_joint("viscous_per_joint", &f.viscous_per_joint),
         ];
-        if let Some((key, Some(value))) = friction.into_iter().find(|(_, v)| v.is_some()) {
+        if let Some((key, value)) = friction.into_iter().flatten().next() {
             return Err(ConfigError::invalid(
                 key,
                 value,
@@ -460,9 +447,21 @@ impl SandboxConfig {
     }
 
     /// The task timelines (contiguous segments from 0 s, positive durations, distinct frame
-    /// names), checked by the same code the controller builds them with.
+    /// names), checked by the same code the controller builds them with. An empty frame name is
+    /// the profile's ([`super::Robot::task`]), checked against the model once it is loaded; here
+    /// it stands in as a placeholder of its own.
     fn validate_task(&self) -> Check {
-        rns_control::task::TaskTimeline::from_spec(&self.task).map(|_| ()).map_err(|e| ConfigError::Task {
+        let mut task = self.task.clone();
+        let placeholders =
+            ["<profile's right foot>", "<profile's left foot>", "<profile's right hand>", "<profile's left hand>"];
+        let [right_foot, left_foot] = &mut task.feet;
+        let frames = [right_foot, left_foot, &mut task.right_hand.frame, &mut task.left_hand.frame];
+        for (frame, placeholder) in frames.into_iter().zip(placeholders) {
+            if frame.is_empty() {
+                *frame = placeholder.to_string();
+            }
+        }
+        rns_control::task::TaskTimeline::from_spec(&task).map(|_| ()).map_err(|e| ConfigError::Task {
             key: e.key().to_string(),
             message: e.to_string(),
             location: None,
@@ -508,9 +507,8 @@ mod tests {
 
     #[test]
     fn qp_margin_is_checked_against_the_urdf_sole() {
-        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/hoap2.urdf");
-        let model = rns_control::Model::from_urdf_file(urdf).unwrap();
         let mut c = SandboxConfig::default();
+        let model = super::super::Robot::load(&c).unwrap();
         c.controller.qp.cop_margin = 0.04;
         // Unused with the pseudo-inverse distribution ...
         c.check_model(&model).unwrap();
@@ -567,7 +565,7 @@ mod tests {
         reject(|c| c.simulation.duration = -1.0, "simulation.duration", &["= -1"]);
         reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
         reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
-        reject(|c| c.robot.initial_posture.left_arm[0] = 4.0, "robot.initial_posture.left_arm[0]", &["rad"]);
+        reject(|c| _ = c.robot.initial_posture.insert("LARM1".into(), 4.0), "robot.initial_posture.LARM1", &["rad"]);
         reject(
             |c| {
                 c.simulation.engine = Engine::Exact;
@@ -587,10 +585,10 @@ mod tests {
         reject(
             |c| {
                 c.simulation.engine = Engine::Exact;
-                c.perturbation.friction.viscous_per_joint = vec![0.0; N_JOINTS];
-                c.perturbation.friction.viscous_per_joint[3] = 0.01;
+                c.perturbation.friction.viscous_per_joint.insert("RLEG1".into(), 0.0);
+                c.perturbation.friction.viscous_per_joint.insert("RLEG4".into(), 0.01);
             },
-            "perturbation.friction.viscous_per_joint",
+            "perturbation.friction.viscous_per_joint.RLEG4",
             &["= 0.01 is not supported by simulation.engine = \"exact\""],
         );
         reject(

@@ -22,8 +22,7 @@ pub use report::{FeasibilityRecorder, FeasibilityReport, FeasibilitySeries};
 use nalgebra::{Vector2, Vector6};
 use rns_control::{Data, FrameId, Model, SolePolygon};
 
-use crate::config::SandboxConfig;
-use rns_plant::SOLE_FRAMES;
+use crate::config::{Robot, SandboxConfig};
 
 /// What the report computes for one sole at one step. NaN where undefined (the CoP, its margin
 /// and the torsion of a sole that does not press).
@@ -77,10 +76,12 @@ pub struct FeasibilityRow {
 #[derive(Clone, Debug)]
 pub struct Feasibility {
     soles: [FrameId; 2],
+    sole_names: [String; 2],
     polygons: [SolePolygon; 2],
     friction: f64,
     effort: Vec<f64>,
     velocity: Vec<f64>,
+    limbs: Vec<(String, Vec<usize>)>,
 }
 
 impl Feasibility {
@@ -90,13 +91,32 @@ impl Feasibility {
     /// # Errors
     /// A sole frame missing, a sole without a polygon, an override naming no joint (the message
     /// names the URDF, the link or the key).
-    pub fn new(model: &Model, config: &SandboxConfig) -> Result<Self, String> {
+    pub fn new(model: &Model, config: &SandboxConfig, robot: &Robot) -> Result<Self, String> {
+        let feet = robot.task(&config.task).feet;
         let frame =
             |name: &str| model.frame_id(name).ok_or_else(|| format!("{}: no sole frame `{name}`", model.source()));
-        let soles = [frame(SOLE_FRAMES[0])?, frame(SOLE_FRAMES[1])?];
-        let polygons = sole_polygons(model, config, &soles)?;
-        let (effort, velocity) = actuator_limits(model, config)?;
-        Ok(Self { soles, polygons, friction: config.feet.friction, effort, velocity })
+        let soles = [frame(&feet[0])?, frame(&feet[1])?];
+        let polygons = sole_polygons(model, config, robot, &soles)?;
+        let (effort, velocity) = actuator_limits(model, robot)?;
+        Ok(Self {
+            soles,
+            sole_names: feet,
+            polygons,
+            friction: config.feet.friction,
+            effort,
+            velocity,
+            limbs: robot.limbs.clone(),
+        })
+    }
+
+    /// The robot's limb groups `(name, DOF indices)`, for the figure.
+    pub fn limbs(&self) -> &[(String, Vec<usize>)] {
+        &self.limbs
+    }
+
+    /// The sole frames' names `[right, left]`.
+    pub fn sole_names(&self) -> &[String; 2] {
+        &self.sole_names
     }
 
     /// The sole polygons `[right, left]` in their sole frames.
@@ -173,8 +193,14 @@ fn worst_ratio(x: &[f64], limits: &[f64]) -> (f64, usize, u32) {
 
 /// The sole polygons of `config`: `feet.right_sole` / `feet.left_sole` when given, else the
 /// footprint of the sole link's URDF collision box.
-pub fn sole_polygons(model: &Model, config: &SandboxConfig, soles: &[FrameId; 2]) -> Result<[SolePolygon; 2], String> {
+pub fn sole_polygons(
+    model: &Model,
+    config: &SandboxConfig,
+    robot: &Robot,
+    soles: &[FrameId; 2],
+) -> Result<[SolePolygon; 2], String> {
     let one = |k: usize, given: &[[f64; 2]], key: &str| {
+        let given = robot.sole_polygon(given, k);
         if given.is_empty() {
             model.sole_polygon(soles[k]).map_err(|e| format!("{e} (or set {key})"))
         } else {
@@ -184,14 +210,14 @@ pub fn sole_polygons(model: &Model, config: &SandboxConfig, soles: &[FrameId; 2]
     Ok([one(0, &config.feet.right_sole, "feet.right_sole")?, one(1, &config.feet.left_sole, "feet.left_sole")?])
 }
 
-/// `(τ_max, θ̇_max)` per joint: the URDF's `effort` and `velocity` with the overrides of
-/// `robot.effort_limits` and `robot.velocity_limits`.
-pub fn actuator_limits(model: &Model, config: &SandboxConfig) -> Result<(Vec<f64>, Vec<f64>), String> {
+/// `(τ_max, θ̇_max)` per joint: the URDF's `effort` and `velocity` with the overrides of the
+/// profile and of `robot.effort_limits` and `robot.velocity_limits`.
+pub fn actuator_limits(model: &Model, robot: &Robot) -> Result<(Vec<f64>, Vec<f64>), String> {
     let mut effort = model.effort_limits().to_vec();
     let mut velocity = model.velocity_limits().to_vec();
     for (table, over, out) in [
-        ("robot.effort_limits", &config.robot.effort_limits, &mut effort),
-        ("robot.velocity_limits", &config.robot.velocity_limits, &mut velocity),
+        ("robot.effort_limits", &robot.effort_limits, &mut effort),
+        ("robot.velocity_limits", &robot.velocity_limits, &mut velocity),
     ] {
         for (joint, &v) in over {
             let j = model

@@ -1,7 +1,6 @@
 //! The run's feasibility record: extremes, first violations, the verdict and the plot series.
 
 use super::{Feasibility, FeasibilityRow};
-use rns_plant::SOLE_FRAMES;
 
 /// Period of the series kept for `feasibility.png`, s (as Fig. 2's).
 const PLOT_PERIOD_S: f64 = 0.01;
@@ -77,6 +76,8 @@ pub struct FeasibilitySeries {
     pub foot_names: [String; 2],
     /// Joint names in DOF order.
     pub joint_names: Vec<String>,
+    /// Limb groups `(name, DOF indices)` of the robot profile.
+    pub limbs: Vec<(String, Vec<usize>)>,
     /// Each sole polygon in the world at t = 0, `[x, y]`, m, counter-clockwise.
     pub polygons_world: [Vec<[f64; 2]>; 2],
     /// μ.
@@ -255,8 +256,9 @@ impl FeasibilityRecorder {
             }
         }
         let series = FeasibilitySeries {
-            foot_names: SOLE_FRAMES.map(String::from),
+            foot_names: feasibility.sole_names().clone(),
             joint_names: joint_names.to_vec(),
+            limbs: feasibility.limbs().to_vec(),
             polygons_world,
             friction: limits.friction,
             effort: limits.effort.clone(),
@@ -404,7 +406,8 @@ impl FeasibilityRecorder {
     /// The report so far, with the plant's count of saturated steps and a name for each joint.
     pub fn report(&self, torque_saturated_steps: u64) -> FeasibilityReport {
         let joint_names = &self.series.joint_names;
-        let foot = |e: &Extreme| if e.value.is_nan() { String::new() } else { SOLE_FRAMES[e.at].to_string() };
+        let foot_names = &self.series.foot_names;
+        let foot = |e: &Extreme| if e.value.is_nan() { String::new() } else { foot_names[e.at].clone() };
         let joint = |e: &Extreme| if e.value.is_nan() { String::new() } else { joint_names[e.at].clone() };
         let mut fired: Vec<&Event> = self.events.iter().filter(|e| !e.first_t.is_nan()).collect();
         fired.sort_by(|a, b| a.first_t.total_cmp(&b.first_t));
@@ -455,7 +458,7 @@ impl FeasibilityRecorder {
         let since = |t0: f64| if t0 == w.t { String::new() } else { format!(", first at t = {t0:.3} s") };
         match e.kind {
             Kind::Cop => {
-                let sole = SOLE_FRAMES[e.at];
+                let sole = &self.series.foot_names[e.at];
                 if l.cop_margin > 0.0 {
                     format!(
                         "CoP of sole {sole} comes within feasibility.cop_margin = {:.1} mm of its polygon's edge: margin {:.2} mm at t = {:.3} s{}",
@@ -483,7 +486,7 @@ impl FeasibilityRecorder {
             }
             Kind::Lift => format!(
                 "normal force of sole {} falls to {:.2} N at t = {:.3} s{} (≤ feasibility.min_normal_force = {} N: the foot would lift)",
-                SOLE_FRAMES[e.at],
+                self.series.foot_names[e.at],
                 w.value,
                 w.t,
                 since(e.first_t),
@@ -491,7 +494,7 @@ impl FeasibilityRecorder {
             ),
             Kind::Friction => format!(
                 "friction use |f_t|/f_n of sole {} reaches {:.3} at t = {:.3} s{} (> μ = {}: the foot would slide)",
-                SOLE_FRAMES[e.at],
+                self.series.foot_names[e.at],
                 w.value,
                 w.t,
                 since(e.first_t),
@@ -500,13 +503,13 @@ impl FeasibilityRecorder {
             Kind::Torsion if w.value.is_infinite() => format!(
                 "sole {} has a yaw moment and no torsional friction capacity left at t = {:.3} s{} (its CoP at an \
                  edge or corner: the foot would spin)",
-                SOLE_FRAMES[e.at],
+                self.series.foot_names[e.at],
                 w.t,
                 since(e.first_t)
             ),
             Kind::Torsion => format!(
                 "torsional friction use of sole {} reaches {:.3} at t = {:.3} s{} (> 1: the foot would spin)",
-                SOLE_FRAMES[e.at],
+                self.series.foot_names[e.at],
                 w.value,
                 w.t,
                 since(e.first_t)

@@ -386,20 +386,30 @@ pub fn write_feasibility_png(path: &Path, r: &FeasibilityReport) -> io::Result<(
             clip: Some((0.0, 4.0 * s.friction.max(1e-3))),
         },
     )?;
-    for (panel, title, prefixes) in [
-        (&panels[4], "(e) Leg joints |τ| / τ_max", ["RLEG", "LLEG"]),
-        (&panels[5], "(f) Arm joints |τ| / τ_max", ["RARM", "LARM"]),
-    ] {
-        let curves: Vec<Curve> = s
-            .joint_names
+    // (e) the legs (limb groups whose name says "leg"), (f) every other limb; within a panel the
+    // first limb is drawn in the solid palette, the others in the same colours lighter.
+    let is_leg = |name: &str| name.to_lowercase().contains("leg");
+    let all: Vec<usize> = (0..s.joint_names.len()).collect();
+    let limbs: Vec<(&str, &[usize])> = if s.limbs.is_empty() {
+        vec![("", all.as_slice())]
+    } else {
+        s.limbs.iter().map(|(n, j)| (n.as_str(), j.as_slice())).collect()
+    };
+    let legs: Vec<&(&str, &[usize])> = limbs.iter().filter(|(n, _)| is_leg(n)).collect();
+    let others: Vec<&(&str, &[usize])> = limbs.iter().filter(|(n, _)| !is_leg(n)).collect();
+    let arms_only = !others.is_empty() && others.iter().all(|(n, _)| n.to_lowercase().contains("arm"));
+    let others_title = if arms_only { "(f) Arm joints |τ| / τ_max" } else { "(f) Upper-body joints |τ| / τ_max" };
+    for (panel, title, group) in [(&panels[4], "(e) Leg joints |τ| / τ_max", legs), (&panels[5], others_title, others)]
+    {
+        let first: &[usize] = group.first().map_or(&[], |(_, j)| j);
+        let mut joints: Vec<usize> = group.iter().flat_map(|(_, j)| j.iter().copied()).collect();
+        joints.sort_unstable();
+        let curves: Vec<Curve> = joints
             .iter()
             .enumerate()
-            .filter(|(_, n)| prefixes.iter().any(|p| n.starts_with(p)))
-            .enumerate()
-            .map(|(c, (j, name))| Curve {
-                label: name.clone(),
-                // Right limb solid palette, left limb the same colours lighter.
-                color: if name.starts_with(prefixes[0]) {
+            .map(|(c, &j)| Curve {
+                label: s.joint_names[j].clone(),
+                color: if first.contains(&j) {
                     PALETTE[c % PALETTE.len()]
                 } else {
                     let p = PALETTE[c % PALETTE.len()];

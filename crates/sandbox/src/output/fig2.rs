@@ -42,7 +42,7 @@ pub fn fig2_table(series: &PlotSeries) -> Table {
 
 /// One panel of Fig. 2: a title, the quantity on the y axis and its channels.
 struct Fig2Panel<'a> {
-    title: &'a str,
+    title: String,
     quantity: &'a str,
     channels: Vec<Channel<'a>>,
     /// Shown when there is no channel (a model without joints of that limb).
@@ -53,11 +53,11 @@ fn xyz_channels(columns: &'static [&'static str; 3]) -> Vec<Channel<'static>> {
     (0..3).map(|a| Channel { column: columns[a], label: ["x", "y", "z"][a].to_string(), color: XYZ[a] }).collect()
 }
 
-/// Writes `fig2.png` ([`FIG2_WIDTH`] × [`FIG2_HEIGHT`], 2 columns × 4 rows), the panels of
-/// the paper's Fig. 2 against time: (a) right-hand position error, (b) right-hand force
-/// error, (c) CoM error, (d) angular momentum about the CoM, (e)–(h) joint velocities of
-/// the right leg, left leg, right arm and left arm (joints picked by the name prefixes
-/// `RLEG`, `LLEG`, `RARM`, `LARM`). Errors are desired − actual.
+/// Writes `fig2.png` ([`FIG2_WIDTH`] wide, 2 columns, [`FIG2_HEIGHT`] / 4 per row: 4 rows for
+/// HOAP-2), the panels of the paper's Fig. 2 against time: (a) right-hand position error,
+/// (b) right-hand force error, (c) CoM error, (d) angular momentum about the CoM, then the joint
+/// velocities of each limb group of the robot profile ((e)–(h) for HOAP-2: right leg, left leg,
+/// right arm, left arm). Errors are desired − actual.
 pub fn write_fig2(path: &Path, series: &PlotSeries) -> io::Result<()> {
     if series.is_empty() {
         return Err(io::Error::new(
@@ -72,53 +72,60 @@ pub fn write_fig2(path: &Path, series: &PlotSeries) -> io::Result<()> {
 
     let mut panels = vec![
         Fig2Panel {
-            title: "(a) Right-hand position error",
+            title: "(a) Right-hand position error".to_string(),
             quantity: "position error",
             channels: xyz_channels(&["hand_err_x_mm", "hand_err_y_mm", "hand_err_z_mm"]),
             empty_note: None,
         },
         Fig2Panel {
-            title: "(b) Right-hand reaction-force error",
+            title: "(b) Right-hand reaction-force error".to_string(),
             quantity: "force error",
             channels: vec![Channel { column: "hand_force_err_n", label: "x (force axis)".into(), color: PALETTE[0] }],
             empty_note: None,
         },
         Fig2Panel {
-            title: "(c) CoM position error",
+            title: "(c) CoM position error".to_string(),
             quantity: "position error",
             channels: xyz_channels(&["com_err_x_mm", "com_err_y_mm", "com_err_z_mm"]),
             empty_note: None,
         },
         Fig2Panel {
-            title: "(d) Angular momentum about the CoM",
+            title: "(d) Angular momentum about the CoM".to_string(),
             quantity: "angular momentum",
             channels: xyz_channels(&["lc_x_kgm2s", "lc_y_kgm2s", "lc_z_kgm2s"]),
             empty_note: None,
         },
     ];
-    for (title, prefix) in [
-        ("(e) Right-leg joint velocities", "RLEG"),
-        ("(f) Left-leg joint velocities", "LLEG"),
-        ("(g) Right-arm joint velocities", "RARM"),
-        ("(h) Left-arm joint velocities", "LARM"),
-    ] {
-        let channels: Vec<Channel<'_>> = series
-            .joint_names()
+    let all: Vec<usize> = (0..series.joint_names().len()).collect();
+    let limbs: Vec<(&str, &[usize])> = if series.limbs().is_empty() {
+        vec![("All", all.as_slice())]
+    } else {
+        series.limbs().iter().map(|(n, j)| (n.as_str(), j.as_slice())).collect()
+    };
+    for (k, (name, joints)) in limbs.iter().enumerate() {
+        let letter = char::from(b'e' + (k as u8 % 22));
+        let channels: Vec<Channel<'_>> = joints
             .iter()
-            .zip(&dq_names)
-            .filter(|(n, _)| n.starts_with(prefix))
             .enumerate()
-            .map(|(c, (name, column))| Channel { column, label: name.clone(), color: PALETTE[c % PALETTE.len()] })
+            .map(|(c, &j)| Channel {
+                column: &dq_names[j],
+                label: series.joint_names()[j].clone(),
+                color: PALETTE[c % PALETTE.len()],
+            })
             .collect();
-        let empty_note = channels.is_empty().then(|| format!("no joint named {prefix}*"));
+        let empty_note = channels.is_empty().then(|| format!("no joint in limb {name}"));
+        let title = format!("({letter}) {}-joint velocities", name.replace(' ', "-"));
+        let title = title.replacen("-joint", " joint", 1);
         panels.push(Fig2Panel { title, quantity: "joint velocity", channels, empty_note });
     }
+    let rows = panels.len().div_ceil(2);
+    let height = FIG2_HEIGHT / 4 * rows as u32;
+    let robot = if series.robot().is_empty() { "the robot" } else { series.robot() };
+    let heading = format!("Fig. 2: RNS motion/force control of {robot} (errors = desired - actual)");
 
-    write_figure(path, (FIG2_WIDTH, FIG2_HEIGHT), |root| {
-        let body = root
-            .titled("Fig. 2: RNS motion/force control of HOAP-2 (errors = desired - actual)", (super::figure::FONT, 28))
-            .map_err(|e| e.to_string())?;
-        let areas = body.split_evenly((4, 2));
+    write_figure(path, (FIG2_WIDTH, height), |root| {
+        let body = root.titled(&heading, (super::figure::FONT, 28)).map_err(|e| e.to_string())?;
+        let areas = body.split_evenly((rows, 2));
         for (area, p) in areas.iter().zip(&panels) {
             let lines = channel_lines(&table, TIME_COLUMN, &p.channels, Markers::None).map_err(|e| e.to_string())?;
             let columns: Vec<&str> = p.channels.iter().map(|c| c.column).collect();
@@ -131,7 +138,7 @@ pub fn write_fig2(path: &Path, series: &PlotSeries) -> io::Result<()> {
             draw_panel(
                 area,
                 &Panel {
-                    title: p.title,
+                    title: &p.title,
                     x_label: &axis_label("time", unit_of(TIME_COLUMN)),
                     y_label: &y_label,
                     x_range,

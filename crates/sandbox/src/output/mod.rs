@@ -40,26 +40,51 @@ pub use glyphs::GlyphBackend;
 pub use record::{PlotSeries, Recorder, RunRecord, PLOT_PERIOD_S};
 pub use summary::{write_outcome_json, RunOutcome, RunSummary};
 
-/// Names of the logged channels that depend on the robot model.
+/// Names of the logged channels that depend on the robot: the joints, and the limb groups the
+/// plots show them in (from the robot profile).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Channels {
     /// Joint names in DOF order (URDF order of appearance of the movable joints; for HOAP-2
     /// RLEG1..6, LLEG1..6, RARM1..4, LARM1..4). They become CSV column names, so they must be
-    /// non-empty, unique and free of `,`, `"` and whitespace. Fig. 2 groups the joint
-    /// velocities by the name prefixes `RLEG`, `LLEG`, `RARM`, `LARM`.
+    /// non-empty, unique and free of `,`, `"` and whitespace.
     pub joint_names: Vec<String>,
+    /// Limb groups `(name, DOF indices)`, in the order Fig. 2 shows them, one panel each; empty:
+    /// one panel of every joint.
+    pub limbs: Vec<(String, Vec<usize>)>,
+    /// The robot's name, for titles (`HOAP-2`).
+    pub robot: String,
 }
 
 impl Channels {
-    /// The 20 HOAP-2 joint names in DOF order (the reference `jointId` order 0..19).
-    pub fn hoap2() -> Self {
-        let mut joint_names = Vec::with_capacity(20);
-        for (limb, count) in [("RLEG", 6), ("LLEG", 6), ("RARM", 4), ("LARM", 4)] {
-            for i in 1..=count {
-                joint_names.push(format!("{limb}{i}"));
-            }
+    /// The channels of `robot`: its joints and its profile's limb groups.
+    pub fn of(robot: &crate::config::Robot) -> Self {
+        Self {
+            joint_names: robot.model.joint_names().to_vec(),
+            limbs: robot.limbs.clone(),
+            robot: robot.name().to_string(),
         }
-        Self { joint_names }
+    }
+
+    /// Joints without limb groups or a robot name.
+    pub fn joints(joint_names: Vec<String>) -> Self {
+        Self { joint_names, limbs: Vec::new(), robot: String::new() }
+    }
+
+    /// The channels of the shipped default robot (`robot.profile` of `assets/sandbox.toml`,
+    /// HOAP-2's 20 joints), for what needs a robot before any config is read (`sandbox plot
+    /// --list` without a file).
+    ///
+    /// # Panics
+    /// When the shipped profile does not load (a broken checkout; a test checks it does).
+    pub fn shipped() -> Self {
+        static SHIPPED: std::sync::OnceLock<Channels> = std::sync::OnceLock::new();
+        SHIPPED
+            .get_or_init(|| {
+                let robot = crate::config::Robot::load(&crate::config::SandboxConfig::default())
+                    .unwrap_or_else(|e| panic!("the shipped robot profile loads: {e}"));
+                Channels::of(&robot)
+            })
+            .clone()
     }
 
     /// Number of joints `n`.
@@ -179,7 +204,10 @@ mod tests {
 
     #[test]
     fn hoap2_names_are_valid_and_in_dof_order() {
-        let c = Channels::hoap2();
+        let c = Channels::shipped();
+        assert_eq!(c.robot, "HOAP-2");
+        let limbs: Vec<(&str, usize)> = c.limbs.iter().map(|(n, j)| (n.as_str(), j.len())).collect();
+        assert_eq!(limbs, [("Right leg", 6), ("Left leg", 6), ("Right arm", 4), ("Left arm", 4)]);
         assert_eq!(c.len(), 20);
         assert_eq!(c.joint_names[0], "RLEG1");
         assert_eq!(c.joint_names[6], "LLEG1");
@@ -196,7 +224,7 @@ mod tests {
             (vec!["A B"], "\"A B\""),
             (vec!["A", "B", "A"], "\"A\" appears twice"),
         ] {
-            let c = Channels { joint_names: names.into_iter().map(String::from).collect() };
+            let c = Channels::joints(names.into_iter().map(String::from).collect());
             let err = c.validate().unwrap_err().to_string();
             assert!(err.contains(needle), "{err:?} should contain {needle:?}");
         }

@@ -232,14 +232,16 @@ pub fn list_columns(csv: &Path) -> Result<String, PlotError> {
     Ok(out)
 }
 
-/// The columns a run of the shipped HOAP-2 model writes to `timeseries.csv`, with their units
+/// The columns a run of the shipped default robot writes to `timeseries.csv`, with their units
 /// (`sandbox plot --list` without a file).
 pub fn list_run_columns() -> String {
-    let header = Recorder::new(Channels::hoap2(), None, 1).map(|r| r.csv_header()).unwrap_or_default();
+    let channels = Channels::shipped();
+    let robot = channels.robot.clone();
+    let header = Recorder::new(channels, None, 1).map(|r| r.csv_header()).unwrap_or_default();
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "Columns of timeseries.csv for the shipped HOAP-2 model ({}; `sandbox plot FILE --list` lists a file's own):",
+        "Columns of timeseries.csv for the shipped {robot} model ({}; `sandbox plot FILE --list` lists a file's own):",
         header.len()
     );
     let width = header.iter().map(String::len).max().unwrap_or(6).max(6);

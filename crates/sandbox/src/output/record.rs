@@ -22,6 +22,8 @@ const CSV_BUFFER_BYTES: usize = 1 << 18;
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotSeries {
     joint_names: Vec<String>,
+    limbs: Vec<(String, Vec<usize>)>,
+    robot: String,
     t: Vec<f64>,
     hand_err_mm: Vec<[f64; 3]>,
     force_err_n: Vec<f64>,
@@ -32,9 +34,11 @@ pub struct PlotSeries {
 }
 
 impl PlotSeries {
-    fn new(joint_names: Vec<String>) -> Self {
+    fn new(channels: &Channels) -> Self {
         Self {
-            joint_names,
+            joint_names: channels.joint_names.clone(),
+            limbs: channels.limbs.clone(),
+            robot: channels.robot.clone(),
             t: Vec::new(),
             hand_err_mm: Vec::new(),
             force_err_n: Vec::new(),
@@ -75,6 +79,16 @@ impl PlotSeries {
     /// Joint names in DOF order.
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
+    }
+
+    /// Limb groups `(name, DOF indices)` (empty: one group of every joint).
+    pub fn limbs(&self) -> &[(String, Vec<usize>)] {
+        &self.limbs
+    }
+
+    /// The robot's name (empty when not known).
+    pub fn robot(&self) -> &str {
+        &self.robot
     }
 
     /// Time of each row, s.
@@ -376,7 +390,7 @@ impl Recorder {
             }
         };
         Ok(Self {
-            series: PlotSeries::new(channels.joint_names.clone()),
+            series: PlotSeries::new(&channels),
             last: LastSample::new(n),
             channels,
             log_every,

@@ -501,7 +501,7 @@ mod tests {
 
     #[test]
     fn every_csv_column_has_its_own_path() {
-        let channels = Channels::hoap2();
+        let channels = Channels::shipped();
         let header = super::super::Recorder::new(channels.clone(), None, 1).unwrap().csv_header();
         let paths: Vec<String> = header.iter().skip(1).map(|c| channel_path(c, &channels.joint_names)).collect();
         let mut unique = paths.clone();

@@ -126,7 +126,7 @@ mod tests {
     /// columns (`sandbox plot` redraws Fig. 2's panels from the log).
     #[test]
     fn every_logged_channel_has_a_unit() {
-        let rec = crate::output::Recorder::new(crate::output::Channels::hoap2(), None, 1).unwrap();
+        let rec = crate::output::Recorder::new(crate::output::Channels::shipped(), None, 1).unwrap();
         let header = rec.csv_header();
         // Counts, ratios and codes (the feasibility report's and the contact QP's columns).
         let dimensionless = |name: &str| {

@@ -100,9 +100,10 @@ pub fn shared_controller_model(truth: &Model, cfg: &PerturbationConfig) -> Resul
     Ok(controller_model(truth, &cfg.model, cfg.seed)?.map(Arc::new))
 }
 
-/// The plant's joint friction of `cfg` for `n` joints; empty when every joint is frictionless.
-pub fn joint_friction(cfg: &FrictionConfig, n: usize) -> Vec<JointFriction> {
-    let per = cfg.per_joint(n);
+/// The plant's joint friction of `cfg` for the joints of `joint_names` (DOF order); empty when
+/// every joint is frictionless.
+pub fn joint_friction(cfg: &FrictionConfig, joint_names: &[String]) -> Vec<JointFriction> {
+    let per = cfg.per_joint(joint_names);
     if per.iter().all(|&(c, v)| c == 0.0 && v == 0.0) {
         return Vec::new();
     }

@@ -146,25 +146,29 @@ pub fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
 pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// The hash of a sweep's definition: the format tag, the CSV header and every run's config with
-/// its folder left out and the URDF path replaced by a hash of the URDF's bytes (so shards on
+/// its folder left out and the URDF and profile paths replaced by hashes of their bytes (so shards on
 /// machines with different checkouts or output folders agree). 16 hex digits.
 pub fn definition_hash(header: &str, runs: &[Run]) -> Result<String, String> {
     let mut h = fnv1a(FORMAT.as_bytes(), FNV_OFFSET);
     h = fnv1a(header.as_bytes(), h);
-    let mut urdf_hashes: Vec<(PathBuf, u64)> = Vec::new();
+    let mut file_hashes: Vec<(PathBuf, u64)> = Vec::new();
+    let mut hash_of = |path: &Path| -> Result<u64, String> {
+        if let Some(&(_, h)) = file_hashes.iter().find(|(p, _)| p == path) {
+            return Ok(h);
+        }
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let h = fnv1a(&bytes, FNV_OFFSET);
+        file_hashes.push((path.to_path_buf(), h));
+        Ok(h)
+    };
     for run in runs {
         let mut c = run.config.clone();
-        let urdf = c.robot.urdf.clone();
-        let uh = match urdf_hashes.iter().find(|(p, _)| *p == urdf) {
-            Some(&(_, uh)) => uh,
-            None => {
-                let bytes = std::fs::read(&urdf).map_err(|e| format!("cannot read {}: {e}", urdf.display()))?;
-                let uh = fnv1a(&bytes, FNV_OFFSET);
-                urdf_hashes.push((urdf, uh));
-                uh
-            }
-        };
+        let profile = crate::config::LoadedProfile::load(&c.robot.profile).map_err(|e| e.to_string())?;
+        let urdf = if c.robot.urdf.as_os_str().is_empty() { profile.urdf() } else { c.robot.urdf.clone() };
+        let uh = hash_of(&urdf)?;
+        let ph = hash_of(&profile.path)?;
         c.robot.urdf = PathBuf::from(format!("urdf-fnv1a-{uh:016x}"));
+        c.robot.profile = format!("profile-fnv1a-{ph:016x}");
         c.output.dir = PathBuf::from(".");
         h = fnv1a(format!("run {}\n", run.index).as_bytes(), h);
         h = fnv1a(c.to_toml_string().as_bytes(), h);

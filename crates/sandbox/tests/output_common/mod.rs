@@ -76,7 +76,7 @@ impl Frame {
 }
 
 pub fn hoap2() -> Channels {
-    Channels::hoap2()
+    Channels::shipped()
 }
 
 fn after(t: f64, t0: f64) -> f64 {
