@@ -427,3 +427,50 @@ fn a_sweep_can_vary_the_engine() {
     let e = build_variants(&opts, &dir).expect_err("the exact plant has no contact wall").to_string();
     assert!(e.contains("wall.model = \"rapier-contact\" is not supported by simulation.engine = \"exact\""), "{e}");
 }
+
+/// The two plants side by side on every other shipped robot (Unitree G1, PAL Talos: their
+/// wiping scenarios, `assets/scenarios/*_wipe.toml`): every Fig. 2 peak and its time, and the
+/// joint torques over the run. The tolerances are HOAP-2's, the torque one relative to the
+/// robot's largest torque (Talos's joints carry 20 times HOAP-2's).
+#[test]
+fn rapier_and_exact_plants_agree_on_every_shipped_robot() {
+    for file in ["g1_wipe.toml", "talos_wipe.toml"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios").join(file);
+        let rapier_config = load_config(&path, &[]).unwrap();
+        assert_eq!(rapier_config.simulation.engine, Engine::Rapier, "{file}");
+        let mut exact_config = rapier_config.clone();
+        exact_config.simulation.engine = Engine::Exact;
+        let (mut a, mut b) = (Trace::new("rapier", &rapier_config), Trace::new("exact", &exact_config));
+        let dt = rapier_config.simulation.dt;
+        let steps = (rapier_config.simulation.duration / dt).round() as usize;
+        let (mut dtau_late, mut tau_max) = (0.0_f64, 0.0_f64);
+        for step in 0..=steps {
+            let t = step as f64 * dt;
+            let ((ta, _), (tb, _)) = (a.step(t, step == steps), b.step(t, step == steps));
+            tau_max = tau_max.max(ta.amax());
+            if t >= START_TRANSIENT_S {
+                dtau_late = dtau_late.max((&ta - &tb).amax());
+            }
+        }
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(y.abs());
+        // Panels (a)-(d), and every joint speed that moved (a peak above 1 % of the fastest).
+        let fastest = a.peaks[4..].iter().map(|p| p.value).fold(0.0, f64::max);
+        let moved = |k: usize| k < 4 || a.peaks[k].value > 0.01 * fastest;
+        let worst_peak = (0..a.peaks.len())
+            .filter(|&k| moved(k))
+            .map(|k| rel(a.peaks[k].value, b.peaks[k].value))
+            .fold(0.0, f64::max);
+        let worst_time =
+            (0..a.peaks.len()).filter(|&k| moved(k)).map(|k| rel(a.peaks[k].t, b.peaks[k].t)).fold(0.0, f64::max);
+        eprintln!(
+            "{file}: worst peak {:.3} %, worst peak time {:.3} %, max |Δτ| from t = {START_TRANSIENT_S} s {dtau_late:.3e} N·m \
+             (max |τ| {tau_max:.2} N·m)",
+            worst_peak * 100.0,
+            worst_time * 100.0
+        );
+        assert!(worst_peak < 5e-3, "{file}: peaks differ by {:.3} %", worst_peak * 100.0);
+        assert!(worst_time < 5e-3, "{file}: peak times differ by {:.3} %", worst_time * 100.0);
+        // First order in dt, as on HOAP-2 (G1: 0.9e-4 of its largest torque).
+        assert!(dtau_late < 3e-4 * tau_max, "{file}: joint torques differ by {dtau_late:.3e} N·m");
+    }
+}

@@ -65,6 +65,7 @@ fn assert_criteria(name: &str, s: &RunSummary) {
 }
 
 fn three_plants(file: &str, robot: &str, dof: usize) {
+    let mut quoted: Vec<(String, f64)> = Vec::new();
     let c = scenario(file);
     let r = Robot::load(&c).unwrap();
     assert_eq!(r.model.n_joints(), dof, "{robot}");
@@ -81,6 +82,77 @@ fn three_plants(file: &str, robot: &str, dof: usize) {
         let name = format!("{robot} ({tag})");
         let s = run_case(&c, &format!("robots_{robot}_{}", tag.replace([',', ' '], "_")));
         assert_criteria(&name, &s);
+        let plant = tag.split(',').next().unwrap_or(tag).to_string();
+        let plant = if feet == FeetModel::Contact { "contact".to_string() } else { plant };
+        for (metric, value) in [
+            ("hand_mm", s.final_hand_position_error_mm),
+            ("force_n", s.final_hand_force_error_n),
+            ("com_mm", s.final_com_error_mm),
+            ("dq", s.max_joint_speed_last_second_rad_s),
+            ("cop_mm", s.min_cop_margin_mm.unwrap_or(f64::NAN)),
+            ("tau_ratio", s.peak_torque_ratio.unwrap_or(f64::NAN)),
+        ] {
+            quoted.push((format!("{robot}_{plant}_{metric}"), value));
+        }
+    }
+    check_robots_page(&quoted);
+}
+
+/// The numbers docs/robots.md marks `<!--robots:KEY-->`, each followed by its printed value.
+fn robots_page_markers() -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/robots.md")).unwrap();
+    let mut out = Vec::new();
+    for piece in text.split("<!--robots:").skip(1) {
+        let (key, rest) = piece.split_once("-->").expect("a closed marker");
+        let token: String = rest.chars().take_while(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | 'e')).collect();
+        out.push((key.to_string(), token));
+    }
+    out
+}
+
+/// Every marked number of `values` is in docs/robots.md and equal to the measured value within
+/// the precision it is printed with (`0.57` means ±0.005, `2.8e-8` ±5e-10).
+fn check_robots_page(values: &[(String, f64)]) {
+    let markers = robots_page_markers();
+    let mut failures = Vec::new();
+    for (key, actual) in values {
+        let marked: Vec<&String> = markers.iter().filter(|(k, _)| k == key).map(|(_, n)| n).collect();
+        if marked.is_empty() {
+            failures.push(format!("docs/robots.md quotes no <!--robots:{key}--> (measured {actual:e})"));
+        }
+        for token in marked {
+            let (mantissa, exp) = token.split_once('e').map_or((token.as_str(), 0), |(m, e)| (m, e.parse().unwrap()));
+            let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+            let tol = 0.5 * 10f64.powi(exp - decimals) * (1.0 + 1e-9);
+            match token.parse::<f64>() {
+                Ok(printed) if (printed - actual).abs() <= tol => {}
+                _ => failures.push(format!("<!--robots:{key}-->{token}: measured {actual:e} (allowed ±{tol:e})")),
+            }
+        }
+    }
+    assert!(failures.is_empty(), "docs/robots.md disagrees with tests/robots.rs:\n{}", failures.join("\n"));
+}
+
+/// Every marker of docs/robots.md names a number a test of this file measures.
+#[test]
+fn every_number_the_robots_page_marks_is_measured() {
+    let mut known: Vec<String> = Vec::new();
+    for robot in ["g1", "talos"] {
+        for plant in ["exact", "rapier", "contact"] {
+            for metric in ["hand_mm", "force_n", "com_mm", "dq", "cop_mm", "tau_ratio"] {
+                known.push(format!("{robot}_{plant}_{metric}"));
+            }
+        }
+        for axes in ["position", "pose"] {
+            for metric in ["rot_mrad", "yz_mm", "force_n", "tau_nm"] {
+                known.push(format!("{robot}_{axes}_{metric}"));
+            }
+        }
+    }
+    let markers = robots_page_markers();
+    assert!(markers.len() >= known.len(), "docs/robots.md marks {} numbers", markers.len());
+    for (key, _) in markers {
+        assert!(known.contains(&key), "docs/robots.md marks <!--robots:{key}-->, which no test measures");
     }
 }
 
@@ -92,4 +164,67 @@ fn g1_wipes_on_both_plants_and_on_contact_feet() {
 #[test]
 fn talos_wipes_on_both_plants_and_on_contact_feet() {
     three_plants("talos_wipe.toml", "talos", 32);
+}
+
+/// What holding the palm's orientation (`task.right_hand.axes = "pose"`, 6 hand rows) costs and
+/// gains against the paper's 3 position rows, on both 7-joint-arm robots (exact plant, the
+/// scenario otherwise as shipped): peak orientation drift of the wiping hand from its t = 0
+/// orientation, peak hand position and force errors, peak joint torque. docs/robots.md quotes
+/// the printed table.
+#[test]
+fn holding_the_palm_orientation_on_g1_and_talos() {
+    use nalgebra::Vector3;
+    use rns_control::controller::MeasuredState;
+    let mut quoted: Vec<(String, f64)> = Vec::new();
+    for (file, robot) in [("g1_wipe.toml", "G1"), ("talos_wipe.toml", "Talos")] {
+        let mut rows = Vec::new();
+        for axes in ["position", "pose"] {
+            let mut c = scenario(file);
+            c.simulation.engine = Engine::Exact;
+            c.task.right_hand.axes =
+                if axes == "pose" { rns_control::task::HandAxes::Pose } else { rns_control::task::HandAxes::Position };
+            let mut s = sandbox::scenario::setup(&c).unwrap();
+            let steps = (c.simulation.duration / c.simulation.dt).round() as usize;
+            let (mut rot, mut pos, mut force, mut tau) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+            for step in 0..=steps {
+                let t = step as f64 * c.simulation.dt;
+                s.plant.state(&mut s.q, &mut s.v);
+                let push = s.plant.hand_push_force();
+                let measured = MeasuredState { q: &s.q, v: &s.v, hand_push_force: [push, Vector3::zeros()] };
+                let r = s.controller.step(&s.model, &mut s.data, t, &measured).unwrap();
+                rot = rot.max(r.hand_orientation_error[0].norm());
+                // The motion axes y, z only: x is the force axis (the wall's penetration).
+                pos = pos.max(r.hand_position_error[0].fixed_rows::<2>(1).norm());
+                force = force.max((r.hand_push_force_desired[0].x - r.hand_push_force[0].x).abs());
+                tau = tau.max(r.tau_ref.amax());
+                let tau_ref = r.tau_ref.clone();
+                if step < steps {
+                    s.plant.step(&tau_ref).unwrap();
+                }
+            }
+            println!(
+                "{robot} {axes:>8}: peak hand rotation {:.3} mrad, peak hand y-z error {:.3} mm, peak force error {:.4} N, \
+                 peak |tau| {:.2} N m",
+                rot * 1e3,
+                pos * 1e3,
+                force,
+                tau
+            );
+            rows.push((rot, pos, force, tau));
+            let r = robot.to_lowercase();
+            quoted.extend([
+                (format!("{r}_{axes}_rot_mrad"), rot * 1e3),
+                (format!("{r}_{axes}_yz_mm"), pos * 1e3),
+                (format!("{r}_{axes}_force_n"), force),
+                (format!("{r}_{axes}_tau_nm"), tau),
+            ]);
+        }
+        let (free, held) = (rows[0], rows[1]);
+        // The gain: the palm stays put (it turns by tens of mrad with 3 rows).
+        assert!(held.0 < 5e-3 && free.0 > 10.0 * held.0, "{robot}: {:.3e} vs {:.3e} rad", free.0, held.0);
+        // The cost: the position and force tasks are no worse, the torques barely higher.
+        assert!(held.1 < 1.5 * free.1 + 1e-5 && held.2 < 1.5 * free.2, "{robot}");
+        assert!(held.3 < 1.1 * free.3, "{robot}: {} vs {} N m", held.3, free.3);
+    }
+    check_robots_page(&quoted);
 }

@@ -1,4 +1,5 @@
-//! The Rapier plant is the model: Rapier's generalized mass matrix of HOAP-2 equals
+//! The Rapier plant is the model: Rapier's generalized mass matrix of HOAP-2 (and of every
+//! shipped robot) equals
 //! `rns_control::mass_matrix` once the root velocity is mapped to the waist origin, and one
 //! step from rest follows `M⁻¹ τ`.
 
@@ -16,12 +17,31 @@ fn rel_err(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 
 #[test]
 fn mass_matrix_matches_rns_control_at_random_configurations() {
-    let model = model();
+    mass_matrix_matches(&model(), &free_settings(), "HOAP-2");
+}
+
+/// The same on every other shipped robot: Unitree G1 (29 joints) and PAL Talos (32, its grippers'
+/// mimic joints locked by the loader). Their wall hand and soles are named for the plant.
+#[test]
+fn mass_matrix_matches_rns_control_on_every_shipped_robot() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots");
+    for (urdf, hand, soles, name) in [
+        ("g1/g1_29dof_rev_1_0.urdf", "right_rubber_hand", ["right_ankle_roll_link", "left_ankle_roll_link"], "G1"),
+        ("talos/talos_reduced.urdf", "gripper_right_base_link", ["right_sole_link", "left_sole_link"], "Talos"),
+    ] {
+        let model = rns_control::Model::from_urdf_file(format!("{root}/{urdf}")).unwrap();
+        let mut settings = free_settings();
+        settings.frames = rns_plant::PlantFrames { hand: hand.into(), soles: soles.map(String::from) };
+        mass_matrix_matches(&model, &settings, name);
+    }
+}
+
+fn mass_matrix_matches(model: &rns_control::Model, settings: &PlantSettings, name: &str) {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let mut data = Data::new(&model);
+    let mut data = Data::new(model);
     let zero = DVector::zeros(model.nv());
     for trial in 0..6 {
-        let mut q = q_init(&model);
+        let mut q = if name == "HOAP-2" { q_init(model) } else { rns_control::Configuration::neutral(model) };
         if trial > 0 {
             // Random base pose and joint angles inside the limits (within ±1.5 rad).
             q.base = Isometry3::from_parts(
@@ -37,17 +57,17 @@ fn mass_matrix_matches_rns_control_at_random_configurations() {
                 q.joints[k] = rng.random_range(lo.max(-1.5)..hi.min(1.5));
             }
         }
-        let mut plant = RapierPlant::new(&model, &q, &free_settings()).expect("plant builds");
+        let mut plant = RapierPlant::new(model, &q, settings).expect("plant builds");
         let m_rapier = plant.generalized_mass_matrix();
-        rns_control::forward_kinematics(&model, &mut data, &q, &zero);
-        rns_control::mass_matrix(&model, &mut data);
+        rns_control::forward_kinematics(model, &mut data, &q, &zero);
+        rns_control::mass_matrix(model, &mut data);
         let e = rel_err(&m_rapier, &data.mass_matrix);
-        println!("trial {trial}: |M_rapier - M| / |M| = {e:.2e}");
+        println!("{name} trial {trial}: |M_rapier - M| / |M| = {e:.2e}");
         // Both are exact rigid-body algorithms in f64 and Rapier's M is rebuilt from its own
         // LU factors, so they agree to rounding (measured 6e-17..9e-17). 1e-9 leaves room and
         // still catches any wrong inertia, CoM, axis, armature or velocity mapping (≥ 1e-7:
         // glamx's closed-form inertia eigen solver alone gave 3e-7, see plant/build.rs).
-        assert!(e < 1e-9, "trial {trial}: relative error {e:.3e}");
+        assert!(e < 1e-9, "{name} trial {trial}: relative error {e:.3e}");
     }
 }
 
