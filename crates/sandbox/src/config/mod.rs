@@ -72,6 +72,9 @@ pub struct RobotConfig {
     /// 1 = as modelled, 0 = no rotor inertia. One scalar rather than a list of 20 values so that
     /// `sandbox sweep --vary robot.armature_scale=0,0.5,1` studies its effect.
     pub armature_scale: f64,
+    /// Joints held at their posture angle and merged into their parent body, beside the
+    /// profile's `locked_joints` (Pinocchio's reduced model; the posture's angle, else 0).
+    pub locked_joints: Vec<String>,
     /// Joint angles at t = 0 overriding the profile's posture, rad, by joint name.
     pub initial_posture: BTreeMap<String, f64>,
     /// Effort limits `τ_max` overriding the URDF's `effort`, N·m, by joint name.

@@ -315,16 +315,18 @@ impl Robot {
                 )
             });
         }
-        let options = LoadOptions {
-            locked_joints: p.locked_joints.clone(),
-            reference_angles: posture.clone(),
-            lock_mimic_joints: p.lock_mimic_joints,
-        };
+        let mut locked_joints = p.locked_joints.clone();
+        locked_joints.extend(r.locked_joints.iter().filter(|j| !p.locked_joints.contains(j)).cloned());
+        let options =
+            LoadOptions { locked_joints, reference_angles: posture.clone(), lock_mimic_joints: p.lock_mimic_joints };
         let model = Model::from_urdf_file_with(&urdf, &options).map_err(|e| match e {
             // The loader's words, under the profile's key.
             rns_control::ModelError::ReferenceAngle { joint, value, problem, .. } => {
                 let from = if p.posture.contains_key(&joint) { "" } else { " (from the SRDF's group_state)" };
                 perr(profile.err(&format!("posture.{joint}"), format!("= {value}{from}: {problem}")))
+            }
+            rns_control::ModelError::LockedJoint { joint, problem, .. } if r.locked_joints.contains(&joint) => {
+                ConfigError::invalid("robot.locked_joints", format!("[.., \"{joint}\", ..]"), problem)
             }
             rns_control::ModelError::LockedJoint { joint, problem, .. } => {
                 perr(profile.err("locked_joints", format!("has \"{joint}\": {problem}")))
@@ -431,6 +433,20 @@ impl Robot {
         for (key, end) in [("hands.right", &p.hands.right), ("hands.left", &p.hands.left)] {
             if !end.polygon.is_empty() {
                 return Err(perr(profile.err(&format!("{key}.polygon"), "is for feet only")));
+            }
+        }
+        // Every sole has a polygon: the profile's, else its URDF collision box.
+        for (key, end) in [("feet.right", &p.feet.right), ("feet.left", &p.feet.left)] {
+            let polygon = if end.polygon.is_empty() {
+                let frame = model.frame_id(&end.frame).expect("checked above");
+                model.sole_polygon(frame).map(|_| ()).map_err(|e| {
+                    format!("is empty, so the polygon comes from the URDF, but {e}; give the sole's vertices, polygon = [[x, y], ...] (m, in the sole frame)")
+                })
+            } else {
+                rns_control::SolePolygon::from_vertices(&end.polygon).map(|_| ()).map_err(|e| format!("{e}"))
+            };
+            if let Err(why) = polygon {
+                return Err(perr(profile.err(&format!("{key}.polygon"), why)));
             }
         }
         // Limbs.
@@ -712,6 +728,28 @@ mod tests {
             |t| t.replace("[feet.right]\nframe = \"RLEGEE\"", "[feet.right]\nframe = \"RLEG6\"\nlink = \"RLEGEE\""),
             &["feet.right.frame = \"RLEG6\""],
         );
+    }
+
+    /// `robot.locked_joints` reduces the model like the profile's: HOAP-2 without its right
+    /// elbow (held at the posture's -1.2 rad) has 19 joints and the hand where it was.
+    #[test]
+    fn the_config_locks_joints_too() {
+        let mut config = SandboxConfig::default();
+        let full = Robot::load(&config).unwrap();
+        config.robot.locked_joints = vec!["RARM4".into()];
+        let reduced = Robot::load(&config).unwrap();
+        assert_eq!(reduced.model.n_joints(), 19);
+        assert_eq!(reduced.model.locked_joints(), [("RARM4".to_string(), -1.2)]);
+        let hand = |r: &Robot| {
+            let mut data = rns_control::Data::new(&r.model);
+            let q = r.initial_configuration(&r.model);
+            rns_control::forward_kinematics(&r.model, &mut data, &q, &nalgebra::DVector::zeros(r.model.nv()));
+            data.frame_pose[r.model.frame_id("RARMEE").unwrap().index()].translation.vector
+        };
+        assert!((hand(&full) - hand(&reduced)).norm() < 1e-12);
+        config.robot.locked_joints = vec!["RARM9".into()];
+        let e = Robot::load(&config).unwrap_err().to_string();
+        assert!(e.starts_with("robot.locked_joints = [.., \"RARM9\", ..]"), "{e}");
     }
 
     #[test]
