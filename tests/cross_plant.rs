@@ -331,38 +331,16 @@ const PLANTS_MD_KEYS: &[&str] = &[
 ];
 
 fn plants_page_markers() -> Vec<(String, String)> {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/plants.md")).unwrap();
-    let mut out = Vec::new();
-    for (i, _) in text.match_indices("<!--cross:") {
-        let rest = &text[i + "<!--cross:".len()..];
-        let (key, after) = rest.split_once("-->").expect("closed marker");
-        let number: String = after.chars().take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-')).collect();
-        out.push((key.trim().to_string(), number.trim_end_matches(['.', 'e']).to_string()));
-    }
-    out
+    crate::docs_pages::marked_numbers("docs/plants.md", "cross")
 }
 
 /// Checks the markers of docs/plants.md for `values` (each key must be marked at least once).
 fn check_plants_page(values: &[(&str, f64)]) {
-    let markers = plants_page_markers();
-    let mut failures = Vec::new();
-    for &(key, actual) in values {
+    for &(key, _) in values {
         assert!(PLANTS_MD_KEYS.contains(&key), "{key} is not in PLANTS_MD_KEYS");
-        let marked: Vec<&String> = markers.iter().filter(|(k, _)| k == key).map(|(_, n)| n).collect();
-        if marked.is_empty() {
-            failures.push(format!("docs/plants.md quotes no <!--cross:{key}--> (measured {actual:e})"));
-        }
-        for token in marked {
-            let (mantissa, exp) = token.split_once('e').map_or((token.as_str(), 0), |(m, e)| (m, e.parse().unwrap()));
-            let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
-            let tol = 0.5 * 10f64.powi(exp - decimals) * (1.0 + 1e-9);
-            match token.parse::<f64>() {
-                Ok(printed) if (printed - actual).abs() <= tol => {}
-                _ => failures.push(format!("<!--cross:{key}-->{token}: measured {actual:e} (allowed ±{tol:e})")),
-            }
-        }
     }
-    assert!(failures.is_empty(), "docs/plants.md disagrees with tests/cross_plant.rs:\n{}", failures.join("\n"));
+    let owned: Vec<(String, f64)> = values.iter().map(|&(k, v)| (k.to_string(), v)).collect();
+    crate::docs_pages::check_marked_numbers("docs/plants.md", "cross", &owned);
 }
 
 #[test]

@@ -98,39 +98,14 @@ fn three_plants(file: &str, robot: &str, dof: usize) {
     check_robots_page(&quoted);
 }
 
-/// The numbers docs/robots.md marks `<!--robots:KEY-->`, each followed by its printed value.
 fn robots_page_markers() -> Vec<(String, String)> {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/robots.md")).unwrap();
-    let mut out = Vec::new();
-    for piece in text.split("<!--robots:").skip(1) {
-        let (key, rest) = piece.split_once("-->").expect("a closed marker");
-        let token: String = rest.chars().take_while(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | 'e')).collect();
-        out.push((key.to_string(), token));
-    }
-    out
+    crate::docs_pages::marked_numbers("docs/robots.md", "robots")
 }
 
 /// Every marked number of `values` is in docs/robots.md and equal to the measured value within
-/// the precision it is printed with (`0.57` means ±0.005, `2.8e-8` ±5e-10).
+/// the precision it is printed with.
 fn check_robots_page(values: &[(String, f64)]) {
-    let markers = robots_page_markers();
-    let mut failures = Vec::new();
-    for (key, actual) in values {
-        let marked: Vec<&String> = markers.iter().filter(|(k, _)| k == key).map(|(_, n)| n).collect();
-        if marked.is_empty() {
-            failures.push(format!("docs/robots.md quotes no <!--robots:{key}--> (measured {actual:e})"));
-        }
-        for token in marked {
-            let (mantissa, exp) = token.split_once('e').map_or((token.as_str(), 0), |(m, e)| (m, e.parse().unwrap()));
-            let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
-            let tol = 0.5 * 10f64.powi(exp - decimals) * (1.0 + 1e-9);
-            match token.parse::<f64>() {
-                Ok(printed) if (printed - actual).abs() <= tol => {}
-                _ => failures.push(format!("<!--robots:{key}-->{token}: measured {actual:e} (allowed ±{tol:e})")),
-            }
-        }
-    }
-    assert!(failures.is_empty(), "docs/robots.md disagrees with tests/robots.rs:\n{}", failures.join("\n"));
+    crate::docs_pages::check_marked_numbers("docs/robots.md", "robots", values);
 }
 
 /// Every marker of docs/robots.md names a number a test of this file measures.
