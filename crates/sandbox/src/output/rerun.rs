@@ -8,7 +8,8 @@
 //! * `world`: right-handed, z up (`docs/conventions.md`); `world/floor`, `world/wall` (static
 //!   boxes); `world/robot/<body>` the world pose of every body over time, with its URDF visuals
 //!   as static children `world/robot/<body>/visual_<k>` (boxes, cylinders, spheres, capsules at
-//!   the visual's origin, in the URDF colours); `world/hand_force` the wall's reaction on the
+//!   the visual's origin, in the URDF colours; a mesh visual is its STL file, scaled, at
+//!   `visual_<k>/mesh`); `world/hand_force` the wall's reaction on the
 //!   hand as an arrow (as in the frames, 2 cm per N, from the hand point); `world/stripe` the
 //!   wiped path on the wall face so far; `world/com` and `world/com_floor` the CoM and its
 //!   projection on the floor; `world/feet/{right,left}/cop` the centre of pressure of each sole
@@ -33,7 +34,7 @@ use nalgebra::Isometry3;
 use re_sdk::log::TimeColumn;
 use re_sdk::{EntityPath, EntityPathPart, RecordingStream, RecordingStreamBuilder, SerializedComponentColumn};
 use re_sdk_types::archetypes::{
-    Arrows3D, Boxes3D, Capsules3D, Cylinders3D, Ellipsoids3D, LineStrips3D, Points3D, Scalars, SeriesLines,
+    Arrows3D, Asset3D, Boxes3D, Capsules3D, Cylinders3D, Ellipsoids3D, LineStrips3D, Points3D, Scalars, SeriesLines,
     Transform3D, ViewCoordinates,
 };
 use re_sdk_types::components::FillMode;
@@ -223,6 +224,7 @@ impl RerunRecording {
         .map_err(|e| err(&e))?;
 
         let mut body_entities = Vec::with_capacity(model.bodies().len());
+        let urdf_dir = std::path::Path::new(model.source()).parent().unwrap_or(std::path::Path::new("."));
         for body in model.bodies() {
             let entity = path(&["world", "robot", &body.name]);
             for (k, visual) in body.visuals.iter().enumerate() {
@@ -258,8 +260,20 @@ impl RerunRecording {
                             .with_translations([[0.0, 0.0, -0.5 * *length as f32]])
                             .with_colors(color),
                     ),
-                    // The renderer draws no meshes either (the HOAP-2 URDF has none).
-                    Geometry::Mesh { .. } => Ok(()),
+                    // The STL file itself (Rerun reads STL), scaled (mirrored where the scale's
+                    // determinant is negative) below the visual's origin. A mesh that cannot be
+                    // found is left out: the session has warned about it once.
+                    Geometry::Mesh { filename, scale } => match rns_render::resolve_mesh_uri(filename, urdf_dir) {
+                        Some(file) => match Asset3D::from_file_path(&file) {
+                            Ok(asset) => {
+                                let mesh = child.join(&path(&["mesh"]));
+                                rec.log_static(mesh.clone(), &Transform3D::default().with_scale(v3(scale)))
+                                    .and_then(|()| rec.log_static(mesh, &asset.with_albedo_factor(color[0])))
+                            }
+                            Err(_) => Ok(()),
+                        },
+                        None => Ok(()),
+                    },
                 };
                 logged.map_err(|e| err(&e))?;
             }
