@@ -126,7 +126,7 @@ fn g1_with_a_mesh_file_missing_fails_the_golden() {
     for w in r.warnings() {
         eprintln!("{w}");
     }
-    assert_eq!(r.warnings().len(), 2, "{:#?}", r.warnings());
+    assert_eq!(r.warnings().len(), 1, "only the missing file: {:#?}", r.warnings());
     let w = r.warnings().iter().find(|w| w.contains("not drawn")).expect("a warning for the missing file");
     assert!(w.contains("no_such_knee.STL") && w.contains("left_knee_link"), "{w}");
     let c = support::score(&reference("g1_standing", &model, &framing), &wrong);
