@@ -172,6 +172,45 @@ fn a_run_writes_a_recording_with_the_scene_and_every_csv_channel() {
     assert_eq!(temporal.len(), (header.len() - 1) + model.bodies().len() + 6, "{temporal:?}");
 }
 
+/// A robot of meshes (Unitree G1): each mesh visual is its STL file in the recording, below a
+/// static scale, so the Rerun viewer shows the robot as the renderer draws it.
+#[test]
+fn a_mesh_robot_records_its_meshes() {
+    let d = dir("g1");
+    let rrd = d.join("g1.rrd");
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/scenarios/g1_wipe.toml");
+    let o = sandbox(&[
+        "--config",
+        config,
+        "--no-render",
+        "--quiet",
+        "--set",
+        "simulation.engine=exact",
+        "--set",
+        "simulation.duration=0.02",
+        "--out",
+        d.to_str().unwrap(),
+        "--rerun",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let entities = read_recording(&rrd);
+    let model =
+        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/g1/g1_29dof_rev_1_0.urdf"))
+            .unwrap();
+    let mut meshes = 0;
+    for body in model.bodies() {
+        for (k, visual) in body.visuals.iter().enumerate() {
+            if matches!(visual.geometry, rns_control::Geometry::Mesh { .. }) {
+                let v = format!("world/robot/{}/visual_{k}/mesh", body.name);
+                assert!(entities.get(&v).is_some_and(|e| e.has_static), "no static mesh {v}");
+                meshes += 1;
+            }
+        }
+    }
+    assert_eq!(meshes, 35, "G1's mesh visuals");
+}
+
 #[test]
 fn a_diverging_run_keeps_its_recording_and_says_where() {
     let d = dir("diverged");
