@@ -5,6 +5,13 @@
 //   all_terms: computeAllTerms (one pass: M, C + G, joint Jacobians, CoM, momentum) + g + 4 frame Jacobians
 //   separate:  crba + nonLinearEffects + computeGeneralizedGravity + computeJointJacobians + frames + CoM + momentum
 // Prints the median over 31 runs of the mean time per update. Built and run by run.sh.
+//   model_update URDF [RIGHT_FOOT LEFT_FOOT RIGHT_HAND LEFT_HAND]
+// The four frames default to HOAP-2's (RLEGEE LLEGEE RARMEE LARMEE); each must be a frame of the
+// URDF (a link). A frame the robot profile adds on a link at an offset (G1's soles, 35 mm below
+// the ankle-roll links) is given as that link: a frame Jacobian costs the same wherever the frame
+// sits on its body.
+// With PIN_COUNT=N in the environment it runs N all_terms updates inside count_all_terms (for
+// valgrind --tool=callgrind --toggle-collect='*count_all_terms*') instead of timing.
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
@@ -18,21 +25,32 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
 
 namespace pin = pinocchio;
 
+// N updates, in a function of their own for callgrind's inclusive cost.
+template <class F> __attribute__((noinline)) void count_all_terms(F &&update, long n) {
+  for (long i = 0; i < n; ++i) update(i);
+}
+
 int main(int argc, char **argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s URDF\n", argv[0]);
+  if (argc != 2 && argc != 6) {
+    std::fprintf(stderr, "usage: %s URDF [RIGHT_FOOT LEFT_FOOT RIGHT_HAND LEFT_HAND]\n", argv[0]);
     return 2;
   }
   pin::Model model;
   pin::urdf::buildModel(std::string(argv[1]), pin::JointModelFreeFlyer(), model);
   pin::Data data(model);
-  std::printf("%s: nq = %d, nv = %d, %d bodies\n", argv[1], model.nq, model.nv, model.nbodies);
+  const char *names[4] = {"RLEGEE", "LLEGEE", "RARMEE", "LARMEE"};
+  if (argc == 6) {
+    for (int f = 0; f < 4; ++f) names[f] = argv[2 + f];
+  }
+  std::printf("%s: nq = %d, nv = %d, %d bodies; frames %s %s %s %s\n", argv[1], model.nq, model.nv, model.nbodies,
+              names[0], names[1], names[2], names[3]);
 
   model.lowerPositionLimit.head<3>().setConstant(-0.1);
   model.upperPositionLimit.head<3>().setConstant(0.1);
@@ -45,7 +63,6 @@ int main(int argc, char **argv) {
     for (int i = 0; i < model.nv; ++i) v[i] = unit(rng);
     vs.push_back(v);
   }
-  const char *names[4] = {"RLEGEE", "LLEGEE", "RARMEE", "LARMEE"};
   pin::FrameIndex frames[4];
   for (int f = 0; f < 4; ++f) {
     if (!model.existFrame(names[f])) {
@@ -82,6 +99,15 @@ int main(int argc, char **argv) {
     pin::computeCentroidalMomentum(model, data, q, v);
   };
 
+  if (const char *count = std::getenv("PIN_COUNT")) {
+    const long n = std::atol(count);
+    count_all_terms([&](long i) {
+      all_terms(qs[i % 64], vs[i % 64]);
+      sink += data.M(0, 0) + jacs[3](0, model.nv - 1) + data.hg.linear()[0];
+    }, n);
+    std::printf("ran %ld all_terms updates (checksum %g)\n", n, sink);
+    return 0;
+  }
   auto time = [&](const char *name, auto &&update) {
     const int iters = 5000;
     std::vector<double> runs;

@@ -1,5 +1,5 @@
-//! What the plant benchmarks share (`plant_step`, `feet`, `exact_step`): the shipped config, a
-//! standing robot, the bare plant step and the closed-loop step, and timing them in chunks that
+//! What the plant benchmarks share (`plant_step`, `feet`, `exact_step`): the shipped config and
+//! the shipped robots' scenarios, a standing robot, the bare plant step and the closed-loop step, and timing them in chunks that
 //! each restart from the initial posture outside the timed region.
 
 use std::hint::black_box;
@@ -18,6 +18,35 @@ pub const CHUNK: u64 = 2000;
 pub fn shipped_config() -> SandboxConfig {
     load_config(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")), &[])
         .expect("shipped config loads")
+}
+
+/// A shipped robot's scenario for the plant benchmarks.
+pub struct RobotScenario {
+    /// The benchmarks' name suffix (`_g1`, `_talos`; HOAP-2's is empty).
+    pub suffix: &'static str,
+    /// The scenario, relative to `assets/`.
+    pub path: &'static str,
+    /// Steps per chunk of the bare Rapier step, under the constant t = 0 torque (no feedback):
+    /// [`CHUNK`], except G1's 1000, whose right sole drifts past `simulation.foot_drift_limit`
+    /// (5 mm) in Rapier's weld after 1.4 s of it (the closed loop holds it).
+    pub bare_rapier_chunk: u64,
+}
+
+/// The shipped robots and their scenarios, smallest first: HOAP-2 (`assets/sandbox.toml`, 20
+/// joints), Unitree G1 (`assets/scenarios/g1_wipe.toml`, 29 joints), PAL Talos
+/// (`assets/scenarios/talos_wipe.toml`, 32 joints).
+pub const ROBOT_SCENARIOS: [RobotScenario; 3] = [
+    RobotScenario { suffix: "", path: "sandbox.toml", bare_rapier_chunk: CHUNK },
+    RobotScenario { suffix: "_g1", path: "scenarios/g1_wipe.toml", bare_rapier_chunk: 1000 },
+    RobotScenario { suffix: "_talos", path: "scenarios/talos_wipe.toml", bare_rapier_chunk: CHUNK },
+];
+
+/// A shipped scenario, `path` relative to `assets/` (welded feet, as shipped: checked).
+pub fn scenario_config(path: &str) -> SandboxConfig {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets").join(path);
+    let config = load_config(&file, &[]).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    assert!(matches!(config.feet.model, sandbox::config::FeetModel::Welded), "{path}: welded feet");
+    config
 }
 
 /// A fresh (settled) scenario and the controller's static holding torque of t = 0.
@@ -51,12 +80,22 @@ pub fn closed_loop_steps(s: &mut Setup, dt: f64, k0: u64, steps: u64) {
 
 /// The time of `iters` steps for criterion's `iter_custom`: in chunks of at most [`CHUNK`], each
 /// from a fresh `start()` (not timed), `run(state, n)` doing the `n` timed steps.
-pub fn timed_in_chunks<S>(iters: u64, mut start: impl FnMut() -> S, mut run: impl FnMut(&mut S, u64)) -> Duration {
+pub fn timed_in_chunks<S>(iters: u64, start: impl FnMut() -> S, run: impl FnMut(&mut S, u64)) -> Duration {
+    timed_in_chunks_of(CHUNK, iters, start, run)
+}
+
+/// [`timed_in_chunks`] with chunks of at most `chunk` steps.
+pub fn timed_in_chunks_of<S>(
+    chunk: u64,
+    iters: u64,
+    mut start: impl FnMut() -> S,
+    mut run: impl FnMut(&mut S, u64),
+) -> Duration {
     let mut total = Duration::ZERO;
     let mut done = 0;
     while done < iters {
         let mut state = start();
-        let chunk = (iters - done).min(CHUNK);
+        let chunk = (iters - done).min(chunk);
         let t0 = Instant::now();
         run(&mut state, chunk);
         total += t0.elapsed();
