@@ -1,7 +1,7 @@
 #!/bin/bash
 # bench/all.sh: every benchmark row of the table in docs/performance.md, in one run, one after the
 # other (run it on an otherwise idle machine). Criterion medians go to target/criterion; this
-# prints each benchmark's summary line. Takes about 20 minutes on the 2-core machine. The model
+# prints each benchmark's summary line. Takes about 18 minutes on the 2-core machine. The model
 # update, the controller step and the plant steps run for each shipped robot (HOAP-2, G1, Talos),
 # Pinocchio's model update on the same three URDFs (when bench/pinocchio/run.sh has built it);
 # bench/pinocchio/side_by_side.sh interleaves the model updates with Pinocchio's, robot by robot.
