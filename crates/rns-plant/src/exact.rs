@@ -87,7 +87,10 @@ mod tree_factor;
 use nalgebra::{DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 use rns_control::{Configuration, Data, FrameId, Model};
 
-use super::{spring_push, FootModel, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel};
+use super::{
+    friction_update, spring_push, FootModel, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact,
+    WallModel,
+};
 use tree_factor::{TreeFactor, ROOT};
 
 /// Rapier 0.36's default joint softness (`SpringCoefficients::joint_defaults`): natural
@@ -126,8 +129,12 @@ pub struct ExactPlant {
     sole_pose0: [Isometry3<f64>; 2],
     /// Wall face x, m (`NaN` without a wall).
     face_x: f64,
-    /// Push of the hand on the wall at the current state, N (applied during the next step).
-    push: f64,
+    /// Force of the hand on the wall at the current state, N (x: the push; y, z: the friction
+    /// negated), applied during the next step.
+    push: Vector3<f64>,
+    /// The wall friction's stiction anchor and what it did at the current state.
+    anchor: FrictionAnchor,
+    contact: WallContact,
     /// Ground wrench on each sole over the last substep.
     foot_wrench: [Vector6<f64>; 2],
     /// Waist CoM in the waist frame: the root point Rapier integrates.
@@ -229,7 +236,9 @@ impl ExactPlant {
             soles,
             sole_pose0,
             face_x,
-            push: 0.0,
+            push: Vector3::zeros(),
+            anchor: FrictionAnchor::default(),
+            contact: WallContact::default(),
             foot_wrench: [Vector6::zeros(); 2],
             waist_com,
             factor,
@@ -246,7 +255,7 @@ impl ExactPlant {
             applied: DVector::zeros(n),
             model,
         };
-        plant.push = plant.spring_force_now();
+        plant.update_wall();
         Ok(plant)
     }
 
@@ -296,19 +305,32 @@ impl ExactPlant {
         self.q.clone_from(q);
         self.v.copy_from(v);
         rns_control::forward_kinematics(&self.model, &mut self.data, &self.q, &self.v);
-        self.push = self.spring_force_now();
+        self.update_wall();
         Ok(())
     }
 
-    /// The spring push at the current state (`data` holds its kinematics).
-    fn spring_force_now(&self) -> f64 {
+    /// The wall's force at the current state (`data` holds its kinematics): the spring push and
+    /// the friction of [`friction_update`] (which moves the stiction anchor), into `push` and
+    /// `contact`.
+    fn update_wall(&mut self) {
         if !self.settings.wall.enabled {
-            return 0.0;
+            return;
         }
-        let x = self.data.frame_pose[self.hand.index()].translation.x;
-        let xdot = rns_control::frame_velocity(&self.model, &self.data, self.hand)[0];
+        let p = self.data.frame_pose[self.hand.index()].translation.vector;
+        let vel = rns_control::frame_velocity(&self.model, &self.data, self.hand);
         let w = &self.settings.wall;
-        spring_push(x, xdot, self.face_x, w.stiffness, w.damping)
+        let push = spring_push(p.x, vel[0], self.face_x, w.stiffness, w.damping);
+        let tangent = |x: Vector3<f64>| nalgebra::Vector2::new(x.y, x.z);
+        let v = Vector3::new(vel[0], vel[1], vel[2]);
+        let (f, slip, sticking) = friction_update(&mut self.anchor, tangent(p), tangent(v), push, w, self.settings.dt);
+        // (−0 would print as "-0.0" in the logs of a frictionless run.)
+        self.push = if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
+        self.contact = WallContact {
+            touching: push > 0.0,
+            friction: Vector3::new(0.0, f.x, f.y),
+            slip_velocity: Vector3::new(0.0, slip.x, slip.y),
+            sticking,
+        };
     }
 
     /// One substep of length `h` with `tau` and the current push held. `data` holds the
@@ -328,10 +350,17 @@ impl ExactPlant {
         for (k, &t) in tau.iter().enumerate() {
             f[6 + k] += t;
         }
-        if self.push != 0.0 {
+        if self.push.x != 0.0 {
             rns_control::frame_jacobian(model, data, self.hand, &mut self.jac);
             for i in 0..nv {
-                f[i] -= self.jac[(0, i)] * self.push;
+                f[i] -= self.jac[(0, i)] * self.push.x;
+            }
+            // The friction on the hand, −push along y, z (zero on a frictionless wall, and then
+            // skipped so that such a run is bit for bit the frictionless plant's).
+            if self.push.y != 0.0 || self.push.z != 0.0 {
+                for i in 0..nv {
+                    f[i] -= self.jac[(1, i)] * self.push.y + self.jac[(2, i)] * self.push.z;
+                }
             }
         }
 
@@ -496,7 +525,11 @@ impl Plant for ExactPlant {
     }
 
     fn hand_push_force(&self) -> Vector3<f64> {
-        Vector3::new(self.push, 0.0, 0.0)
+        self.push
+    }
+
+    fn wall_contact(&self) -> WallContact {
+        self.contact
     }
 
     fn foot_wrenches(&self) -> [Vector6<f64>; 2] {
@@ -537,7 +570,7 @@ impl Plant for ExactPlant {
         result?;
         self.t += self.settings.dt;
         self.check_state()?;
-        self.push = self.spring_force_now();
+        self.update_wall();
         Ok(())
     }
 
@@ -557,7 +590,7 @@ impl Plant for ExactPlant {
             self.sole_pose0[k] = self.data.frame_pose[self.soles[k].index()];
         }
         self.limiter.reset_count();
-        self.push = self.spring_force_now();
+        self.update_wall();
         Ok(())
     }
 

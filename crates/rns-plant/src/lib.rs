@@ -19,7 +19,7 @@ pub use exact::ExactPlant;
 pub use friction::{friction_torque, JointFriction};
 pub use rapier::RapierPlant;
 pub(crate) use stability::joint_damper_limits;
-pub use wall::{spring_push, WallModel, WallSettings, HAND_RADIUS};
+pub use wall::{friction_update, spring_push, FrictionAnchor, WallContact, WallModel, WallSettings, HAND_RADIUS};
 
 use nalgebra::{DVector, Vector3, Vector6};
 use rns_control::{Configuration, SolePolygon};
@@ -37,9 +37,14 @@ pub trait Plant {
     /// If `q.joints` or `v` does not have the model's sizes.
     fn state(&self, q: &mut Configuration, v: &mut DVector<f64>);
 
-    /// The force the right hand exerts **on the wall**, world axes, N (+x = pressing). The
-    /// force on the hand is its negative.
+    /// The force the right hand exerts **on the wall**, world axes, N (+x = pressing; y, z the
+    /// friction the hand drags the wall with, [`WallContact::friction`] negated): what a wrist
+    /// force sensor reads. The force on the hand is its negative.
     fn hand_push_force(&self) -> Vector3<f64>;
+
+    /// The hand–wall contact over the last step: friction force, slip velocity, stick or slip
+    /// (the same state [`hand_push_force`](Plant::hand_push_force) reports the force of).
+    fn wall_contact(&self) -> WallContact;
 
     /// The ground's reaction wrench on each sole `[right, left]`, `[f; n]` in world axes with
     /// the moment about the current sole frame origin (N, N·m), over the last step.
@@ -247,6 +252,15 @@ impl PlantSettings {
             }
             if !(w.damping.is_finite() && w.damping >= 0.0) {
                 return bad("wall.damping", w.damping, "a finite damping ≥ 0 N·s/m");
+            }
+            if !(w.friction.is_finite() && w.friction >= 0.0) {
+                return bad("wall.friction", w.friction, "a finite coefficient ≥ 0");
+            }
+            if !(w.friction_stiffness.is_finite() && w.friction_stiffness > 0.0) {
+                return bad("wall.friction_stiffness", w.friction_stiffness, "a finite stiffness > 0 N/m");
+            }
+            if !(w.friction_damping.is_finite() && w.friction_damping >= 0.0) {
+                return bad("wall.friction_damping", w.friction_damping, "a finite damping ≥ 0 N·s/m");
             }
             if let Some(&h) = w.half_extents.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
                 return bad("wall.half_extents", h, "three finite half extents > 0 m");

@@ -1,4 +1,7 @@
-//! The wall the right hand wipes: settings and the virtual spring-damper law.
+//! The wall the right hand wipes: settings, the virtual spring-damper law and the hand–wall
+//! friction (Coulomb, with an elasto-plastic stiction model on the spring wall).
+
+use nalgebra::{Vector2, Vector3};
 
 /// How the wall pushes back on the hand.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -7,8 +10,8 @@ pub enum WallModel {
     /// ([`spring_push`]); the hand has no collider, so Rapier makes no wall contact.
     Spring,
     /// A Rapier contact between a ball collider on the hand (radius [`HAND_RADIUS`], its front
-    /// point at the hand frame) and the wall's cuboid collider; frictionless, the force comes
-    /// from the contact solver.
+    /// point at the hand frame) and the wall's cuboid collider; the force comes from the contact
+    /// solver, with Rapier's own Coulomb friction (coefficient [`WallSettings::friction`]).
     RapierContact,
 }
 
@@ -33,6 +36,14 @@ pub struct WallSettings {
     /// Half extents of the wall cuboid `[x (half thickness), y, z]`, m; centred in y and z on
     /// the hand at t = 0.
     pub half_extents: [f64; 3],
+    /// Coulomb friction coefficient μ between the hand and the wall (0 = frictionless, the
+    /// paper's wall). Spring model: [`friction_update`]; contact model: the colliders' friction.
+    pub friction: f64,
+    /// Stiffness `k_t` of the spring model's stiction spring (hand point to its anchor on the
+    /// wall), N/m: the hand sticks while `|k_t (p − a) + c_t v| ≤ μ F_n`.
+    pub friction_stiffness: f64,
+    /// Damping `c_t` of the stiction spring, N·s/m.
+    pub friction_damping: f64,
 }
 
 impl Default for WallSettings {
@@ -44,6 +55,9 @@ impl Default for WallSettings {
             damping: 5.0,
             model: WallModel::Spring,
             half_extents: [0.01, 0.2, 0.2],
+            friction: 0.0,
+            friction_stiffness: 10_000.0,
+            friction_damping: 20.0,
         }
     }
 }
@@ -61,6 +75,73 @@ pub fn spring_push(x: f64, xdot: f64, face_x: f64, stiffness: f64, damping: f64)
     (stiffness * depth + damping * xdot).max(0.0)
 }
 
+/// What the hand–wall contact did over the last step, as a plant reports it
+/// ([`Plant::wall_contact`](crate::Plant::wall_contact)).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallContact {
+    /// The hand touches the wall (a normal force > 0).
+    pub touching: bool,
+    /// Friction force of the wall **on the hand**, world axes, N (in the wall plane: x = 0).
+    pub friction: Vector3<f64>,
+    /// Velocity of the hand's sliding over the wall, world axes, m/s (in the wall plane; zero
+    /// while it sticks).
+    pub slip_velocity: Vector3<f64>,
+    /// Touching, with friction (μ > 0), and sticking: the friction force is inside the cone
+    /// `|f_t| < μ F_n`. False while sliding, off the wall, or on a frictionless wall.
+    pub sticking: bool,
+}
+
+/// The state of the spring model's friction: the anchor point `a` on the wall plane `(y, z)`
+/// where the hand stuck, `None` while the hand is off the wall (it sticks where it touches).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrictionAnchor(pub Option<Vector2<f64>>);
+
+/// One step of the spring wall's friction (an elasto-plastic stiction model, solved by return
+/// mapping): the hand point at `p = (y, z)` on the wall plane, moving at `v`, pressed with the
+/// normal force `normal` (N, ≥ 0), with the anchor `anchor` of the last step. Returns the
+/// friction force on the hand `(f_y, f_z)` and whether it sticks, and moves the anchor; `dt` is
+/// the step, for the slip velocity (`(a⁺ − a) / dt`, also returned).
+///
+/// - Off the wall (`normal ≤ 0`) or frictionless (`mu = 0`): no force, the anchor is dropped;
+///   a frictionless contact slides with the hand's velocity.
+/// - Trial force `f = −k_t (p − a) − c_t v` (the stiction spring to the anchor). Inside the
+///   Coulomb cone `|f| ≤ μ F_n`: the hand sticks, the anchor stays.
+/// - Outside: the hand slides. The force is returned to the cone, `f = μ F_n f/|f|` (it opposes
+///   the spring's stretch and the velocity), and the anchor moves to `a⁺ = p + f / k_t`, where
+///   the spring carries exactly that force: the backward-Euler (implicit) update of the slip,
+///   so the anchor never overshoots and the force never flips sign within a stroke. The sign
+///   changes only when the hand reverses and the spring unloads through zero, continuously.
+pub fn friction_update(
+    anchor: &mut FrictionAnchor,
+    p: Vector2<f64>,
+    v: Vector2<f64>,
+    normal: f64,
+    settings: &WallSettings,
+    dt: f64,
+) -> (Vector2<f64>, Vector2<f64>, bool) {
+    let mu = settings.friction;
+    if normal <= 0.0 {
+        anchor.0 = None;
+        return (Vector2::zeros(), Vector2::zeros(), false);
+    }
+    if mu == 0.0 {
+        anchor.0 = None;
+        return (Vector2::zeros(), v, false);
+    }
+    let a = *anchor.0.get_or_insert(p);
+    let (k, c) = (settings.friction_stiffness, settings.friction_damping);
+    let trial = -(p - a) * k - v * c;
+    let cap = mu * normal;
+    let size = trial.norm();
+    if size <= cap {
+        return (trial, Vector2::zeros(), true);
+    }
+    let f = trial * (cap / size);
+    let moved = p + f / k;
+    anchor.0 = Some(moved);
+    (f, (moved - a) / dt, false)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,5 +157,35 @@ mod tests {
         assert!((spring_push(0.202, 0.1, 0.2, 1000.0, 5.0) - 2.5).abs() < 1e-12);
         // Leaving fast: k δ + c δ̇ = 2 - 5 < 0 is clamped to 0.
         assert_eq!(spring_push(0.202, -1.0, 0.2, 1000.0, 5.0), 0.0);
+    }
+
+    fn rough(mu: f64) -> WallSettings {
+        WallSettings { friction: mu, ..WallSettings::default() }
+    }
+
+    /// Stick inside the cone (the spring force, anchor kept), slide outside it (the force on the
+    /// cone, opposing the stretch, the anchor moved to where the spring carries it).
+    #[test]
+    fn friction_sticks_inside_the_cone_and_slides_outside() {
+        let w = rough(0.3);
+        let mut a = FrictionAnchor::default();
+        // First touch: the anchor is where the hand is, no force at rest.
+        let (f, s, stick) = friction_update(&mut a, Vector2::new(0.0, 0.1), Vector2::zeros(), 3.0, &w, 1e-3);
+        assert!(stick && f == Vector2::zeros() && s == Vector2::zeros());
+        // 0.05 mm up: k_t δ = 0.5 N < μ F_n = 0.9 N, sticks.
+        let (f, _, stick) = friction_update(&mut a, Vector2::new(0.0, 0.10005), Vector2::zeros(), 3.0, &w, 1e-3);
+        assert!(stick && (f.y + 0.5).abs() < 1e-9 && f.x == 0.0, "{f}");
+        // 0.2 mm up: 2 N > 0.9 N: slides, force −0.9 N along z, anchor 0.09 mm below the hand.
+        let (f, slip, stick) = friction_update(&mut a, Vector2::new(0.0, 0.1002), Vector2::zeros(), 3.0, &w, 1e-3);
+        assert!(!stick && (f.y + 0.9).abs() < 1e-12, "{f}");
+        let anchor = a.0.unwrap();
+        assert!((anchor.y - (0.1002 - 0.9 / 1e4)).abs() < 1e-15);
+        assert!((slip.y - (anchor.y - 0.1) / 1e-3).abs() < 1e-9);
+        // Off the wall: nothing, anchor dropped.
+        let (f, _, stick) = friction_update(&mut a, Vector2::new(0.0, 0.2), Vector2::zeros(), 0.0, &w, 1e-3);
+        assert!(!stick && f == Vector2::zeros() && a.0.is_none());
+        // Frictionless: nothing, the hand slides with its velocity.
+        let (f, slip, stick) = friction_update(&mut a, Vector2::zeros(), Vector2::new(0.0, 1.0), 3.0, &rough(0.0), 1e-3);
+        assert!(!stick && f == Vector2::zeros() && slip.y == 1.0 && a.0.is_none());
     }
 }

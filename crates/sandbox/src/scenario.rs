@@ -148,6 +148,9 @@ pub fn setup_robot(config: &SandboxConfig, robot: &Robot) -> Result<Setup, RunEr
                 ConfigWallModel::RapierContact => WallModel::RapierContact,
             },
             half_extents: [0.5 * w.thickness, 0.5 * w.size[0], 0.5 * w.size[1]],
+            friction: w.friction,
+            friction_stiffness: w.friction_stiffness,
+            friction_damping: w.friction_damping,
         },
         feet_fixed: true,
         foot_drift_limit: config.simulation.foot_drift_limit,
@@ -252,8 +255,11 @@ pub struct StepView<'a> {
     pub v: &'a DVector<f64>,
     /// Everything the controller computed, `τ^ref` included.
     pub report: &'a StepReport,
-    /// Push of the right hand on the wall, N (world axes).
+    /// Force of the right hand on the wall, N (world axes: the push along x, the friction it
+    /// drags the wall with along y, z).
     pub hand_push_force: Vector3<f64>,
+    /// The hand–wall contact: friction, slip velocity, stick or slip (plant truth).
+    pub wall_contact: rns_plant::WallContact,
     /// Ground reaction wrench on each sole `[right, left]` (plant measurement, world axes).
     pub foot_wrenches: [Vector6<f64>; 2],
     /// Largest sole displacement from its t = 0 pose, m.
@@ -370,6 +376,7 @@ fn simulate(
             v,
             report,
             hand_push_force: push,
+            wall_contact: plant.wall_contact(),
             foot_wrenches,
             foot_drift: plant.foot_drift(),
             joint_limit_violations: beyond,
@@ -462,6 +469,7 @@ fn sample<'a>(s: &StepView<'a>) -> Sample<'a> {
         joint_limit_margin_violations: s.joint_limit_violations,
         feasibility: s.feasibility,
         qp: r.qp,
+        wall: s.wall_contact.into(),
     }
 }
 

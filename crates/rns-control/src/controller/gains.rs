@@ -28,7 +28,47 @@ pub struct HandGains {
     pub k_hf: [f64; 3],
     /// Diagonal of the selection matrix `S_H`: 1 = force-controlled axis, 0 = motion-controlled.
     pub force_axes: [u8; 3],
+    /// Compensation of the friction between the hand and the surface it slides on, on the
+    /// motion-controlled axes of the hand wrench of eq. (14) (docs/controller.md, "Friction
+    /// compensation"). Off: the paper.
+    pub friction_compensation: FrictionCompensation,
+    /// `μ̂`, the friction coefficient the `"model"` compensation expects (dimensionless, ≥ 0).
+    pub friction_coefficient: f64,
 }
+
+/// What the controller adds for the friction on a hand's motion-controlled axes
+/// (`controller.<hand>.friction_compensation`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrictionCompensation {
+    /// Nothing (the paper): the motion axes of `f_H^ref` are zero.
+    #[default]
+    Off,
+    /// Feed-forward of the expected friction `−μ̂ F_n^des û` on the hand, `û` the desired
+    /// sliding direction (the desired hand velocity on the motion axes, over
+    /// [`FRICTION_MODEL_SPEED`] below it), `F_n^des` the desired push on the force axes.
+    Model,
+    /// The measured force on the hand along the motion axes (the sensor's reading of this step,
+    /// the contact force of the last plant step) fed into `f_H^ref`.
+    Measured,
+}
+
+impl FrictionCompensation {
+    /// The config spelling (`"off"`, `"model"`, `"measured"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FrictionCompensation::Off => "off",
+            FrictionCompensation::Model => "model",
+            FrictionCompensation::Measured => "measured",
+        }
+    }
+}
+
+/// The desired sliding speed below which the `"model"` friction compensation scales down
+/// linearly (`û = v_des / max(|v_des|, FRICTION_MODEL_SPEED)`), m/s: the expected friction goes
+/// through zero with the desired velocity at the stroke's start, reversal and end instead of
+/// jumping by `2 μ̂ F_n`. 1 mm/s is a tenth of the shipped stroke's peak speed (30 mm in 5 s).
+pub const FRICTION_MODEL_SPEED: f64 = 1e-3;
 
 /// All gains of the controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -65,6 +105,8 @@ impl Default for HandGains {
             k_hw: [40.0; 3],
             k_hf: [1.0; 3],
             force_axes: [0, 0, 0],
+            friction_compensation: FrictionCompensation::Off,
+            friction_coefficient: 0.3,
         }
     }
 }
@@ -85,6 +127,8 @@ impl Default for Gains {
                 k_hw: [40.0; 3],
                 k_hf: [1.0; 3],
                 force_axes: [1, 0, 0],
+                friction_compensation: FrictionCompensation::Off,
+                friction_coefficient: 0.3,
             },
             left_hand: HandGains::default(),
             pinv_rtol: 1e-6,
@@ -120,6 +164,7 @@ impl Gains {
             check(&format!("{name}.k_ho"), &h.k_ho)?;
             check(&format!("{name}.k_hw"), &h.k_hw)?;
             check(&format!("{name}.k_hf"), &h.k_hf)?;
+            check(&format!("{name}.friction_coefficient"), &[h.friction_coefficient])?;
             for (i, &s) in h.force_axes.iter().enumerate() {
                 if s > 1 {
                     return Err(ControllerError::BadSelection {

@@ -15,6 +15,6 @@ mod rns;
 pub use contact_qp::{ContactQp, ContactQpInput, ContactQpOutput, Relaxation};
 pub use distribution::{Distribution, QpSettings, TorsionModel};
 pub use error::ControllerError;
-pub use gains::{Gains, HandGains, MIN_PINV_RTOL};
+pub use gains::{FrictionCompensation, Gains, HandGains, FRICTION_MODEL_SPEED, MIN_PINV_RTOL};
 pub use report::{QpStepReport, StepReport};
 pub use rns::{internal_force_map, MeasuredState, RnsController};

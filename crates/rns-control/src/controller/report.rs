@@ -47,6 +47,9 @@ pub struct StepReport {
     pub hand_force_ref: [Vector3<f64>; 2],
     /// `f_H^ref = f_H^des + K_Hf (f_H^des − f_H)` of eq. (14), on the robot, before selection.
     pub hand_force_feedback: [Vector3<f64>; 2],
+    /// The friction compensation added to the motion axes of `f_H^ref` (on the robot, N; zero
+    /// with `friction_compensation = "off"`).
+    pub hand_friction_compensation: [Vector3<f64>; 2],
     /// Internal forces `f_I` (virtual-linkage tensions, N) of eq. (14).
     pub internal_forces: Vector6<f64>,
     /// Internal moments `m_I` of eq. (14): right foot, left foot (the hands get none).
@@ -95,6 +98,7 @@ impl StepReport {
             qp: QpStepReport::default(),
             hand_force_ref: [z3; 2],
             hand_force_feedback: [z3; 2],
+            hand_friction_compensation: [z3; 2],
             internal_forces: Vector6::zeros(),
             internal_moments: [z3; 2],
             tau_ref: DVector::zeros(n),

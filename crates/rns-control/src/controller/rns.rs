@@ -3,7 +3,10 @@
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 
 use super::linalg::{cholesky_in_place, cholesky_solve_in_place, pinv_6xn, Mat6xN, MatNx6, SymPinv};
-use super::{ContactQp, ContactQpInput, ControllerError, Distribution, Gains, QpStepReport, Relaxation, StepReport};
+use super::{
+    ContactQp, ContactQpInput, ControllerError, Distribution, FrictionCompensation, Gains, QpStepReport, Relaxation,
+    StepReport, FRICTION_MODEL_SPEED,
+};
 use crate::task::{HandAxes, TaskDesired, TaskSpec, TaskTimeline};
 use crate::SolePolygon;
 use crate::{frame_jacobian, update_all, Configuration, Data, FrameId, Model};
@@ -528,6 +531,24 @@ fn wrench_distribution(
         r.hand_force_error[h] = push_des - state.hand_push_force[h];
         for a in 0..3 {
             rhs_h[3 * h + a] = ends.select[h][a] * f_ref[a] - f0[6 + 3 * h + a];
+        }
+        // Friction compensation on the motion axes S_H^⊥ of the hand wrench (off: the paper,
+        // and nothing is added).
+        if hg.friction_compensation != FrictionCompensation::Off {
+            let s_perp = Vector3::repeat(1.0) - ends.select[h];
+            let f_comp = match hg.friction_compensation {
+                FrictionCompensation::Off => Vector3::zeros(),
+                FrictionCompensation::Model => {
+                    let normal = ends.select[h].component_mul(&push_des).norm();
+                    let u = s_perp.component_mul(&d.hands[h].velocity);
+                    -u * (hg.friction_coefficient * normal / u.norm().max(FRICTION_MODEL_SPEED))
+                }
+                FrictionCompensation::Measured => s_perp.component_mul(&f_meas),
+            };
+            r.hand_friction_compensation[h] = f_comp;
+            for a in 0..3 {
+                rhs_h[3 * h + a] += f_comp[a];
+            }
         }
     }
     let mut sol = [0.0; 12];

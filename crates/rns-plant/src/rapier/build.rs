@@ -281,7 +281,7 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         let centre = DVec3::new(face_x + hx, hand_pose0.translation.y, hand_pose0.translation.z);
         let body = bodies.insert(RigidBodyBuilder::kinematic_position_based().translation(centre).can_sleep(false));
         let collider =
-            colliders.insert_with_parent(ColliderBuilder::cuboid(hx, hy, hz).friction(0.0), body, &mut bodies);
+            colliders.insert_with_parent(ColliderBuilder::cuboid(hx, hy, hz).friction(w.friction), body, &mut bodies);
         let hand_collider = match w.model {
             WallModel::Spring => None,
             WallModel::RapierContact => {
@@ -290,7 +290,7 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
                 let c = ColliderBuilder::ball(HAND_RADIUS)
                     .translation(vec_to_r(&centre.coords))
                     .density(0.0)
-                    .friction(0.0)
+                    .friction(w.friction)
                     .friction_combine_rule(CoefficientCombineRule::Min);
                 Some(colliders.insert_with_parent(c, handles[hand.body.index()], &mut bodies))
             }
@@ -359,12 +359,14 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         soles,
         floor,
         wall,
-        push: 0.0,
+        push: Vector3::zeros(),
+        anchor: crate::FrictionAnchor::default(),
+        contact: crate::WallContact::default(),
         damper_limits,
         limiter,
     };
     if plant.settings.wall.model == WallModel::Spring {
-        plant.push = plant.spring_force_now();
+        plant.update_spring_wall();
     }
     Ok(plant)
 }

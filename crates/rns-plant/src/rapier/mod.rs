@@ -74,7 +74,9 @@ use convert::{pose_from_r, vec_to_r};
 
 #[cfg(doc)]
 use super::FootModel;
-use super::{spring_push, Plant, PlantError, PlantSettings, TorqueLimiter, WallModel};
+use super::{
+    friction_update, spring_push, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact, WallModel,
+};
 
 /// A sole: welded to the ground (`joint`), standing on the floor (`collider`), or free.
 #[derive(Clone, Debug)]
@@ -140,8 +142,11 @@ pub struct RapierPlant {
     /// The floor's collider (the contact feet stand on it).
     floor: ColliderHandle,
     wall: Option<Wall>,
-    /// Current push force of the hand on the wall, N (+x).
-    push: f64,
+    /// Current force of the hand on the wall, N (x: the push; y, z: the friction negated).
+    push: Vector3<f64>,
+    /// The spring wall's stiction anchor, and what the contact did at the current state.
+    anchor: FrictionAnchor,
+    contact: WallContact,
     /// Per-joint explicit-damper limits, 1/s.
     damper_limits: Vec<f64>,
     /// The actuators' effort limits (`simulation.torque_limits`).
@@ -245,33 +250,84 @@ impl RapierPlant {
         self.body_pose(self.hand_body) * self.hand_placement
     }
 
-    /// The force the right hand exerts **on the wall** along +x, N (≥ 0 = pressing;
-    /// `f_H,x = −push` on the hand, `docs/conventions.md`). Spring model: the spring law at the
-    /// current state (the force the next [`step`](Self::step) applies). Contact model: the
-    /// contact impulse of the last substep divided by its length. 0 without a wall.
+    /// The force the right hand exerts **on the wall**, N (x ≥ 0 = pressing, y and z the
+    /// friction it drags the wall with; `f_H = −push` on the hand, `docs/conventions.md`).
+    /// Spring model: the spring and friction laws at the current state (the force the next
+    /// [`step`](Self::step) applies). Contact model: the contact impulse (normal and friction)
+    /// of the last substep divided by its length. 0 without a wall.
     pub fn hand_push_force(&self) -> Vector3<f64> {
-        Vector3::new(self.push, 0.0, 0.0)
+        self.push
     }
 
-    /// The spring model's push at the current state.
-    fn spring_force_now(&self) -> f64 {
-        let Some(wall) = &self.wall else { return 0.0 };
+    /// The hand–wall contact of the last step ([`Plant::wall_contact`]).
+    pub fn wall_contact(&self) -> WallContact {
+        self.contact
+    }
+
+    /// The spring model's push and friction at the current state (the friction moves the
+    /// stiction anchor): into `push` and `contact`.
+    fn update_spring_wall(&mut self) {
+        if self.wall.is_none() {
+            return;
+        }
+        let face_x = self.wall.as_ref().map_or(f64::NAN, |w| w.face_x);
         let p = self.hand_pose().translation.vector;
-        let xdot = self.point_velocity(self.hand_body, &p).x;
+        let vel = self.point_velocity(self.hand_body, &p);
         let w = &self.settings.wall;
-        spring_push(p.x, xdot, wall.face_x, w.stiffness, w.damping)
+        let push = spring_push(p.x, vel.x, face_x, w.stiffness, w.damping);
+        let tangent = |x: Vector3<f64>| nalgebra::Vector2::new(x.y, x.z);
+        let (f, slip, sticking) = friction_update(&mut self.anchor, tangent(p), tangent(vel), push, w, self.settings.dt);
+        // (−0 would print as "-0.0" in the logs of a frictionless run.)
+        self.push = if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
+        self.contact = WallContact {
+            touching: push > 0.0,
+            friction: Vector3::new(0.0, f.x, f.y),
+            slip_velocity: Vector3::new(0.0, slip.x, slip.y),
+            sticking,
+        };
     }
 
-    /// The contact model's push from the last step's contact impulse.
-    fn contact_force_now(&self) -> f64 {
-        let Some(wall) = &self.wall else { return 0.0 };
-        let Some(hand) = wall.hand_collider else { return 0.0 };
-        let Some(pair) = self.narrow_phase.contact_pair(wall.collider, hand) else { return 0.0 };
+    /// The contact model's force from the last step's contact impulses: the normal impulse
+    /// (`total_impulse`) and the friction impulse of each contact point, in the tangent basis
+    /// Rapier's solver used (`compute_tangent_contact_directions`: `t₁` = the Pixar
+    /// orthonormal vector of `d = −n`, `t₂ = d × t₁`), acting on collider 1 (on collider 2 with
+    /// the opposite sign, as the normal impulse). Into `push` and `contact`; the slip velocity
+    /// is the hand point's velocity in the wall plane while it slides (the friction force on
+    /// the cone: `|f_t| ≥ (1 − 10⁻³) μ F_n`, Rapier's PGS clamps each point's friction impulse
+    /// to `μ λ_n`).
+    fn update_contact_wall(&mut self) {
+        self.push = Vector3::zeros();
+        self.contact = WallContact::default();
+        let Some(wall) = &self.wall else { return };
+        let Some(hand) = wall.hand_collider else { return };
+        let Some(pair) = self.narrow_phase.contact_pair(wall.collider, hand) else { return };
         // total_impulse() is Σ normal·λ with the normal from collider1 to collider2: the impulse
-        // on collider2. Turn it into the impulse on the hand, then the push on the wall is −x.
-        let imp = pair.total_impulse();
-        let on_hand = if pair.collider2 == hand { imp } else { -imp };
-        -on_hand.x / self.substep_dt()
+        // on collider2.
+        let normal = pair.total_impulse();
+        let mut friction_on_1 = DVec3::ZERO;
+        for m in pair.solver_manifolds() {
+            let d = -m.data.normal;
+            let t1 = pixar_orthonormal_vector(d);
+            let t2 = d.cross(t1);
+            for c in &m.points {
+                friction_on_1 += t1 * c.data.tangent_impulse.x + t2 * c.data.tangent_impulse.y;
+            }
+        }
+        let on_2 = normal - friction_on_1;
+        let on_hand = if pair.collider2 == hand { on_2 } else { -on_2 };
+        let h = self.substep_dt();
+        let on_hand = Vector3::new(on_hand.x, on_hand.y, on_hand.z) / h;
+        let push = -on_hand.x;
+        let friction = Vector3::new(0.0, on_hand.y, on_hand.z);
+        // −0 would print as "-0.0" in the logs of a frictionless run.
+        self.push = Vector3::new(push, if friction.y == 0.0 { 0.0 } else { -friction.y }, if friction.z == 0.0 { 0.0 } else { -friction.z });
+        let p = self.hand_pose().translation.vector;
+        let vel = self.point_velocity(self.hand_body, &p);
+        let touching = push > 0.0;
+        let mu = self.settings.wall.friction;
+        let sticking = touching && mu > 0.0 && friction.norm() < (1.0 - 1e-3) * mu * push;
+        let slip_velocity = if touching && !sticking { Vector3::new(0.0, vel.y, vel.z) } else { Vector3::zeros() };
+        self.contact = WallContact { touching, friction, slip_velocity, sticking };
     }
 
     fn substep_dt(&self) -> f64 {
@@ -308,10 +364,10 @@ impl RapierPlant {
             self.bodies[child].add_torque(t, false);
             self.bodies[parent].add_torque(-t, false);
         }
-        if self.settings.wall.model == WallModel::Spring && self.push > 0.0 {
+        if self.settings.wall.model == WallModel::Spring && self.push.x > 0.0 {
             let p = vec_to_r(&self.hand_pose().translation.vector);
             let h = self.handles[self.hand_body];
-            self.bodies[h].add_force_at_point(DVec3::new(-self.push, 0.0, 0.0), p, false);
+            self.bodies[h].add_force_at_point(DVec3::new(-self.push.x, -self.push.y, -self.push.z), p, false);
         }
         self.pipeline.step(
             self.gravity,
@@ -330,11 +386,10 @@ impl RapierPlant {
         );
         self.t += self.settings.dt;
         self.check_state()?;
-        self.push = match (&self.wall, self.settings.wall.model) {
-            (None, _) => 0.0,
-            (Some(_), WallModel::Spring) => self.spring_force_now(),
-            (Some(_), WallModel::RapierContact) => self.contact_force_now(),
-        };
+        match self.settings.wall.model {
+            WallModel::Spring => self.update_spring_wall(),
+            WallModel::RapierContact => self.update_contact_wall(),
+        }
         Ok(())
     }
 
@@ -569,10 +624,9 @@ impl RapierPlant {
             self.soles[k].pose0 = self.sole_pose(&self.soles[k]);
         }
         self.limiter.reset_count();
-        self.push = match (&self.wall, self.settings.wall.model) {
-            (Some(_), WallModel::Spring) => self.spring_force_now(),
-            _ => self.push,
-        };
+        if self.settings.wall.model == WallModel::Spring {
+            self.update_spring_wall();
+        }
         Ok(())
     }
 
@@ -598,6 +652,10 @@ impl Plant for RapierPlant {
 
     fn hand_push_force(&self) -> Vector3<f64> {
         RapierPlant::hand_push_force(self)
+    }
+
+    fn wall_contact(&self) -> WallContact {
+        RapierPlant::wall_contact(self)
     }
 
     fn foot_wrenches(&self) -> [Vector6<f64>; 2] {
@@ -702,4 +760,13 @@ mod tests {
         let r = DMat3::from_quat(q) * 0.5;
         assert!((b - r).abs().to_cols_array().iter().all(|x| *x < 1e-15));
     }
+}
+
+/// Rapier's `OrthonormalBasis::orthonormal_vector` (Pixar's branchless basis, Duff et al. 2017),
+/// which the crate does not export: the first tangent of a contact with force direction `d`.
+fn pixar_orthonormal_vector(d: DVec3) -> DVec3 {
+    let sign = 1.0f64.copysign(d.z);
+    let a = -1.0 / (sign + d.z);
+    let b = d.x * d.y * a;
+    DVec3::new(b, sign + d.y * d.y * a, -d.y)
 }

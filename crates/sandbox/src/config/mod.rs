@@ -120,6 +120,14 @@ pub struct WallConfig {
     pub thickness: f64,
     /// Wall extent `[width along y, height along z]`, m, centred on the hand at t = 0.
     pub size: [f64; 2],
+    /// Coulomb friction coefficient μ between the hand and the wall (0 = frictionless, the
+    /// paper's wall). Both wall models: the spring wall's stiction model
+    /// (`rns_plant::friction_update`), Rapier's contact friction (docs/friction.md).
+    pub friction: f64,
+    /// Stiffness of the spring wall's stiction spring (the hand to its anchor on the wall), N/m.
+    pub friction_stiffness: f64,
+    /// Damping of the stiction spring, N·s/m.
+    pub friction_damping: f64,
 }
 
 /// `[simulation]`: time stepping and the plant.

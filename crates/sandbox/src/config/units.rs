@@ -21,6 +21,8 @@ const KEY_UNITS: &[(&str, &str)] = &[
     ("wall.damping", "N·s/m"),
     ("wall.thickness", "m"),
     ("wall.size", "m"),
+    ("wall.friction_stiffness", "N/m"),
+    ("wall.friction_damping", "N·s/m"),
     ("simulation.dt", "s"),
     ("simulation.duration", "s"),
     ("simulation.gravity", "m/s²"),

@@ -181,6 +181,15 @@ impl SandboxConfig {
         positive("wall.thickness", w.thickness, "the wall thickness")?;
         positive("wall.size[0]", w.size[0], "the wall width")?;
         positive("wall.size[1]", w.size[1], "the wall height")?;
+        in_range("wall.friction", w.friction, 0.0, 2.0, "")?;
+        positive("wall.friction_stiffness", w.friction_stiffness, "the stiction spring's stiffness")?;
+        if w.friction_damping < 0.0 {
+            return Err(ConfigError::invalid(
+                "wall.friction_damping",
+                w.friction_damping,
+                "is negative; damping must be ≥ 0",
+            ));
+        }
 
         let s = &self.simulation;
         if !(s.dt >= 1e-5 && s.dt <= 0.01) {

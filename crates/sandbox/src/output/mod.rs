@@ -166,6 +166,34 @@ pub struct Sample<'a> {
     pub feasibility: crate::feasibility::FeasibilityRow,
     /// What the contact QP did at this step (default with the pseudo-inverse distribution).
     pub qp: rns_control::controller::QpStepReport,
+    /// The hand–wall contact (docs/friction.md): the wall's friction on the hand, N (world
+    /// axes, in the wall plane), the hand's sliding velocity over the wall, m/s, whether the
+    /// hand touches the wall and whether it sticks.
+    pub wall: WallSample,
+}
+
+/// The hand–wall contact of a [`Sample`] (the plant's [`rns_plant::WallContact`] as numbers).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallSample {
+    /// Friction force of the wall on the hand, world axes, N.
+    pub friction: [f64; 3],
+    /// Sliding velocity of the hand over the wall, world axes, m/s (zero while sticking).
+    pub slip_velocity: [f64; 3],
+    /// The hand touches the wall.
+    pub touching: bool,
+    /// The hand sticks (touching, μ > 0, friction inside the cone).
+    pub sticking: bool,
+}
+
+impl From<rns_plant::WallContact> for WallSample {
+    fn from(c: rns_plant::WallContact) -> Self {
+        WallSample {
+            friction: c.friction.into(),
+            slip_velocity: c.slip_velocity.into(),
+            touching: c.touching,
+            sticking: c.sticking,
+        }
+    }
 }
 
 impl<'a> Sample<'a> {
@@ -194,6 +222,7 @@ impl<'a> Sample<'a> {
             joint_limit_margin_violations: 0,
             feasibility: crate::feasibility::FeasibilityRow::default(),
             qp: Default::default(),
+            wall: WallSample::default(),
         }
     }
 }

@@ -175,6 +175,7 @@ impl LastSample {
             joint_limit_margin_violations: s.joint_limit_margin_violations,
             feasibility: s.feasibility,
             qp: s.qp,
+            wall: s.wall,
         };
         self.q.copy_from_slice(s.joint_positions);
         self.dq.copy_from_slice(s.joint_velocities);
@@ -269,6 +270,14 @@ fn header(joint_names: &[String]) -> Vec<String> {
     // interior-point iterations (0: the paper's wrenches were feasible, no solve).
     h.push("qp_relaxed".into());
     h.push("qp_iterations".into());
+    // The hand–wall contact (docs/friction.md): the wall's friction on the hand, the hand's
+    // sliding velocity over the wall, and 1 while it sticks (0: sliding, off the wall or a
+    // frictionless wall).
+    h.push("wall_friction_y_n".into());
+    h.push("wall_friction_z_n".into());
+    h.push("wall_slip_y_mm_s".into());
+    h.push("wall_slip_z_mm_s".into());
+    h.push("wall_sticking".into());
     h
 }
 
@@ -331,6 +340,12 @@ fn format_row(line: &mut String, num: &mut ryu::Buffer, s: &Sample, e: &Errors) 
     put(f.speed_ratio);
     let _ = write!(line, ",{}", f.torques_over_limit);
     let _ = write!(line, ",{},{}", s.qp.relaxed.code(), s.qp.iterations);
+    let w = &s.wall;
+    for v in [w.friction[1], w.friction[2], w.slip_velocity[1] * 1e3, w.slip_velocity[2] * 1e3] {
+        line.push(',');
+        line.push_str(num.format(v));
+    }
+    let _ = write!(line, ",{}", u8::from(w.sticking));
     line.push('\n');
 }
 

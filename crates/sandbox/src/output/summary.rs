@@ -220,6 +220,27 @@ pub struct RunSummary {
     /// the reference impressed wrench, N or N·m; 0 when the momentum rate was never softened.
     #[serde(default, with = "f64_or_null")]
     pub qp_max_momentum_residual: f64,
+    /// Largest friction force of the wall on the hand `|f_t|` over the run, N (0 on a
+    /// frictionless wall; docs/friction.md).
+    #[serde(default, with = "f64_or_null")]
+    pub peak_wall_friction_n: f64,
+    /// Distance the hand slid over the wall while touching it (the integral of the slip speed),
+    /// mm; on a frictionless wall, the whole path in contact.
+    #[serde(default, with = "f64_or_null")]
+    pub wall_slip_distance_mm: f64,
+    /// Steps at which the hand stuck to the wall (touching, friction inside the cone).
+    #[serde(default)]
+    pub wall_stick_steps: u64,
+    /// Steps at which the hand slid over the wall (touching, not sticking).
+    #[serde(default)]
+    pub wall_slip_steps: u64,
+    /// Changes from sticking to sliding or back while touching.
+    #[serde(default)]
+    pub wall_stick_slip_transitions: u64,
+    /// Height of the wiped stripe: the z extent of the hand's path while touching the wall, mm
+    /// (the shipped stroke is 30 mm).
+    #[serde(default, with = "f64_or_null")]
+    pub wiped_stripe_mm: f64,
     /// What drew the frames (adapter, backend, MSAA samples, FXAA, shadows, size); absent in
     /// a run without frames. Written, not read back: it describes the run, it is not a metric
     /// (so `sweep`, whose variants never render, does not list it).
@@ -262,6 +283,7 @@ pub(crate) struct Stats {
     /// Steps per [`Relaxation`](rns_control::controller::Relaxation) level, in its order.
     qp_relaxed: [u64; 4],
     qp_max_residual: f64,
+    wall: WallStats,
     /// (t, max |θ̇| at t, joint index), values strictly decreasing from front to back, so the
     /// front is the maximum over the window.
     window: VecDeque<(f64, f64, usize)>,
@@ -333,6 +355,69 @@ impl Errors {
     }
 }
 
+/// The hand–wall contact's running statistics (docs/friction.md).
+#[derive(Debug, Clone)]
+struct WallStats {
+    peak_friction: f64,
+    /// m.
+    slip_distance: f64,
+    stick_steps: u64,
+    slip_steps: u64,
+    transitions: u64,
+    /// Stick (true) or slip of the last touching sample; `None` off the wall.
+    last: Option<bool>,
+    t_last: f64,
+    /// z range of the hand while touching, m (`[+∞, −∞]` before the first touch).
+    stripe: [f64; 2],
+}
+
+impl WallStats {
+    fn new() -> Self {
+        WallStats {
+            peak_friction: 0.0,
+            slip_distance: 0.0,
+            stick_steps: 0,
+            slip_steps: 0,
+            transitions: 0,
+            last: None,
+            t_last: f64::NAN,
+            stripe: [f64::INFINITY, f64::NEG_INFINITY],
+        }
+    }
+
+    /// Adds a sample: the friction peak, the slip distance over the step since the last sample
+    /// (its slip speed held), the stick and slip steps and their changes, the stripe.
+    fn push(&mut self, s: &Sample) {
+        let w = &s.wall;
+        self.peak_friction = fmax(self.peak_friction, norm(w.friction));
+        let dt = s.t - self.t_last;
+        self.t_last = s.t;
+        if !w.touching {
+            self.last = None;
+            return;
+        }
+        if dt.is_finite() {
+            let slip = norm(w.slip_velocity);
+            if slip.is_finite() {
+                self.slip_distance += slip * dt;
+            }
+        }
+        if w.sticking {
+            self.stick_steps += 1;
+        } else {
+            self.slip_steps += 1;
+        }
+        if self.last.is_some_and(|l| l != w.sticking) {
+            self.transitions += 1;
+        }
+        self.last = Some(w.sticking);
+        let z = s.hand_position[2];
+        if z.is_finite() {
+            self.stripe = [self.stripe[0].min(z), self.stripe[1].max(z)];
+        }
+    }
+}
+
 fn sample_is_finite(s: &Sample) -> bool {
     let arrays3 = [
         s.hand_position,
@@ -383,6 +468,7 @@ impl Stats {
             qp_solved: 0,
             qp_relaxed: [0; 4],
             qp_max_residual: 0.0,
+            wall: WallStats::new(),
             // 1 s of 1 ms steps plus slack.
             window: VecDeque::with_capacity(1024),
         }
@@ -438,6 +524,7 @@ impl Stats {
         self.qp_solved += u64::from(s.qp.solved);
         self.qp_relaxed[s.qp.relaxed as usize] += 1;
         self.qp_max_residual = fmax(self.qp_max_residual, s.qp.wrench_residual.amax());
+        self.wall.push(s);
 
         let mut speed = f64::NAN;
         let mut joint = 0;
@@ -545,6 +632,16 @@ impl Stats {
             qp_relaxed_momentum_rate_steps: self.qp_relaxed[2],
             qp_solver_failed_steps: self.qp_relaxed[3],
             qp_max_momentum_residual: self.qp_max_residual,
+            peak_wall_friction_n: self.wall.peak_friction,
+            wall_slip_distance_mm: self.wall.slip_distance * 1e3,
+            wall_stick_steps: self.wall.stick_steps,
+            wall_slip_steps: self.wall.slip_steps,
+            wall_stick_slip_transitions: self.wall.transitions,
+            wiped_stripe_mm: if self.wall.stripe[0] <= self.wall.stripe[1] {
+                (self.wall.stripe[1] - self.wall.stripe[0]) * 1e3
+            } else {
+                0.0
+            },
             render: None,
         })
     }

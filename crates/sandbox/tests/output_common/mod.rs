@@ -71,6 +71,7 @@ impl Frame {
             joint_limit_margin_violations: self.violations,
             feasibility: Default::default(),
             qp: Default::default(),
+            wall: Default::default(),
         }
     }
 }
