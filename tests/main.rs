@@ -11,6 +11,7 @@ mod cross_plant;
 mod divergence;
 mod docs_links;
 mod docs_numbers;
+mod friction;
 mod paper_outcome;
 mod qp_outcome;
 mod robots;

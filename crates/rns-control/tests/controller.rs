@@ -233,3 +233,65 @@ fn bad_gains_and_states_are_errors() {
         .unwrap_err();
     assert!(matches!(err, ControllerError::StateSize { .. }));
 }
+
+/// Friction compensation (docs/controller.md, "Friction compensation"): `"model"` puts the
+/// expected friction `−μ̂ F_n^des û` on the motion axes of the right hand's `f_H^ref` (û the
+/// desired sliding direction, up at t = 2.5 s of the stroke), `"measured"` the measured
+/// tangential force on the hand; the force axis and the left hand keep the paper's references,
+/// `"off"` ignores the tangential measurement bit for bit, and with either compensation the
+/// references still satisfy the equation of motion (1).
+#[test]
+fn friction_compensation_goes_into_the_hand_wrench() {
+    use rns_control::controller::FrictionCompensation;
+    let model = model();
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let nv = model.nv();
+    let mut jac = Matrix6xX::zeros(nv);
+    let with = |mode, mu_hat| {
+        let mut g = Gains::default();
+        g.right_hand.friction_compensation = mode;
+        g.right_hand.friction_coefficient = mu_hat;
+        g
+    };
+    for _ in 0..5 {
+        let (q, v) = random_state(&model, &mut rng);
+        let measured = [Vector3::new(1.6, 0.1, -0.4), Vector3::zeros()];
+        let normal_only = [Vector3::new(1.6, 0.0, 0.0), Vector3::zeros()];
+        let step = |gains: Gains, push: [Vector3<f64>; 2], data: &mut Data| {
+            let mut ctl = controller(&model, data, gains);
+            let r = ctl.step(&model, data, 2.5, &MeasuredState { q: &q, v: &v, hand_push_force: push }).unwrap().clone();
+            (r, ctl.frames())
+        };
+        let mut data = Data::new(&model);
+        let (off, _) = step(with(FrictionCompensation::Off, 0.7), measured, &mut data);
+        let (paper, _) = step(Gains::default(), normal_only, &mut data);
+        assert!(off.tau_ref.iter().zip(paper.tau_ref.iter()).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert_eq!(off.hand_friction_compensation[0], Vector3::zeros());
+        for (mode, expect) in [
+            (FrictionCompensation::Model, Vector3::new(0.0, 0.0, -0.3 * paper.hand_push_force_desired[0].x)),
+            (FrictionCompensation::Measured, Vector3::new(0.0, -0.1, 0.4)),
+        ] {
+            let (r, frames) = step(with(mode, 0.3), measured, &mut data);
+            assert!(paper.hand_push_force_desired[0].x > 1.0, "the hand presses at 2.5 s");
+            assert!((r.hand_friction_compensation[0] - expect).norm() < 1e-12, "{mode:?}: {}", r.hand_friction_compensation[0]);
+            let f = r.hand_force_ref[0];
+            assert!((f.x - paper.hand_force_ref[0].x).abs() < 1e-9, "{mode:?}: the force axis moved");
+            assert!((f.y - expect.y).abs() < 1e-9 && (f.z - expect.z).abs() < 1e-9, "{mode:?}: f_H^ref = {f}");
+            assert!(r.hand_force_ref[1].norm() < 1e-9, "{mode:?}: the left hand");
+            // (1) with the compensated hand force.
+            let lhs = &data.mass_matrix * &r.acceleration_ref + &data.bias_velocity + &data.bias_gravity;
+            let mut rhs = DVector::zeros(nv);
+            rhs.rows_mut(6, model.n_joints()).copy_from(&r.tau_ref);
+            for (k, w) in r.foot_wrench_ref.iter().enumerate() {
+                frame_jacobian(&model, &data, frames[k], &mut jac);
+                rhs += jac.transpose() * w;
+            }
+            for (h, f) in r.hand_force_ref.iter().enumerate() {
+                frame_jacobian(&model, &data, frames[2 + h], &mut jac);
+                rhs += jac.transpose() * Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+            }
+            let e = rel_err(&lhs, &rhs);
+            assert!(e < 1e-9, "{mode:?}: EOM residual {e:e}");
+        }
+    }
+}

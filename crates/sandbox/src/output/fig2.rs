@@ -207,6 +207,65 @@ pub fn write_metric_plot(
     })
 }
 
+/// A plot of one metric against a numeric key with one line per value of a second key (each a
+/// `(label, points)` series, line and markers), e.g. the peak stroke error against
+/// `wall.friction` for each `friction_compensation` (docs/friction.md), plus an optional
+/// horizontal reference line `(label, y)` (grey). 1000 × 650 px; the error names the
+/// file when no finite point remains.
+pub fn write_metric_lines_plot(
+    path: &Path,
+    key_name: &str,
+    metric_name: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    reference: Option<(&str, f64)>,
+) -> io::Result<PanelGeometry> {
+    let mut lines: Vec<Line> = Vec::new();
+    for (i, (label, values)) in series.iter().enumerate() {
+        let mut points: Vec<(f64, f64)> =
+            values.iter().copied().filter(|(k, v)| k.is_finite() && v.is_finite()).collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if !points.is_empty() {
+            lines.push(Line { label: label.clone(), color: PALETTE[i % PALETTE.len()], points, markers: Markers::Every });
+        }
+    }
+    if lines.is_empty() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("metric plot {}: no finite ({key_name}, {metric_name}) point to draw", path.display()),
+        ));
+    }
+    if let Some((label, y)) = reference {
+        let (lo, hi) = lines
+            .iter()
+            .flat_map(|l| l.points.iter().map(|p| p.0))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        lines.push(Line {
+            label: label.to_string(),
+            color: plotters::style::RGBColor(140, 140, 140),
+            points: vec![(lo, y), (hi, y)],
+            markers: Markers::None,
+        });
+    }
+    let (x_label, y_label) = metric_plot_labels(key_name, metric_name);
+    let title = format!("{metric_name} vs {key_name}");
+    write_figure(path, (1000, 650), |root| {
+        draw_panel(
+            root,
+            &Panel {
+                title: &title,
+                x_label: &x_label,
+                y_label: &y_label,
+                x_range: None,
+                y_zero: true,
+                lines: &lines,
+                missing: &[],
+                missing_legend: "",
+                empty_note: None,
+            },
+        )
+    })
+}
+
 /// The axis labels of a sweep plot, with units: the key's documented unit
 /// (`controller.k_d [1/s]`) and the metric's from its name (`rms_hand_force_error [N]`).
 pub fn metric_plot_labels(key_name: &str, metric_name: &str) -> (String, String) {

@@ -73,6 +73,10 @@ pub struct RunSummary {
     /// Time of `peak_hand_position_error_mm`, s.
     #[serde(with = "f64_or_null")]
     pub peak_hand_position_error_t_s: f64,
+    /// Largest |hand position error| along each of x, y, z over the run, mm (z: along the
+    /// shipped stroke; x: the wall penetration).
+    #[serde(default, with = "vec3_or_null")]
+    pub peak_hand_position_error_xyz_mm: [f64; 3],
     /// Largest |hand force error| over the run, N.
     #[serde(with = "f64_or_null")]
     pub peak_hand_force_error_n: f64,
@@ -265,6 +269,7 @@ pub(crate) struct Stats {
     final_lc: [f64; 3],
     final_left_hand: [f64; 3],
     peak_hand: Peak,
+    peak_hand_xyz: [f64; 3],
     peak_force: Peak,
     peak_com: Peak,
     peak_lc: f64,
@@ -451,6 +456,7 @@ impl Stats {
             final_lc: [f64::NAN; 3],
             final_left_hand: [f64::NAN; 3],
             peak_hand: Peak::NONE,
+            peak_hand_xyz: [f64::NAN; 3],
             peak_force: Peak::NONE,
             peak_com: Peak::NONE,
             peak_lc: f64::NAN,
@@ -504,6 +510,9 @@ impl Stats {
         let hand = norm(e.hand_mm);
         let com = norm(e.com_mm);
         self.peak_hand.update(hand, t);
+        for (p, e) in self.peak_hand_xyz.iter_mut().zip(e.hand_mm) {
+            *p = fmax(*p, e.abs());
+        }
         self.peak_force.update(e.force_n.abs(), t);
         self.peak_com.update(com, t);
         self.peak_lc = fmax(self.peak_lc, norm(s.angular_momentum_com));
@@ -587,6 +596,7 @@ impl Stats {
             max_joint_speed_last_second_joint: last_joint,
             peak_hand_position_error_mm: self.peak_hand.value,
             peak_hand_position_error_t_s: self.peak_hand.t,
+            peak_hand_position_error_xyz_mm: self.peak_hand_xyz,
             peak_hand_force_error_n: self.peak_force.value,
             peak_hand_force_error_t_s: self.peak_force.t,
             peak_com_error_mm: self.peak_com.value,
