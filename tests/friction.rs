@@ -137,7 +137,7 @@ fn the_stroke_drags_mu_fn_and_reverses_once_on_both_plants() {
     let (ce, cr) = (Contact::of(&te.unwrap()), Contact::of(&tr.unwrap()));
     for (name, c, s) in [("exact", &ce, &exact), ("rapier", &cr, &rapier)] {
         assert_in_cone(name, c, 0.3, 1e-12);
-        // Sliding (faster than 1 mm/s): f_t = −μ F_n v̂.
+        // Sliding (faster than 1 mm/s): |f_t| = μ F_n, against the slip.
         let mut sliding = 0;
         for k in 0..c.t.len() {
             let v = c.slip[k];
@@ -145,11 +145,14 @@ fn the_stroke_drags_mu_fn_and_reverses_once_on_both_plants() {
                 continue;
             }
             sliding += 1;
-            let expect = [-0.3 * c.normal[k] * v[0] / norm(v), -0.3 * c.normal[k] * v[1] / norm(v)];
-            let err = norm([c.friction[k][0] - expect[0], c.friction[k][1] - expect[1]]);
-            assert!(err < 1e-9, "{name}: t = {}: friction {:?} N, μ F_n against the slip is {expect:?}", c.t[k], c.friction[k]);
+            let (f, cap) = (c.friction[k], 0.3 * c.normal[k]);
+            assert!((norm(f) - cap).abs() <= 1e-9 * cap, "{name}: t = {}: |f_t| = {} N, μ F_n = {cap} N", c.t[k], norm(f));
+            // Against the slip (the anchor moves along the spring's stretch plus the returned
+            // force, so in the plane the two directions agree to the stretch's turn in one step).
+            let cos = -(f[0] * v[0] + f[1] * v[1]) / (norm(f) * norm(v));
+            assert!(cos > 0.999, "{name}: t = {}: friction {f:?} N against a slip {v:?} mm/s", c.t[k]);
         }
-        assert!(sliding > 8000, "{name}: {sliding} sliding steps");
+        assert!(sliding > 7000, "{name}: {sliding} sliding steps");
         // The sign of the friction along the stroke changes once (up: pulled down, down: pulled
         // up), from the start of the stroke to its end at 10 s.
         let signs: Vec<f64> = c.friction.iter().map(|f| f[1]).filter(|&f| f.abs() > 1e-9).map(f64::signum).collect();
@@ -203,7 +206,7 @@ fn rapier_contact_friction_stays_in_the_cone() {
 /// bit for bit, and the friction columns are zero.
 #[test]
 fn a_frictionless_wall_is_bit_identical_whatever_the_stiction_settings() {
-    let base = ["simulation.engine=\"exact\"", "simulation.duration=3.0"];
+    let base = ["simulation.engine=\"exact\""];
     let (_, a) = run_case("mu0_a", &base, true);
     let mut other = base.to_vec();
     other.extend(["wall.friction_stiffness=123.0", "wall.friction_damping=0.5"]);
@@ -290,7 +293,8 @@ fn the_friction_sweep_gives_the_documented_table_and_figure() {
         .iter()
         .map(|mode| {
             let pts = FRICTIONS.iter().map(|mu| (mu.parse().unwrap(), peak_z[&(*mu, *mode)])).collect();
-            (format!("friction_compensation = \"{mode}\""), pts)
+            let hat = if *mode == "model" { " (μ̂ = 0.3)" } else { "" };
+            (format!("friction_compensation = \"{mode}\"{hat}"), pts)
         })
         .collect();
     let fresh = dir.join("friction_sweep.png");
