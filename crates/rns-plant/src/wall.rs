@@ -188,4 +188,38 @@ mod tests {
         let (f, slip, stick) = friction_update(&mut a, Vector2::zeros(), Vector2::new(0.0, 1.0), 3.0, &rough(0.0), 1e-3);
         assert!(!stick && f == Vector2::zeros() && slip.y == 1.0 && a.0.is_none());
     }
+
+    /// A hand dragged at a constant 10 mm/s (diagonally, in y and z) under 3.1 N: after the give of
+    /// the stiction spring it slides with exactly `μ F_n` against its velocity at every step, the
+    /// anchor trails it by `μ F_n / k_t` and slides at the hand's speed; stopped, it sticks at once
+    /// and the force stays where the spring holds it.
+    #[test]
+    fn a_hand_dragged_at_constant_speed_feels_mu_fn_against_its_velocity() {
+        let (w, dt, fn_) = (rough(0.3), 1e-3, 3.1);
+        let v = Vector2::new(0.006, 0.008);
+        let dir = v / v.norm();
+        let mut a = FrictionAnchor::default();
+        let mut p = Vector2::new(0.01, 0.02);
+        let mut sliding_from = None;
+        for k in 0..1000 {
+            let (f, slip, stick) = friction_update(&mut a, p, v, fn_, &w, dt);
+            assert!(f.norm() <= 0.3 * fn_ * (1.0 + 1e-12), "step {k}: outside the cone");
+            if !stick {
+                sliding_from.get_or_insert(k);
+                assert!((f + dir * (0.3 * fn_)).norm() < 1e-12, "step {k}: {f}");
+                if k > sliding_from.unwrap() + 1 {
+                    assert!((slip - v).norm() < 1e-9, "step {k}: slip {slip}");
+                    let lag = (p - a.0.unwrap()).dot(&dir);
+                    assert!((lag - 0.3 * fn_ / w.friction_stiffness).abs() < 1e-12, "step {k}: lag {lag}");
+                }
+            }
+            p += v * dt;
+        }
+        // It sticks while k_t |v| t + c_t |v| ≤ μ F_n: the first 7.3 ms at 10 mm/s.
+        assert_eq!(sliding_from, Some(8));
+        // Stopped (the last position, less one step's give back): sticks, and the spring still
+        // pulls back with nearly the cone's force, k_t (μ F_n / k_t − |v| dt) = 0.83 N.
+        let (f, slip, stick) = friction_update(&mut a, p - v * (2.0 * dt), Vector2::zeros(), fn_, &w, dt);
+        assert!(stick && slip == Vector2::zeros() && (f.dot(&dir) + 0.83).abs() < 1e-9, "{f}");
+    }
 }

@@ -99,7 +99,14 @@ pub fn channel_path(column: &str, joints: &[String]) -> String {
         "torque_ratio_max" | "speed_ratio_max" | "torque_over_limit_joints" => return format!("feasibility/{column}"),
         "qp_relaxed" => return "qp/relaxed".into(),
         "qp_iterations" => return "qp/iterations".into(),
+        "wall_sticking" => return "wall/sticking".into(),
         _ => {}
+    }
+    // The hand–wall contact (docs/friction.md).
+    for (prefix, path) in [("wall_friction_", "wall/friction"), ("wall_slip_", "wall/slip_velocity")] {
+        if let Some(a) = stem.strip_prefix(prefix).filter(|a| axis(a)) {
+            return format!("{path}/{a}");
+        }
     }
     for (prefix, quantity) in [("dq_", "velocity"), ("tau_", "torque"), ("q_", "position")] {
         if let Some(j) = stem.strip_prefix(prefix).filter(|j| joints.iter().any(|n| n == j)) {
@@ -530,6 +537,9 @@ mod tests {
         assert_eq!(find("tau_LLEG3_nm"), "joints/LLEG3/torque");
         assert_eq!(find("q_RLEG6_rad"), "joints/RLEG6/position");
         assert_eq!(find("hand_force_y_n"), "hand/push_force/y");
+        assert_eq!(find("wall_friction_z_n"), "wall/friction/z");
+        assert_eq!(find("wall_slip_y_mm_s"), "wall/slip_velocity/y");
+        assert_eq!(find("wall_sticking"), "wall/sticking");
         assert_eq!(find("hand_z_m"), "hand/position/z");
         assert_eq!(find("lc_z_kgm2s"), "momentum/angular_about_com/z");
         assert_eq!(find("ldot_ref_mx_nm"), "momentum/rate_ref/moment/x");

@@ -24,14 +24,17 @@ pub enum Unit {
     Radian,
     /// Radians per second, `_rad_s`.
     RadianPerSecond,
+    /// Millimetres per second, `_mm_s` (the hand's slip over the wall).
+    MillimetrePerSecond,
     /// Angular momentum, kg·m²/s, `_kgm2s`.
     KilogramSquareMetrePerSecond,
 }
 
-/// Name suffixes, longest first where one ends another (`_rad_s` before `_s`, `_mm` and `_nm`
-/// before `_m`), so the first match is the right one.
-const SUFFIXES: [(&str, Unit); 8] = [
+/// Name suffixes, longest first where one ends another (`_rad_s` and `_mm_s` before `_s`, `_mm`
+/// and `_nm` before `_m`), so the first match is the right one.
+const SUFFIXES: [(&str, Unit); 9] = [
     ("_rad_s", Unit::RadianPerSecond),
+    ("_mm_s", Unit::MillimetrePerSecond),
     ("_kgm2s", Unit::KilogramSquareMetrePerSecond),
     ("_rad", Unit::Radian),
     ("_mm", Unit::Millimetre),
@@ -52,6 +55,7 @@ impl Unit {
             Unit::NewtonMetre => "_nm",
             Unit::Radian => "_rad",
             Unit::RadianPerSecond => "_rad_s",
+            Unit::MillimetrePerSecond => "_mm_s",
             Unit::KilogramSquareMetrePerSecond => "_kgm2s",
         }
     }
@@ -66,6 +70,7 @@ impl Unit {
             Unit::NewtonMetre => "N·m",
             Unit::Radian => "rad",
             Unit::RadianPerSecond => "rad/s",
+            Unit::MillimetrePerSecond => "mm/s",
             Unit::KilogramSquareMetrePerSecond => "kg·m²/s",
         }
     }
@@ -115,6 +120,7 @@ mod tests {
         assert_eq!(split_unit("q_LARM4_rad"), ("q_LARM4", Some(Unit::Radian)));
         assert_eq!(split_unit("lc_z_kgm2s"), ("lc_z", Some(Unit::KilogramSquareMetrePerSecond)));
         assert_eq!(split_unit("t_s"), ("t", Some(Unit::Second)));
+        assert_eq!(split_unit("wall_slip_z_mm_s"), ("wall_slip_z", Some(Unit::MillimetrePerSecond)));
         assert_eq!(split_unit("joint_limit_violations"), ("joint_limit_violations", None));
         assert_eq!(split_unit("_mm"), ("_mm", None), "a bare suffix names no quantity");
         assert_eq!(axis_label("time", Some(Unit::Second)), "time [s]");
@@ -135,6 +141,7 @@ mod tests {
                 || name.starts_with("qp_")
                 || name.ends_with("_friction_use")
                 || name.ends_with("_torsion_use")
+                || name == "wall_sticking"
         };
         for name in &header {
             if dimensionless(name) {
