@@ -25,7 +25,8 @@ fn out_dir(name: &str) -> PathBuf {
 fn run_case(name: &str, sets: &[&str], csv: bool) -> (RunSummary, Option<Table>) {
     let c = config(sets);
     let dir = out_dir(name);
-    let opts = RunOptions { out_dir: dir.clone(), render_frames: false, progress: false, write_csv: csv, write_plot: false };
+    let opts =
+        RunOptions { out_dir: dir.clone(), render_frames: false, progress: false, write_csv: csv, write_plot: false };
     let s = run(&c, &opts, None).unwrap_or_else(|e| panic!("{name}: {e}"));
     (s, csv.then(|| Table::read(&dir.join("timeseries.csv"))))
 }
@@ -82,7 +83,12 @@ fn norm(v: [f64; 2]) -> f64 {
 fn assert_in_cone(name: &str, c: &Contact, mu: f64, slack: f64) {
     for k in 0..c.t.len() {
         let (ft, fn_) = (norm(c.friction[k]), c.normal[k].max(0.0));
-        assert!(ft <= mu * fn_ * (1.0 + slack) + 1e-12, "{name}: t = {}: |f_t| = {ft} N > μ F_n = {} N", c.t[k], mu * fn_);
+        assert!(
+            ft <= mu * fn_ * (1.0 + slack) + 1e-12,
+            "{name}: t = {}: |f_t| = {ft} N > μ F_n = {} N",
+            c.t[k],
+            mu * fn_
+        );
     }
 }
 
@@ -146,7 +152,12 @@ fn the_stroke_drags_mu_fn_and_reverses_once_on_both_plants() {
             }
             sliding += 1;
             let (f, cap) = (c.friction[k], 0.3 * c.normal[k]);
-            assert!((norm(f) - cap).abs() <= 1e-9 * cap, "{name}: t = {}: |f_t| = {} N, μ F_n = {cap} N", c.t[k], norm(f));
+            assert!(
+                (norm(f) - cap).abs() <= 1e-9 * cap,
+                "{name}: t = {}: |f_t| = {} N, μ F_n = {cap} N",
+                c.t[k],
+                norm(f)
+            );
             // Against the slip (the anchor moves along the spring's stretch plus the returned
             // force, so in the plane the two directions agree to the stretch's turn in one step).
             let cos = -(f[0] * v[0] + f[1] * v[1]) / (norm(f) * norm(v));
@@ -168,12 +179,7 @@ fn the_stroke_drags_mu_fn_and_reverses_once_on_both_plants() {
         assert!(s.wall_stick_slip_transitions <= 3, "{name}: {} stick/slip changes", s.wall_stick_slip_transitions);
         assert!((0.85..0.9).contains(&s.peak_wall_friction_n), "{name}: {}", s.peak_wall_friction_n);
     }
-    let worst = ce
-        .friction
-        .iter()
-        .zip(&cr.friction)
-        .map(|(a, b)| norm([a[0] - b[0], a[1] - b[1]]))
-        .fold(0.0, f64::max);
+    let worst = ce.friction.iter().zip(&cr.friction).map(|(a, b)| norm([a[0] - b[0], a[1] - b[1]])).fold(0.0, f64::max);
     println!("exact vs rapier: largest friction difference {worst:.2e} N over the run");
     crate::docs_pages::check_marked_numbers("docs/friction.md", "friction", &[("cross_n".to_string(), worst)]);
     assert!(worst < 1e-3, "the plants disagree on the friction by {worst} N");
@@ -184,7 +190,8 @@ fn the_stroke_drags_mu_fn_and_reverses_once_on_both_plants() {
 /// wall's.
 #[test]
 fn rapier_contact_friction_stays_in_the_cone() {
-    let (s, t) = run_case("contact", &["wall.friction=0.3", "wall.model=\"rapier-contact\"", "output.log_every=1"], true);
+    let (s, t) =
+        run_case("contact", &["wall.friction=0.3", "wall.model=\"rapier-contact\"", "output.log_every=1"], true);
     let c = Contact::of(&t.unwrap());
     assert_in_cone("rapier-contact", &c, 0.3, 1e-9);
     let mut ratio_min = f64::INFINITY;

@@ -259,7 +259,8 @@ fn friction_compensation_goes_into_the_hand_wrench() {
         let normal_only = [Vector3::new(1.6, 0.0, 0.0), Vector3::zeros()];
         let step = |gains: Gains, push: [Vector3<f64>; 2], data: &mut Data| {
             let mut ctl = controller(&model, data, gains);
-            let r = ctl.step(&model, data, 2.5, &MeasuredState { q: &q, v: &v, hand_push_force: push }).unwrap().clone();
+            let r =
+                ctl.step(&model, data, 2.5, &MeasuredState { q: &q, v: &v, hand_push_force: push }).unwrap().clone();
             (r, ctl.frames())
         };
         let mut data = Data::new(&model);
@@ -273,7 +274,11 @@ fn friction_compensation_goes_into_the_hand_wrench() {
         ] {
             let (r, frames) = step(with(mode, 0.3), measured, &mut data);
             assert!(paper.hand_push_force_desired[0].x > 1.0, "the hand presses at 2.5 s");
-            assert!((r.hand_friction_compensation[0] - expect).norm() < 1e-12, "{mode:?}: {}", r.hand_friction_compensation[0]);
+            assert!(
+                (r.hand_friction_compensation[0] - expect).norm() < 1e-12,
+                "{mode:?}: {}",
+                r.hand_friction_compensation[0]
+            );
             let f = r.hand_force_ref[0];
             assert!((f.x - paper.hand_force_ref[0].x).abs() < 1e-9, "{mode:?}: the force axis moved");
             assert!((f.y - expect.y).abs() < 1e-9 && (f.z - expect.z).abs() < 1e-9, "{mode:?}: f_H^ref = {f}");

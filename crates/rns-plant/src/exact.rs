@@ -5,7 +5,12 @@
 //! [`Model`] (the plant keeps its own copy and its own [`Data`]: it shares nothing with the
 //! controller), with the equation of motion (paper eq. 1) written directly:
 //!
-//! `M(q) ν̇ + C(q, ν) + G(q) = [0; τ] + J_Fᵀ λ + J_Hᵀ [−push e_x; 0]`
+//! `M(q) ν̇ + C(q, ν) + G(q) = [0; τ] + J_Fᵀ λ + J_Hᵀ [−f_w; 0]`
+//!
+//! with `f_w` the hand's force on the wall: the spring push along x and, with
+//! `wall.friction` > 0, the friction of the stiction model ([`crate::friction_update`]) negated
+//! along y, z, both evaluated at the state after each step and held over the next, as in the
+//! Rapier plant.
 //!
 //! `M` by CRBA, `C` and `G` by RNEA ([`rns_control::mass_matrix`], [`rns_control::bias_terms`]),
 //! `J_F` the two sole frame Jacobians, `J_H` the hand frame Jacobian
@@ -17,7 +22,7 @@
 //! `staged_island_solver/worker.rs`, `helpers.rs`, `multibody.rs`,
 //! `generic_joint_constraint*.rs`), per substep of length `h = dt / substeps`:
 //! 1. free velocity `ν_free = ν + h M⁻¹ (τ_gen − C − G)` with the forces held over the step (joint
-//!    torques, gravity, the wall push at the hand point);
+//!    torques, gravity, the wall's push and friction at the hand point);
 //! 2. the weld rows, solved with bias: `J_F ν_b = −β e` (`e` the pose error of each sole from its
 //!    t = 0 pose, `β` from Rapier's joint softness, [`weld_bias_rate`]);
 //! 3. positions integrated with `ν_b` (root frame at the waist CoM: `r_c += v_c h`,
@@ -88,8 +93,8 @@ use nalgebra::{DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, 
 use rns_control::{Configuration, Data, FrameId, Model};
 
 use super::{
-    friction_update, spring_push, FootModel, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact,
-    WallModel,
+    friction_update, spring_push, FootModel, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter,
+    WallContact, WallModel,
 };
 use tree_factor::{TreeFactor, ROOT};
 
@@ -324,7 +329,8 @@ impl ExactPlant {
         let v = Vector3::new(vel[0], vel[1], vel[2]);
         let (f, slip, sticking) = friction_update(&mut self.anchor, tangent(p), tangent(v), push, w, self.settings.dt);
         // (−0 would print as "-0.0" in the logs of a frictionless run.)
-        self.push = if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
+        self.push =
+            if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
         self.contact = WallContact {
             touching: push > 0.0,
             friction: Vector3::new(0.0, f.x, f.y),

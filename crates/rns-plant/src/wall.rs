@@ -185,7 +185,8 @@ mod tests {
         let (f, _, stick) = friction_update(&mut a, Vector2::new(0.0, 0.2), Vector2::zeros(), 0.0, &w, 1e-3);
         assert!(!stick && f == Vector2::zeros() && a.0.is_none());
         // Frictionless: nothing, the hand slides with its velocity.
-        let (f, slip, stick) = friction_update(&mut a, Vector2::zeros(), Vector2::new(0.0, 1.0), 3.0, &rough(0.0), 1e-3);
+        let (f, slip, stick) =
+            friction_update(&mut a, Vector2::zeros(), Vector2::new(0.0, 1.0), 3.0, &rough(0.0), 1e-3);
         assert!(!stick && f == Vector2::zeros() && slip.y == 1.0 && a.0.is_none());
     }
 

@@ -34,7 +34,10 @@
 //! are the scenario's; no contact skin; Rapier's 2 cm prediction distance.
 //! - Gravity along −z. Sleeping, self contacts and joint contacts are off.
 //! - The wall (see [`WallSettings`](crate::WallSettings)): a kinematic cuboid whose face is at the hand's x at t = 0
-//!   plus an offset, with either a virtual spring on the hand point or a real Rapier contact.
+//!   plus an offset, with either a virtual spring on the hand point or a real Rapier contact;
+//!   either with Coulomb friction μ (`wall.friction`): the stiction model of
+//!   [`friction_update`](crate::friction_update) on the spring, Rapier's contact friction on the
+//!   contact (docs/friction.md).
 //!
 //! # Rapier's root velocity and how it is mapped (measured from the 0.36.1 sources and tested)
 //! Rapier's free-root generalized velocity `[v; ω]` is **the world velocity of the root rigid
@@ -75,7 +78,8 @@ use convert::{pose_from_r, vec_to_r};
 #[cfg(doc)]
 use super::FootModel;
 use super::{
-    friction_update, spring_push, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact, WallModel,
+    friction_update, spring_push, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact,
+    WallModel,
 };
 
 /// A sole: welded to the ground (`joint`), standing on the floor (`collider`), or free.
@@ -276,9 +280,11 @@ impl RapierPlant {
         let w = &self.settings.wall;
         let push = spring_push(p.x, vel.x, face_x, w.stiffness, w.damping);
         let tangent = |x: Vector3<f64>| nalgebra::Vector2::new(x.y, x.z);
-        let (f, slip, sticking) = friction_update(&mut self.anchor, tangent(p), tangent(vel), push, w, self.settings.dt);
+        let (f, slip, sticking) =
+            friction_update(&mut self.anchor, tangent(p), tangent(vel), push, w, self.settings.dt);
         // (−0 would print as "-0.0" in the logs of a frictionless run.)
-        self.push = if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
+        self.push =
+            if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
         self.contact = WallContact {
             touching: push > 0.0,
             friction: Vector3::new(0.0, f.x, f.y),
@@ -289,8 +295,8 @@ impl RapierPlant {
 
     /// The contact model's force from the last step's contact impulses: the normal impulse
     /// (`total_impulse`) and the friction impulse of each contact point, in the tangent basis
-    /// Rapier's solver used (`compute_tangent_contact_directions`: `t₁` = the Pixar
-    /// orthonormal vector of `d = −n`, `t₂ = d × t₁`), acting on collider 1 (on collider 2 with
+    /// Rapier's solver used (`compute_tangent_contact_directions`: `t₁` =
+    /// `OrthonormalBasis::orthonormal_vector` of `d = −n`, `t₂ = d × t₁`), acting on collider 1 (on collider 2 with
     /// the opposite sign, as the normal impulse). Into `push` and `contact`; the slip velocity
     /// is the hand point's velocity in the wall plane while it slides (the friction force on
     /// the cone: `|f_t| ≥ (1 − 10⁻³) μ F_n`, Rapier's PGS clamps each point's friction impulse
@@ -307,7 +313,7 @@ impl RapierPlant {
         let mut friction_on_1 = DVec3::ZERO;
         for m in pair.solver_manifolds() {
             let d = -m.data.normal;
-            let t1 = pixar_orthonormal_vector(d);
+            let t1 = rapier3d_f64::utils::OrthonormalBasis::orthonormal_vector(d);
             let t2 = d.cross(t1);
             for c in &m.points {
                 friction_on_1 += t1 * c.data.tangent_impulse.x + t2 * c.data.tangent_impulse.y;
@@ -320,7 +326,11 @@ impl RapierPlant {
         let push = -on_hand.x;
         let friction = Vector3::new(0.0, on_hand.y, on_hand.z);
         // −0 would print as "-0.0" in the logs of a frictionless run.
-        self.push = Vector3::new(push, if friction.y == 0.0 { 0.0 } else { -friction.y }, if friction.z == 0.0 { 0.0 } else { -friction.z });
+        self.push = Vector3::new(
+            push,
+            if friction.y == 0.0 { 0.0 } else { -friction.y },
+            if friction.z == 0.0 { 0.0 } else { -friction.z },
+        );
         let p = self.hand_pose().translation.vector;
         let vel = self.point_velocity(self.hand_body, &p);
         let touching = push > 0.0;
@@ -760,13 +770,4 @@ mod tests {
         let r = DMat3::from_quat(q) * 0.5;
         assert!((b - r).abs().to_cols_array().iter().all(|x| *x < 1e-15));
     }
-}
-
-/// Rapier's `OrthonormalBasis::orthonormal_vector` (Pixar's branchless basis, Duff et al. 2017),
-/// which the crate does not export: the first tangent of a contact with force direction `d`.
-fn pixar_orthonormal_vector(d: DVec3) -> DVec3 {
-    let sign = 1.0f64.copysign(d.z);
-    let a = -1.0 / (sign + d.z);
-    let b = d.x * d.y * a;
-    DVec3::new(b, sign + d.y * d.y * a, -d.y)
 }

@@ -225,7 +225,12 @@ pub fn write_metric_lines_plot(
             values.iter().copied().filter(|(k, v)| k.is_finite() && v.is_finite()).collect();
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         if !points.is_empty() {
-            lines.push(Line { label: label.clone(), color: PALETTE[i % PALETTE.len()], points, markers: Markers::Every });
+            lines.push(Line {
+                label: label.clone(),
+                color: PALETTE[i % PALETTE.len()],
+                points,
+                markers: Markers::Every,
+            });
         }
     }
     if lines.is_empty() {
