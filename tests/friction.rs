@@ -340,3 +340,46 @@ fn every_number_docs_friction_marks_is_measured() {
         assert!(known.contains(&key), "docs/friction.md marks <!--friction:{key}-->, which no test measures");
     }
 }
+
+/// FNV-1a, 64 bit: a fingerprint of a file's bytes (no hashing crate needed).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// μ = 0 is today's run, bit for bit: the shipped run's `timeseries.csv` on both plants, without
+/// the columns friction added (`wall_*`), has the fingerprint of the CSV that commit 484035a
+/// (before friction) writes for the same config (its FNV-1a of the whole file, 1202 lines; the
+/// optimised test profile and the release build write the same bytes). `bench/same_outputs.sh`
+/// compares every file of the run; this keeps the physics pinned in the test suite.
+#[test]
+fn a_frictionless_wall_is_the_run_before_friction_existed() {
+    for (engine, fingerprint) in [("rapier", 0x762c_79c6_bdac_fecc_u64), ("exact", 0x602b_2ec3_44ab_e1b8)] {
+        let set = format!("simulation.engine=\"{engine}\"");
+        let dir = out_dir(&format!("before_{engine}"));
+        let c = config(&[&set]);
+        let opts = RunOptions {
+            out_dir: dir.clone(),
+            render_frames: false,
+            progress: false,
+            write_csv: true,
+            write_plot: false,
+        };
+        run(&c, &opts, None).unwrap();
+        let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let keep: Vec<bool> = header.iter().map(|n| !n.starts_with("wall_")).collect();
+        assert_eq!(keep.iter().filter(|k| !**k).count(), 5, "{engine}: the friction columns");
+        let mut old = String::with_capacity(text.len());
+        for line in text.lines() {
+            let fields: Vec<&str> = line.split(',').zip(&keep).filter(|(_, k)| **k).map(|(f, _)| f).collect();
+            old.push_str(&fields.join(","));
+            old.push('\n');
+        }
+        assert_eq!(old.lines().count(), 1202, "{engine}");
+        assert_eq!(
+            fnv1a(old.as_bytes()),
+            fingerprint,
+            "{engine}: the frictionless run is no longer the one before friction"
+        );
+    }
+}
