@@ -36,7 +36,7 @@
 //! - The wall (see [`WallSettings`](crate::WallSettings)): a kinematic cuboid whose face is at the hand's x at t = 0
 //!   plus an offset, with either a virtual spring on the hand point or a real Rapier contact;
 //!   either with Coulomb friction μ (`wall.friction`): the stiction model of
-//!   [`friction_update`](crate::friction_update) on the spring, Rapier's contact friction on the
+//!   [`friction_update`] on the spring, Rapier's contact friction on the
 //!   contact (docs/friction.md).
 //!
 //! # Rapier's root velocity and how it is mapped (measured from the 0.36.1 sources and tested)
