@@ -35,6 +35,13 @@ fn hand(prefix: &str, h: &HandGains) -> Check {
     gains_nonneg(&format!("{prefix}.k_hf"), &h.k_hf)?;
     gains_nonneg(&format!("{prefix}.k_ho"), &h.k_ho)?;
     gains_nonneg(&format!("{prefix}.k_hw"), &h.k_hw)?;
+    if h.friction_coefficient < 0.0 {
+        return Err(ConfigError::invalid(
+            format!("{prefix}.friction_coefficient"),
+            h.friction_coefficient,
+            "is negative; the expected friction coefficient must be ≥ 0",
+        ));
+    }
     for (i, &a) in h.force_axes.iter().enumerate() {
         if a > 1 {
             return Err(ConfigError::invalid(
@@ -571,6 +578,15 @@ mod tests {
         reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[9]", &["= 13", "0 ..= 12 s"]);
         reject(|c| c.output.log_every = 0, "output.log_every", &["≥ 1"]);
         reject(|c| c.wall.stiffness = 0.0, "wall.stiffness", &["> 0"]);
+        reject(|c| c.wall.friction = -0.1, "wall.friction", &["= -0.1", "0 ..= 2"]);
+        reject(|c| c.wall.friction = f64::NAN, "wall.friction", &["= NaN"]);
+        reject(|c| c.wall.friction_stiffness = 0.0, "wall.friction_stiffness", &["> 0"]);
+        reject(|c| c.wall.friction_damping = -1.0, "wall.friction_damping", &["≥ 0"]);
+        reject(
+            |c| c.controller.right_hand.friction_coefficient = -0.3,
+            "controller.right_hand.friction_coefficient",
+            &["-0.3"],
+        );
         reject(|c| c.simulation.duration = -1.0, "simulation.duration", &["= -1"]);
         reject(|c| c.task.com.y[0].to = f64::NAN, "task.com.y[0].to", &["= NaN", "finite"]);
         reject(|c| c.render.camera.eye[2] = f64::INFINITY, "render.camera.eye[2]", &["= inf", "finite"]);
