@@ -202,11 +202,20 @@ fn rapier_contact_friction_stays_in_the_cone() {
             ratio_min = ratio_min.min(norm(c.friction[k]) / (0.3 * c.normal[k]));
         }
     }
+    // Once pressed (after 1 s: F_n ≈ 0.17 N and growing), the friction turns once, at the reversal: no
+    // chatter there (before, at a few mN, the solver's start settles the contact).
+    let signs: Vec<(f64, f64)> = (0..c.t.len())
+        .filter(|&k| c.t[k] > 1.0 && c.friction[k][1].abs() > 1e-9)
+        .map(|k| (c.t[k], c.friction[k][1].signum()))
+        .collect();
+    let turns: Vec<f64> = signs.windows(2).filter(|w| w[0].1 != w[1].1).map(|w| w[1].0).collect();
     println!(
-        "rapier-contact: |f_t| / (μ F_n) ≥ {ratio_min:.4} over 2–4 s; peak |f_t| {:.3} N, stick/slip changes {}",
+        "rapier-contact: |f_t| / (μ F_n) ≥ {ratio_min:.4} over 2–4 s; peak |f_t| {:.3} N, stick/slip changes {}, \
+         friction turns after 1 s at {turns:?} s",
         s.peak_wall_friction_n, s.wall_stick_slip_transitions
     );
     assert!(ratio_min > 0.99, "{ratio_min}");
+    assert!(turns.len() == 1 && (5.0..6.5).contains(&turns[0]), "the friction turns at {turns:?} s");
 }
 
 /// A frictionless wall is the paper's: with μ = 0 the stiction spring's settings change nothing,
