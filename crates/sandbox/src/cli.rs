@@ -64,8 +64,9 @@ pub struct Cli {
     pub config: Option<PathBuf>,
 
     /// Override one config key, e.g. `--set controller.k_d=5`; repeatable, applied in order
-    /// after the file, checked like the file.
-    #[arg(long = "set", short = 's', value_name = "KEY=VALUE", value_parser = parse_set_flag, global = true)]
+    /// after the file, checked like the file. (Not a clap `global`: clap would replace the ones
+    /// before `sweep` by those after it; `sweep` has its own, applied after these.)
+    #[arg(long = "set", short = 's', value_name = "KEY=VALUE", value_parser = parse_set_flag)]
     pub set: Vec<SetArg>,
 
     /// Output folder (overrides `output.dir`; relative to the current folder).
@@ -169,6 +170,11 @@ pub struct SweepArgs {
     #[command(subcommand)]
     pub command: Option<SweepCommand>,
 
+    /// Override one config key of every variant, e.g. `--set simulation.duration=2`; repeatable,
+    /// applied after the `--set`s given before `sweep`, in command-line order.
+    #[arg(long = "set", short = 's', value_name = "KEY=VALUE", value_parser = parse_set_flag)]
+    pub set: Vec<SetArg>,
+
     /// A key and its values, `KEY=V1,V2,...`; repeatable. Commas inside brackets, braces or
     /// quotes do not split (`controller.k_pv=[100,100,100],[50,50,50]`).
     #[arg(long, required = true, value_name = "KEY=V1,V2,...", value_parser = crate::sweep::parse_vary)]
@@ -271,8 +277,17 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 ));
             }
             if let Some(SweepCommand::Merge(m)) = &args.command {
+                if !cli.set.is_empty() || cli.strict || cli.config.is_some() {
+                    return Err(SessionError::Sweep(
+                        "`sandbox sweep merge` takes no --set, --strict or --config: it joins the rows the shards \
+                         wrote, and their sweep's definition is fixed (give those to the shards)"
+                            .into(),
+                    ));
+                }
                 return crate::sweep::merge(&m.dirs, cli.out.as_deref(), &m.metric, cli.quiet);
             }
+            let mut sets = sets;
+            sets.extend(args.set.iter().cloned());
             let shard = if args.shard_from_env {
                 let count = args.shard_count.map(|c| c as usize);
                 Some(crate::sweep::shard_from_env(count, |k| std::env::var(k).ok()).map_err(SessionError::Sweep)?)
@@ -293,6 +308,9 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 yes: cli.yes,
             })
         }
+        Some(Command::Plot(_)) if !cli.set.is_empty() || cli.strict => Err(SessionError::Plot(
+            "`sandbox plot` takes no --set or --strict: it draws a CSV that a run already wrote".into(),
+        )),
         Some(Command::Plot(args)) => plot(cli, args),
         None if cli.watch => {
             let opts = crate::watch::WatchOptions {

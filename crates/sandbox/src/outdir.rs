@@ -15,11 +15,13 @@
 //! * **A manifest.** `FOLDER/.sandbox-run.toml` says what the folder's runs wrote. When a run
 //!   begins it lists the entries already there (`kept`: the user's own files, nested run
 //!   folders) with `state = "running"`; when it ends (completed, failed, cancelled or panicked:
-//!   the guard's `Drop`) it lists the top-level entries it created (`wrote`) with
+//!   the guard's `Drop`) it lists the top-level entries it created (`wrote`: new entries named
+//!   like an output of sandbox, never a file the user saved there meanwhile) with
 //!   `state = "finished"`.
 //! * **Cleaning.** Before writing anything, a run removes what the previous run of the folder
 //!   wrote: the `wrote` entries of a finished manifest; after a crash (`state = "running"`),
-//!   every entry that is not in `kept`. A folder without a manifest that holds a sandbox
+//!   every entry that is not in `kept` and that is named like an output of sandbox
+//!   ([`is_output_name`]: a file saved into the folder during or after the run stays). A folder without a manifest that holds a sandbox
 //!   `config_used.toml` (written before manifests existed) loses the files a run writes
 //!   ([`LEGACY_OUTPUTS`], `frames/frame_*.png`). Anything else is never touched: files the user
 //!   put there, and **nested run folders** (a folder that holds a `.sandbox.lock`, or whose
@@ -53,6 +55,40 @@ pub const MANIFEST_FILE: &str = ".sandbox-run.toml";
 /// manifest but a sandbox `config_used.toml`.
 pub const LEGACY_OUTPUTS: [&str; 5] =
     ["config_used.toml", "timeseries.csv", "summary.json", "fig2.png", "contact_sheet.png"];
+/// The top-level names a single run or a sweep writes into its folder ([`is_output_name`]).
+pub const OUTPUT_NAMES: [&str; 15] = [
+    "config_used.toml",
+    "timeseries.csv",
+    "summary.json",
+    "fig2.png",
+    "contact_sheet.png",
+    "feasibility.png",
+    "frames",
+    "wipe.mp4",
+    "preview.gif",
+    "runs",
+    "sweep.csv",
+    "timing.csv",
+    "robustness.csv",
+    "sweep.png",
+    "robustness.png",
+];
+
+/// Whether `name` is one a sandbox run or sweep writes at the top of its folder: one of
+/// [`OUTPUT_NAMES`], a sweep's `shard-M-of-N.*` or `.sandbox-sweep.json`, or the temporary
+/// `.NAME.tmp-PID` of an atomic write of one of those. Only such entries are ever removed from a
+/// folder, so the user's own files (`analysis.txt`, `results/`) stay whatever happened.
+pub fn is_output_name(name: &str) -> bool {
+    let base = match name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")) {
+        Some((base, pid)) if !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()) => base,
+        _ => name,
+    };
+    OUTPUT_NAMES.contains(&base)
+        || (base != name && base == MANIFEST_FILE)
+        || base == ".sandbox-sweep.json"
+        || (base.starts_with("shard-") && (base.ends_with(".json") || base.ends_with(".csv")))
+}
+
 /// First line of every `config_used.toml` (see [`crate::config::SandboxConfig::to_toml_string`]).
 const CONFIG_USED_HEADER: &str = "# The configuration this run actually used";
 
@@ -69,6 +105,31 @@ pub enum FolderError {
         /// The folder.
         dir: PathBuf,
         /// The other run's process id as it wrote it (`unknown` if unreadable).
+        pid: String,
+    },
+    /// Shards of a sweep (or a `--resume`) write in the folder: a run, a whole sweep or a merge
+    /// cannot begin there.
+    #[error(
+        "output folder {} is in use by a shard of a sweep or a --resume (see its .shard-*.lock files for \
+         their process ids); wait for them to finish, or give this one another folder with --out",
+        dir.display()
+    )]
+    SweepBusy {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// Another process writes this shard of a sweep (or resumes this sweep) in the folder.
+    #[error(
+        "{what} in {} is being written by another sandbox (process {pid}); wait for it to finish: \
+         two writers would garble its rows",
+        dir.display()
+    )]
+    ShardBusy {
+        /// The folder.
+        dir: PathBuf,
+        /// `shard 2/4`, `the sweep`.
+        what: String,
+        /// The other writer's process id as it wrote it (`unknown` if unreadable).
         pid: String,
     },
     /// The path (or one of its parents) is a file.
@@ -123,6 +184,7 @@ impl Drop for Active {
             .into_iter()
             .filter(|n| !self.kept.contains(n) && !is_bookkeeping(n) && !holds_a_run(&self.dir.join(n)))
             .filter_map(|n| n.into_string().ok())
+            .filter(|n| is_output_name(n))
             .collect();
         wrote.sort();
         let manifest = Manifest {
@@ -182,13 +244,7 @@ impl RunFolder {
             .map_err(io("create", &lock_path))?;
         match lock.try_lock() {
             Ok(()) => {}
-            Err(std::fs::TryLockError::WouldBlock) => {
-                let mut pid = String::new();
-                let _ = lock.read_to_string(&mut pid);
-                let pid = pid.trim();
-                let pid = if pid.is_empty() { "unknown".to_string() } else { crate::console::clip(pid, 20) };
-                return Err(FolderError::Busy { dir: dir.to_path_buf(), pid });
-            }
+            Err(std::fs::TryLockError::WouldBlock) => return Err(busy(dir, &mut lock)),
             Err(std::fs::TryLockError::Error(e)) => return Err(io("lock", &lock_path)(e)),
         }
         lock.set_len(0).map_err(io("write", &lock_path))?;
@@ -220,6 +276,133 @@ impl RunFolder {
     pub fn dir(&self) -> &Path {
         &self.active.dir
     }
+}
+
+/// Locks held on a sweep folder by a shard's writer, a `--resume` or a merge; released when
+/// dropped (or when the process ends, however it ends).
+#[derive(Debug)]
+pub struct FolderLocks {
+    _files: Vec<File>,
+}
+
+/// How [`lock_sweep_folder`] takes a folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LockMode {
+    /// Writes one journal (a shard, or `--resume` of a whole sweep): the folder's
+    /// `.sandbox.lock` shared (other shards may write beside it; no run, whole sweep or merge
+    /// may begin there) and the journal's own lock file exclusive.
+    Journal,
+    /// Reads the shards (a merge's input folder): the folder lock shared; every
+    /// `.shard-*.lock` shared (refused while a shard is written).
+    Read,
+    /// Writes the merged results (a merge's output folder): the folder lock exclusive (refused
+    /// while anything else writes there), every `.shard-*.lock` shared.
+    Results,
+}
+
+/// Why the exclusive lock of `dir` was refused: held exclusively by a run (its pid is in the
+/// file) or shared by sweep shards.
+fn busy(dir: &Path, lock: &mut File) -> FolderError {
+    if lock.try_lock_shared().is_ok() {
+        let _ = lock.unlock();
+        return FolderError::SweepBusy { dir: dir.to_path_buf() };
+    }
+    FolderError::Busy { dir: dir.to_path_buf(), pid: read_pid(lock) }
+}
+
+fn open_lock(path: &Path) -> std::io::Result<File> {
+    std::fs::OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path)
+}
+
+fn read_pid(file: &mut File) -> String {
+    let mut pid = String::new();
+    let _ = file.rewind().and_then(|_| file.read_to_string(&mut pid));
+    let pid = pid.trim();
+    if pid.is_empty() {
+        "unknown".to_string()
+    } else {
+        crate::console::clip(pid, 20)
+    }
+}
+
+fn write_pid(file: &mut File) -> std::io::Result<()> {
+    file.set_len(0)?;
+    file.rewind()?;
+    writeln!(file, "{}", std::process::id())?;
+    file.flush()
+}
+
+/// Takes the locks of a sweep folder `dir` for `mode`; `journal_lock` is the file name of the
+/// journal's lock (`.shard-2-of-4.lock`), `what` names it in messages (`shard 2/4`). The folder
+/// is created if missing. A whole sweep (not resumed) takes [`RunFolder::begin`] instead, which
+/// is exclusive.
+pub fn lock_sweep_folder(
+    dir: &Path,
+    mode: LockMode,
+    journal_lock: Option<(&str, &str)>,
+) -> Result<FolderLocks, FolderError> {
+    let io = |action, path: &Path| {
+        let dir = dir.to_path_buf();
+        let path = path.to_path_buf();
+        move |source| FolderError::Io { dir, action, path, source }
+    };
+    if let Some(file) = file_in_the_way(dir) {
+        return Err(FolderError::IsAFile { dir: dir.to_path_buf(), file });
+    }
+    std::fs::create_dir_all(dir).map_err(io("create", dir))?;
+    let mut files = Vec::new();
+    let folder_path = dir.join(LOCK_FILE);
+    let mut folder = open_lock(&folder_path).map_err(io("create", &folder_path))?;
+    let taken = if mode == LockMode::Results { folder.try_lock() } else { folder.try_lock_shared() };
+    match taken {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => return Err(busy(dir, &mut folder)),
+        Err(std::fs::TryLockError::Error(e)) => return Err(io("lock", &folder_path)(e)),
+    }
+    if mode == LockMode::Results {
+        write_pid(&mut folder).map_err(io("write", &folder_path))?;
+    }
+    files.push(folder);
+    if let Some((name, what)) = journal_lock {
+        let path = dir.join(name);
+        let mut file = open_lock(&path).map_err(io("create", &path))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(FolderError::ShardBusy {
+                    dir: dir.to_path_buf(),
+                    what: what.to_string(),
+                    pid: read_pid(&mut file),
+                })
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io("lock", &path)(e)),
+        }
+        write_pid(&mut file).map_err(io("write", &path))?;
+        files.push(file);
+    }
+    if mode != LockMode::Journal {
+        let mut names: Vec<String> = entries(dir)
+            .map_err(io("list", dir))?
+            .into_iter()
+            .filter_map(|n| n.into_string().ok())
+            .filter(|n| n.starts_with(".shard-") && n.ends_with(".lock"))
+            .collect();
+        names.sort();
+        for name in names {
+            let path = dir.join(&name);
+            let mut file = open_lock(&path).map_err(io("open", &path))?;
+            match file.try_lock_shared() {
+                Ok(()) => files.push(file),
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    let what = name.trim_start_matches(".shard-").trim_end_matches(".lock").replacen("-of-", "/", 1);
+                    let what = if what == "1/1" { "the sweep".to_string() } else { format!("shard {what}") };
+                    return Err(FolderError::ShardBusy { dir: dir.to_path_buf(), what, pid: read_pid(&mut file) });
+                }
+                Err(std::fs::TryLockError::Error(e)) => return Err(io("lock", &path)(e)),
+            }
+        }
+    }
+    Ok(FolderLocks { _files: files })
 }
 
 /// The first of `dir` and its ancestors that exists and is not a folder.
@@ -262,7 +445,11 @@ fn write_manifest(dir: &Path, m: &Manifest) -> std::io::Result<()> {
         "# sandbox's record of this output folder: what its last run found here (kept) and wrote.\n\
          # The next run into this folder removes what the last one wrote. See docs/outputs.md, \"Output folders\".\n{body}"
     );
-    std::fs::write(dir.join(MANIFEST_FILE), text)
+    // Through a temporary file and a rename: a process killed while writing leaves the old
+    // manifest or the new one, never a torn one (which would hide what the run wrote).
+    let tmp = dir.join(format!(".{MANIFEST_FILE}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, dir.join(MANIFEST_FILE))
 }
 
 /// A plain entry name (one path component, not `.` or `..`).
@@ -278,13 +465,16 @@ fn clean(dir: &Path) -> Result<(), (PathBuf, std::io::Error)> {
     let manifest =
         std::fs::read_to_string(dir.join(MANIFEST_FILE)).ok().and_then(|t| toml::from_str::<Manifest>(&t).ok());
     let doomed: Vec<OsString> = match manifest {
-        Some(m) if m.state == "finished" => m.wrote.into_iter().filter(|n| plain_name(n)).map(OsString::from).collect(),
+        Some(m) if m.state == "finished" => {
+            m.wrote.into_iter().filter(|n| plain_name(n) && is_output_name(n)).map(OsString::from).collect()
+        }
         Some(m) => {
             let kept: BTreeSet<OsString> = m.kept.into_iter().map(OsString::from).collect();
             entries(dir)
                 .map_err(|e| (dir.to_path_buf(), e))?
                 .into_iter()
                 .filter(|n| !kept.contains(n) && !is_bookkeeping(n))
+                .filter(|n| n.to_str().is_some_and(is_output_name))
                 .collect()
         }
         None if is_legacy_run_folder(dir) => {
@@ -354,6 +544,8 @@ mod tests {
         std::fs::write(dir.join("mine.txt"), "user file").unwrap();
         {
             let _run = RunFolder::begin(&dir).unwrap();
+            std::fs::write(dir.join("timeseries.csv"), "1").unwrap();
+            // Saved by the user while the run runs: stays.
             std::fs::write(dir.join("a.csv"), "1").unwrap();
             std::fs::create_dir_all(dir.join("frames")).unwrap();
             std::fs::write(dir.join("frames/frame_00000.png"), "x").unwrap();
@@ -362,13 +554,13 @@ mod tests {
         }
         let m: Manifest = toml::from_str(&std::fs::read_to_string(dir.join(MANIFEST_FILE)).unwrap()).unwrap();
         assert_eq!(m.state, "finished");
-        assert_eq!(m.wrote, ["a.csv", "frames"]);
+        assert_eq!(m.wrote, ["frames", "timeseries.csv"]);
         {
             let _run = RunFolder::begin(&dir).unwrap();
-            assert_eq!(names(&dir), [MANIFEST_FILE, LOCK_FILE, "mine.txt", "notes", "sub"]);
-            std::fs::write(dir.join("b.csv"), "2").unwrap();
+            assert_eq!(names(&dir), [MANIFEST_FILE, LOCK_FILE, "a.csv", "mine.txt", "notes", "sub"]);
+            std::fs::write(dir.join("summary.json"), "2").unwrap();
         }
-        assert_eq!(names(&dir), [MANIFEST_FILE, LOCK_FILE, "b.csv", "mine.txt", "notes", "sub"]);
+        assert_eq!(names(&dir), [MANIFEST_FILE, LOCK_FILE, "a.csv", "mine.txt", "notes", "sub", "summary.json"]);
         let _ = std::fs::remove_dir_all(&dir);
     }
 
@@ -379,10 +571,24 @@ mod tests {
         std::fs::write(dir.join("mine.txt"), "user file").unwrap();
         let m = Manifest { state: "running".into(), pid: 1, kept: vec!["mine.txt".into()], wrote: vec![] };
         write_manifest(&dir, &m).unwrap();
-        std::fs::write(dir.join("partial.csv"), "half a row").unwrap();
+        std::fs::write(dir.join("timeseries.csv"), "half a row").unwrap();
+        std::fs::create_dir_all(dir.join("frames")).unwrap();
+        // Saved by the user after the crash: not an output name, so not the crashed run's.
+        std::fs::write(dir.join("analysis.txt"), "user file").unwrap();
+        std::fs::create_dir_all(dir.join("results")).unwrap();
         let _run = RunFolder::begin(&dir).unwrap();
-        assert_eq!(names(&dir), [MANIFEST_FILE, LOCK_FILE, "mine.txt"]);
+        assert_eq!(names(&dir), [MANIFEST_FILE, LOCK_FILE, "analysis.txt", "mine.txt", "results"]);
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn output_names_are_the_outputs_and_their_temporary_files() {
+        for yes in ["summary.json", "frames", "runs", "shard-2-of-4.csv", ".sweep.csv.tmp-123", ".sandbox-sweep.json"] {
+            assert!(is_output_name(yes), "{yes}");
+        }
+        for no in ["analysis.txt", "results", ".sweep.csv.tmp-", ".notes.tmp-1", "summary.json.bak", "shard-1.txt"] {
+            assert!(!is_output_name(no), "{no}");
+        }
     }
 
     #[test]

@@ -87,6 +87,30 @@ pub enum RunError {
     Folder(#[from] crate::outdir::FolderError),
 }
 
+impl RunError {
+    /// Whether the machine, not the experiment, failed the run: an output that could not be
+    /// written (a full disk, a read-only folder), a busy output folder, an interrupt, no
+    /// renderer. A sweep does not count such a run as a result and runs it again on `--resume`;
+    /// a diverged simulation, a controller or model error, an infeasible run are results.
+    pub fn is_machine_failure(&self) -> bool {
+        match self {
+            RunError::Cancelled
+            | RunError::Render(_)
+            | RunError::Frames(_)
+            | RunError::Output { .. }
+            | RunError::Folder(_) => true,
+            RunError::Stopped { cause, .. } => cause.is_machine_failure(),
+            RunError::Model(_)
+            | RunError::Robot(_)
+            | RunError::Controller(_)
+            | RunError::Plant(_)
+            | RunError::Diverged { .. }
+            | RunError::Infeasible { .. }
+            | RunError::Feasibility(_) => false,
+        }
+    }
+}
+
 fn output_err(path: &Path, e: impl std::fmt::Display) -> RunError {
     RunError::Output { path: path.to_path_buf(), message: e.to_string() }
 }
@@ -322,11 +346,14 @@ fn simulate(
     let believed = perturbation.controller_model().cloned();
     let controller_model: &Model = believed.as_deref().unwrap_or(model);
     let crate::perturb::Parts { sensor, actuator, mut truth } = perturbation.parts();
+    let clock = crate::output::StepClock::new(dt);
     for step in 0..=steps {
         let t = step as f64 * dt;
+        // The time the outputs write: k × dt without float noise (output::clock).
+        let t_out = clock.time(step);
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             // Like a failed output: what was logged so far is kept and the summary says when.
-            return Err(Stop::Sink { t, error: RunError::Cancelled });
+            return Err(Stop::Sink { t: t_out, error: RunError::Cancelled });
         }
         plant.state(q, v);
         let push = plant.hand_push_force();
@@ -363,7 +390,7 @@ fn simulate(
         let row = feasibility.evaluate(true_data, &foot_wrenches, applied.as_slice(), &v.as_slice()[6..]);
         let view = StepView {
             step,
-            t,
+            t: t_out,
             model,
             data: true_data,
             q,
@@ -383,7 +410,7 @@ fn simulate(
             torque_saturated_steps: plant.torque_saturated_steps(),
         };
         for sink in sinks.iter_mut() {
-            sink.record(&view).map_err(|error| Stop::Sink { t, error })?;
+            sink.record(&view).map_err(|error| Stop::Sink { t: t_out, error })?;
         }
         if let Some((j, excess)) = worst {
             let name = &model.joint_names()[j];
@@ -391,7 +418,7 @@ fn simulate(
             let quantity = format!(
                 "joint {name} is {excess:.4} rad beyond its limit [{lo:.4}, {hi:.4}] (allowed margin simulation.joint_limit_margin = {margin} rad)"
             );
-            return Err(Stop::Diverged { t, quantity });
+            return Err(Stop::Diverged { t: t_out, quantity });
         }
         if step < steps {
             plant.step(applied).map_err(|e| match e {

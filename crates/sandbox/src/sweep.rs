@@ -257,6 +257,25 @@ fn journal_paths(dir: &Path, shard: Shard) -> (PathBuf, PathBuf) {
     }
 }
 
+/// Where a shard's manifest goes: `shard-M-of-N.json`, what `sweep merge` looks for; a whole
+/// sweep's (which `--resume` checks) is the hidden `.sandbox-sweep.json`.
+fn manifest_path(dir: &Path, shard: Shard) -> PathBuf {
+    if shard.n == 1 {
+        dir.join(".sandbox-sweep.json")
+    } else {
+        dir.join(format!("{}.json", shard.stem()))
+    }
+}
+
+fn remove_if_there(path: &Path) -> Result<(), SessionError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(SessionError::Write { path: path.to_path_buf(), source: e })
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Removes what an earlier sweep left in `dir` (never a single run's files): the run folders,
 /// the result files, every shard journal and manifest, and variant folders of the old layout.
 fn clean(dir: &Path) -> Result<(), SessionError> {
@@ -267,7 +286,7 @@ fn clean(dir: &Path) -> Result<(), SessionError> {
             _ => Ok(()),
         }
     };
-    for name in ["runs", "sweep.csv", "timing.csv", "robustness.csv", "sweep.png", "robustness.png"] {
+    for name in ["runs", "sweep.csv", "timing.csv", "robustness.csv", "sweep.png", "robustness.png", ".sandbox-sweep.json"] {
         rm(dir.join(name))?;
     }
     let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
@@ -337,15 +356,29 @@ where
     let header = columns.header_line();
     let hash = definition_hash(&header, &runs).map_err(SessionError::Sweep)?;
     let shard = opts.shard.unwrap_or(Shard::ALL);
-    // A whole sweep's folder is a run folder too: locked, the previous sweep's files removed.
-    // Shards share their folder (each writes only its own files) and --resume keeps the rows,
-    // so those take no folder lock and remove nothing.
-    let _folder = if opts.shard.is_none() && !opts.resume {
+    // A whole sweep's folder is a run folder too: locked exclusively, the previous sweep's files
+    // removed. A shard or a --resume writes one journal: the folder lock shared (shards share
+    // their folder, each writing only its own files) and the journal's own lock exclusive, so a
+    // second writer of the same journal is refused instead of garbling it.
+    let what = if shard.n == 1 { "the sweep".to_string() } else { format!("shard {shard}") };
+    let lock_name = format!(".{}.lock", shard.stem());
+    let (_folder, _locks) = if opts.shard.is_none() && !opts.resume {
         let folder = crate::outdir::RunFolder::begin(&dir)?;
         clean(&dir)?;
-        Some(folder)
+        (Some(folder), None)
     } else {
-        None
+        let locks = crate::outdir::lock_sweep_folder(
+            &dir,
+            crate::outdir::LockMode::Journal,
+            Some((lock_name.as_str(), what.as_str())),
+        )?;
+        if shard.n == 1 {
+            // Written again at the end from every row: never left describing fewer rows.
+            for name in ["robustness.csv", "sweep.png", "robustness.png"] {
+                remove_if_there(&dir.join(name))?;
+            }
+        }
+        (None, Some(locks))
     };
     std::fs::create_dir_all(&dir).map_err(|source| SessionError::Write { path: dir.clone(), source })?;
 
@@ -358,7 +391,7 @@ where
         runs_in_shard: shard.len(runs.len()),
         header: header.clone(),
     };
-    let manifest_path = dir.join(format!("{}.json", shard.stem()));
+    let manifest_path = manifest_path(&dir, shard);
     if let Ok(text) = std::fs::read_to_string(&manifest_path) {
         let old: Option<Manifest> = serde_json::from_str(&text).ok();
         if old.as_ref().map(|m| &m.sweep_hash) != Some(&hash) {
@@ -377,6 +410,7 @@ where
         |p: &Path, h: &str| Journal::open(p, h).map_err(|source| SessionError::Write { path: p.to_path_buf(), source });
     let (rows_journal, present) = open(&rows_path, &header)?;
     let (timing_journal, _) = open(&timing_path, journal::TIMING_HEADER)?;
+    RowCheck::new(&header).check(&rows_path, &present)?;
 
     let todo: Vec<&Run> = runs.iter().filter(|r| shard.owns(r.index) && !present.contains_key(&r.index)).collect();
     let n = todo.len();
@@ -400,12 +434,26 @@ where
     let first_error: Mutex<Option<String>> = Mutex::new(None);
     let failed = AtomicUsize::new(0);
     let write_error: Mutex<Option<SessionError>> = Mutex::new(None);
+    let machine_failed = AtomicUsize::new(0);
+    let first_machine_error: Mutex<Option<String>> = Mutex::new(None);
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(run) = todo.get(i) else { break };
-                let result = run_one(run, &runner);
+                let what = format!("run {} (variant {}, seed {})", run.index, run.variant, run.config.perturbation.seed);
+                let result = match run_one(run, &runner) {
+                    Outcome::Result(r) => r,
+                    Outcome::Machine(e) => {
+                        // Not a result of the experiment: no row, so --resume (or the shard run
+                        // again) runs it; no new run starts, the machine is likely to fail it too.
+                        machine_failed.fetch_add(1, Ordering::Relaxed);
+                        first_machine_error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert_with(|| e.clone());
+                        next.store(usize::MAX / 2, Ordering::Relaxed);
+                        crate::console::err(format!("[sweep] {what}: not done: {e}"));
+                        continue;
+                    }
+                };
                 let row = columns.row(
                     run.index,
                     run.variant,
@@ -432,8 +480,6 @@ where
                 if !opts.quiet {
                     let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
                     let label = label(opts, &variants[run.variant]);
-                    let what =
-                        format!("run {} (variant {}, seed {})", run.index, run.variant, run.config.perturbation.seed);
                     match &result {
                         Ok(_) => eprintln!("[sweep] {done}/{n} {what} {label}: done"),
                         Err(e) => eprintln!("[sweep] {done}/{n} {what} {label}: failed: {e}"),
@@ -442,8 +488,26 @@ where
             });
         }
     });
+    let again = if shard.n == 1 {
+        "run the same command with --resume to run them (the rows already written stay)".to_string()
+    } else {
+        "run the same command again: the shard runs only what is missing".to_string()
+    };
     if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        return Err(e);
+        return Err(SessionError::Sweep(format!(
+            "{e}; the sweep stopped, its rows so far are kept; once the cause is fixed, {again}"
+        )));
+    }
+    let machine_failed = machine_failed.into_inner();
+    if machine_failed > 0 {
+        let first = first_machine_error.into_inner().unwrap_or_else(|p| p.into_inner()).unwrap_or_default();
+        let done = finished.load(Ordering::Relaxed);
+        return Err(SessionError::Sweep(format!(
+            "{machine_failed} run{s} could not be done because of the machine, not the experiment (the first: {first}); \
+             the sweep stopped after {done} of {n} runs; {what} is incomplete and has no results yet (no row for those runs, \
+             nothing counted in robustness.csv); once the cause is fixed, {again}",
+            s = if machine_failed > 1 { "s" } else { "" },
+        )));
     }
     let failed = failed.into_inner();
 
@@ -475,14 +539,31 @@ where
     Ok(())
 }
 
-fn run_one<F>(run: &Run, runner: &F) -> Result<RunSummary, String>
+/// What became of one run.
+enum Outcome {
+    /// A result of the experiment: its summary, or why the physics, the controller or the
+    /// config made it fail. Journaled and counted.
+    Result(Result<RunSummary, String>),
+    /// The machine failed it (a file that could not be written, a busy folder, an interrupt):
+    /// not a result; not journaled, so it is run again.
+    Machine(String),
+}
+
+fn run_one<F>(run: &Run, runner: &F) -> Outcome
 where
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
     let out_dir = run.config.output.dir.clone();
-    let (_folder, _) = crate::session::begin_run(&run.config).map_err(|e| e.to_string())?;
+    let _folder = match crate::session::begin_run(&run.config) {
+        Ok((folder, _)) => folder,
+        Err(e) => return Outcome::Machine(e.to_string()),
+    };
     let run_opts = RunOptions { out_dir, render_frames: false, progress: false, write_csv: false, write_plot: false };
-    runner(&run.config, &run_opts, None).map_err(|e| e.to_string())
+    match runner(&run.config, &run_opts, None) {
+        Ok(summary) => Outcome::Result(Ok(summary)),
+        Err(e) if e.is_machine_failure() || crate::interrupt::interrupted() => Outcome::Machine(e.to_string()),
+        Err(e) => Outcome::Result(Err(e.to_string())),
+    }
 }
 
 fn label(opts: &SweepOptions, variant: &Variant) -> String {
@@ -567,8 +648,24 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
             missing.join(", ")
         )));
     }
+    // Nothing may write the shards while they are read, nor the results while they are
+    // written: the output folder exclusively (a second merge, a shard or a run there is
+    // refused), the other folders shared with every shard's lock.
+    let out = out.unwrap_or(first);
+    let out_canonical = std::fs::create_dir_all(out).and_then(|_| std::fs::canonicalize(out));
+    let out_canonical = out_canonical.map_err(|source| SessionError::Write { path: out.to_path_buf(), source })?;
+    let mut locks = vec![crate::outdir::lock_sweep_folder(out, crate::outdir::LockMode::Results, None)?];
+    let mut locked = vec![out_canonical];
+    for dir in dirs {
+        let canonical = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
+        if !locked.contains(&canonical) {
+            locks.push(crate::outdir::lock_sweep_folder(dir, crate::outdir::LockMode::Read, None)?);
+            locked.push(canonical);
+        }
+    }
     let mut rows = BTreeMap::new();
     let mut timing = BTreeMap::new();
+    let columns = RowCheck::new(&m0.header);
     for (&m, (dir, man)) in &by_shard {
         let shard = Shard { m, n };
         let (rp, tp) = journal_paths(dir, shard);
@@ -591,11 +688,14 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
                 if absent.len() > 10 { ", …" } else { "" }
             )));
         }
+        columns.check(&rp, &r)?;
         rows.extend(r);
         timing.extend(read(&tp, journal::TIMING_HEADER)?);
     }
-    let out = out.unwrap_or(first);
-    std::fs::create_dir_all(out).map_err(|source| SessionError::Write { path: out.to_path_buf(), source })?;
+    // A previous merge's plots must not stay beside results they do not describe.
+    for name in ["sweep.png", "robustness.png"] {
+        remove_if_there(&out.join(name))?;
+    }
     let table = robustness::write_results(out, &m0.header, &rows, &timing, metric, quiet)?;
     print!("{table}");
     if !quiet {
@@ -606,7 +706,71 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
             out.join("sweep.csv").display()
         );
     }
+    drop(locks);
     Ok(())
+}
+
+/// Checks the rows of a journal before they are used: as many fields as the header, the run
+/// index, variant and seed as whole numbers, a status of `ok` or `failed`, and in an `ok` row a
+/// number (or nothing) in every numeric column.
+struct RowCheck {
+    width: usize,
+    numeric: Vec<bool>,
+    status: usize,
+}
+
+impl RowCheck {
+    fn new(header: &str) -> Self {
+        let names = journal::split_row(header.trim_end_matches('\n'));
+        let metrics = numeric_metrics();
+        let json = serde_json::to_value(probe_summary()).unwrap_or_default();
+        let vectors: Vec<&str> = summary_fields()
+            .iter()
+            .copied()
+            .filter(|f| matches!(json.get(*f), Some(serde_json::Value::Array(a)) if !a.is_empty() && a.iter().all(|v| v.is_number() || v.is_null())))
+            .collect();
+        let numeric = names
+            .iter()
+            .map(|n| {
+                metrics.contains(&n.as_str())
+                    || n.split_once('[').is_some_and(|(base, rest)| vectors.contains(&base) && rest.ends_with(']'))
+            })
+            .collect();
+        let status = names.iter().position(|n| n == "status").unwrap_or(3);
+        Self { width: names.len(), numeric, status }
+    }
+
+    fn check(&self, path: &Path, rows: &BTreeMap<usize, String>) -> Result<(), SessionError> {
+        for (index, line) in rows {
+            let f = journal::split_row(line.trim_end_matches('\n'));
+            let bad = |why: String| {
+                SessionError::Sweep(format!(
+                    "{}: the row of run {index} is damaged ({why}); nothing was written. Delete that line and run \
+                     the shard again (it runs only what is missing), then merge",
+                    path.display()
+                ))
+            };
+            if f.len() != self.width {
+                return Err(bad(format!("{} fields, the header has {}", f.len(), self.width)));
+            }
+            for (k, name) in [(1, "variant"), (2, "seed")] {
+                if f[k].parse::<u64>().is_err() {
+                    return Err(bad(format!("{name} `{}` is not a whole number", crate::console::clip(&f[k], 40))));
+                }
+            }
+            match f[self.status].as_str() {
+                "ok" => {}
+                "failed" => continue,
+                other => return Err(bad(format!("status `{}`, expected ok or failed", crate::console::clip(other, 40)))),
+            }
+            for (cell, numeric) in f.iter().zip(&self.numeric) {
+                if *numeric && !cell.is_empty() && cell.parse::<f64>().is_err() {
+                    return Err(bad(format!("`{}` where a number belongs", crate::console::clip(cell, 40))));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The field names of [`RunSummary`] in declaration order, read from its `Deserialize` impl

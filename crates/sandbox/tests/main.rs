@@ -31,5 +31,6 @@ mod output_summary;
 mod perturbation;
 mod plot_cli;
 mod rerun_off;
+mod sweep_faults;
 mod sweep_shards;
 mod video_pipeline;

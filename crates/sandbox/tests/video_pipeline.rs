@@ -252,9 +252,12 @@ fn preview_and_video_of_a_real_run() {
             String::from_utf8_lossy(&probe.stderr)
         );
     } else {
+        // The run is --quiet, which keeps the informational "wipe.mp4 not written" line out
+        // (without_ffmpeg_auto_says_how_to_get_it_and_mp4_is_refused checks that line); CI runs
+        // this test once with ffmpeg hidden from the PATH.
         eprintln!("ffmpeg is not on the PATH: the mp4 path is not tested here (CI installs ffmpeg)");
         assert!(!mp4.exists());
-        assert!(stderr.contains("ffmpeg is not on the PATH"), "{stderr}");
+        assert!(!stderr.contains("ffmpeg"), "--quiet prints no note: {stderr}");
     }
     let _ = std::fs::remove_dir_all(&out);
 }

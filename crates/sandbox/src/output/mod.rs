@@ -19,6 +19,7 @@
 //! the push force of the right hand on the wall (positive = pressing along +x), so the force
 //! error is `push_des_x − push_x`.
 
+mod clock;
 mod feasibility_fig;
 mod fig2;
 mod figure;
@@ -31,6 +32,7 @@ mod summary;
 pub mod table;
 pub mod units;
 
+pub use clock::StepClock;
 pub use feasibility_fig::{write_feasibility_png, FEASIBILITY_HEIGHT, FEASIBILITY_WIDTH};
 pub use fig2::{
     fig2_table, metric_plot_labels, register_fonts, write_fig2, write_metric_plot, FIG2_HEIGHT, FIG2_WIDTH,

@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
-use std::io::{self, Read, Seek, SeekFrom, Write};
+use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 
 use crate::output::RunSummary;
@@ -188,22 +188,23 @@ impl Journal {
     /// the complete rows are returned by run index.
     pub fn open(path: &Path, header: &str) -> io::Result<(Journal, BTreeMap<usize, String>)> {
         let err = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", path.display()));
-        let mut file =
-            OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(err)?;
+        // O_APPEND: every write lands at the end of the file as it is then, whatever another
+        // process did to it (the folder locks keep a second writer out; this keeps a row whole).
+        let mut file = OpenOptions::new().read(true).append(true).create(true).open(path).map_err(err)?;
         let mut text = String::new();
         file.read_to_string(&mut text).map_err(err)?;
+        let complete = text.rfind('\n').map_or(0, |i| i + 1);
+        if complete < text.len() {
+            // A torn last line (or a torn header) of a killed writer.
+            file.set_len(complete as u64).map_err(err)?;
+            text.truncate(complete);
+        }
         let mut rows = BTreeMap::new();
         if text.is_empty() {
             file.write_all(header.as_bytes()).map_err(err)?;
         } else {
-            let complete = text.rfind('\n').map_or(0, |i| i + 1);
-            if complete < text.len() {
-                file.set_len(complete as u64).map_err(err)?;
-                text.truncate(complete);
-            }
-            rows = parse_rows(&text, header, path)?;
+            rows = parse_rows(&text, header, path, header != TIMING_HEADER)?;
         }
-        file.seek(SeekFrom::End(0)).map_err(err)?;
         Ok((Journal { file, path: path.to_path_buf() }, rows))
     }
 
@@ -222,10 +223,13 @@ pub fn read_rows(path: &Path, header: &str) -> io::Result<BTreeMap<usize, String
     let text =
         std::fs::read_to_string(path).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
     let complete = text.rfind('\n').map_or(0, |i| i + 1);
-    parse_rows(&text[..complete], header, path)
+    parse_rows(&text[..complete], header, path, header != TIMING_HEADER)
 }
 
-fn parse_rows(text: &str, header: &str, path: &Path) -> io::Result<BTreeMap<usize, String>> {
+/// The rows of a journal's text by run index. With `strict`, a run twice with different rows is
+/// an error (a result must not change); otherwise (`timing.csv`, wall-clock times of a run that
+/// was run again) the last row wins.
+fn parse_rows(text: &str, header: &str, path: &Path, strict: bool) -> io::Result<BTreeMap<usize, String>> {
     let bad = |msg: String| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {msg}", path.display()));
     let Some(body) = text.strip_prefix(header) else {
         let first = text.lines().next().unwrap_or("");
@@ -240,7 +244,7 @@ fn parse_rows(text: &str, header: &str, path: &Path) -> io::Result<BTreeMap<usiz
         let mut full = line.to_string();
         full.push('\n');
         if let Some(old) = rows.insert(index, full) {
-            if old != rows[&index] {
+            if strict && old != rows[&index] {
                 return Err(bad(format!("run {index} appears twice with different results")));
             }
         }

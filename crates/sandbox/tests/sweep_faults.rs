@@ -1,0 +1,315 @@
+//! Sweeps and runs under faults, with real processes of the `sandbox` binary (docs/sweeps.md,
+//! "Faults"): a sweep killed with SIGKILL at random moments (whole and sharded) resumes into the
+//! bytes of an uninterrupted one; on every kind of folder (run, sweep, shard, `--resume`, merge
+//! output) exactly one of two writers proceeds; a disk that fills during a run or a sweep gives a
+//! clear error, leaves nothing that looks like a result, and the sweep resumes once space is freed
+//! (on a small tmpfs, where this machine lets the test mount one).
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn sandbox() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sandbox"));
+    c.args(["--config", concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sandbox.toml")]);
+    c.stdout(Stdio::piped()).stderr(Stdio::piped());
+    c
+}
+
+/// A small sweep: 4 variants of 0.1 s runs, one at a time (so that there are many moments
+/// between its rows).
+fn sweep(out: &Path, extra: &[&str]) -> Command {
+    let mut c = sandbox();
+    c.args(["--set", "simulation.duration=0.1", "sweep", "--vary", "controller.k_d=4,6,8,10", "--jobs", "1", "-q"]);
+    c.arg("--out").arg(out).args(extra);
+    c
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stderr), String::from_utf8_lossy(&o.stdout))
+}
+
+fn ok(o: Output, what: &str) {
+    assert!(o.status.success(), "{what} failed:\n{}", text(&o));
+}
+
+fn merge(dirs: &[&Path], out: Option<&Path>) -> Command {
+    // No --config: merge takes none.
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sandbox"));
+    c.args(["sweep", "merge"]).args(dirs).stdout(Stdio::piped()).stderr(Stdio::piped());
+    if let Some(out) = out {
+        c.arg("--out").arg(out);
+    }
+    c
+}
+
+fn same_results(a: &Path, b: &Path, what: &str) {
+    for f in ["sweep.csv", "robustness.csv"] {
+        let (x, y) = (std::fs::read(a.join(f)), std::fs::read(b.join(f)));
+        assert!(
+            matches!((&x, &y), (Ok(x), Ok(y)) if x == y),
+            "{what}: {f} of {} differs from the uninterrupted sweep's",
+            a.display()
+        );
+    }
+}
+
+/// A small deterministic generator (xorshift), seeded from the clock unless SANDBOX_FAULT_SEED
+/// is set; the seed is printed so that a failure can be replayed.
+struct Moments(u64);
+
+impl Moments {
+    fn new() -> Self {
+        let seed = std::env::var("SANDBOX_FAULT_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64)
+        });
+        eprintln!("sweep_faults: random moments from SANDBOX_FAULT_SEED={seed}");
+        Moments(seed | 1)
+    }
+
+    /// Uniform in [0, 1).
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn kill_at(mut child: Child, after: Duration) {
+    std::thread::sleep(after);
+    let _ = child.kill(); // SIGKILL on Unix; an error when it has already exited
+    let _ = child.wait();
+}
+
+/// SIGKILL at 20 random moments in all (10 of a whole sweep, 10 of a shard), each followed by
+/// the documented remedy (`--resume`; the shard run again) and the merge: the result is the
+/// uninterrupted sweep's, byte for byte, every time. The moments spread over the whole life of
+/// the process (start-up, folder cleaning, journals, runs, results), in one reused folder.
+#[test]
+fn sigkill_at_random_moments_then_resume_gives_the_uninterrupted_bytes() {
+    let reference = dir("faults_reference");
+    let start = Instant::now();
+    ok(sweep(&reference, &[]).output().unwrap(), "the reference sweep");
+    let span = start.elapsed().as_secs_f64() * 1.2;
+    let mut moments = Moments::new();
+
+    let whole = dir("faults_whole");
+    for trial in 0..10 {
+        let at = Duration::from_secs_f64(span * moments.next());
+        kill_at(sweep(&whole, &[]).spawn().unwrap(), at);
+        ok(sweep(&whole, &["--resume"]).output().unwrap(), &format!("--resume after SIGKILL at {at:?}"));
+        same_results(&whole, &reference, &format!("whole sweep, trial {trial}, SIGKILL at {at:?}"));
+    }
+
+    let sharded = dir("faults_sharded");
+    ok(sweep(&sharded, &["--shard", "2/2"]).output().unwrap(), "shard 2/2");
+    for trial in 0..10 {
+        let at = Duration::from_secs_f64(span / 2.0 * moments.next());
+        // Fresh or half-done: every other trial starts shard 1/2 from nothing.
+        if trial % 2 == 0 {
+            for f in ["shard-1-of-2.csv", "shard-1-of-2.timing.csv", "shard-1-of-2.json"] {
+                let _ = std::fs::remove_file(sharded.join(f));
+            }
+        }
+        kill_at(sweep(&sharded, &["--shard", "1/2"]).spawn().unwrap(), at);
+        ok(sweep(&sharded, &["--shard", "1/2"]).output().unwrap(), &format!("shard 1/2 after SIGKILL at {at:?}"));
+        ok(merge(&[&sharded], None).output().unwrap(), "merge");
+        same_results(&sharded, &reference, &format!("sharded sweep, trial {trial}, SIGKILL at {at:?}"));
+    }
+}
+
+/// Waits until `path` exists (the first writer is under way).
+fn wait_for(path: &Path, child: &mut Child) {
+    let t = Instant::now();
+    while !path.exists() {
+        assert!(child.try_wait().unwrap().is_none(), "the first writer ended before {} appeared", path.display());
+        assert!(t.elapsed() < Duration::from_secs(60), "{} never appeared", path.display());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// The second writer is refused at once, with a message naming the folder; the first one then
+/// completes.
+fn second_is_refused(mut first: Child, marker: &Path, second: &mut Command, expect: &str, what: &str) {
+    wait_for(marker, &mut first);
+    let o = second.output().unwrap();
+    let still_running = first.try_wait().unwrap().is_none();
+    let msg = text(&o);
+    assert!(!o.status.success(), "{what}: the second writer proceeded:\n{msg}");
+    assert!(msg.contains(expect), "{what}: expected `{expect}` in:\n{msg}");
+    assert!(still_running, "{what}: the first writer ended before the second was refused (make it longer)");
+    ok(first.wait_with_output().unwrap(), &format!("{what}: the first writer"));
+}
+
+#[test]
+fn two_writers_on_every_kind_of_folder_exactly_one_proceeds() {
+    // Longer runs so that the first writer is still writing when the second starts.
+    let long = |out: &Path, extra: &[&str]| {
+        let mut c = sweep(out, extra);
+        c.args(["--set", "simulation.duration=1", "--seeds", "2"]);
+        c
+    };
+    let reference = dir("writers_reference");
+    ok(long(&reference, &[]).output().unwrap(), "the reference sweep");
+
+    // A single run.
+    let run = dir("writers_run");
+    let mut one = sandbox();
+    one.args(["--no-render", "-q", "--set", "simulation.duration=4", "--out"]).arg(&run);
+    let mut two = sandbox();
+    two.args(["--no-render", "-q", "--set", "simulation.duration=0.1", "--out"]).arg(&run);
+    second_is_refused(one.spawn().unwrap(), &run.join("timeseries.csv"), &mut two, "in use by another sandbox run", "run");
+
+    // Two whole sweeps; a sweep and a --resume; two --resume.
+    let whole = dir("writers_sweep");
+    let first = long(&whole, &[]).spawn().unwrap();
+    second_is_refused(first, &whole.join("sweep.csv"), &mut long(&whole, &[]), "in use by another sandbox run", "sweep");
+    same_results(&whole, &reference, "two sweeps");
+    std::fs::remove_file(whole.join("robustness.csv")).unwrap();
+    let first = long(&whole, &[]).spawn().unwrap();
+    second_is_refused(first, &whole.join("sweep.csv"), &mut long(&whole, &["--resume"]), "another sandbox", "sweep + resume");
+    same_results(&whole, &reference, "a sweep and a --resume");
+    let killed = dir("writers_resume");
+    kill_at(long(&killed, &[]).spawn().unwrap(), Duration::from_millis(300));
+    let first = long(&killed, &["--resume"]).spawn().unwrap();
+    second_is_refused(
+        first,
+        &killed.join(".shard-1-of-1.lock"),
+        &mut long(&killed, &["--resume"]),
+        "the sweep in",
+        "two --resume",
+    );
+    same_results(&killed, &reference, "two --resume");
+
+    // Two writers of one shard; a whole sweep or a run beside a shard.
+    let shards = dir("writers_shard");
+    let first = long(&shards, &["--shard", "1/2"]).spawn().unwrap();
+    let marker = shards.join("shard-1-of-2.csv");
+    let mut first = first;
+    wait_for(&marker, &mut first);
+    for (cmd, expect, what) in [
+        (long(&shards, &["--shard", "1/2"]), "shard 1/2 in", "one shard twice"),
+        (long(&shards, &[]), "in use by a shard of a sweep", "a whole sweep beside a shard"),
+        (merge(&[&shards], None), "in use by a shard of a sweep", "a merge beside a shard"),
+    ] {
+        let mut cmd = cmd;
+        let o = cmd.output().unwrap();
+        assert!(!o.status.success(), "{what}: proceeded:\n{}", text(&o));
+        assert!(text(&o).contains(expect), "{what}: expected `{expect}` in:\n{}", text(&o));
+    }
+    ok(first.wait_with_output().unwrap(), "the shard");
+    // Another shard beside it is fine: shards share their folder.
+    ok(long(&shards, &["--shard", "2/2"]).output().unwrap(), "shard 2/2");
+
+    // The merge output: held by another merge (the same lock a merge takes: exclusive on
+    // OUT/.sandbox.lock), a second merge into it is refused; then it proceeds.
+    let out = dir("writers_merge_out");
+    std::fs::create_dir_all(&out).unwrap();
+    let lock = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(out.join(".sandbox.lock")).unwrap();
+    lock.lock().unwrap();
+    let o = merge(&[&shards], Some(&out)).output().unwrap();
+    assert!(!o.status.success() && text(&o).contains("in use by another sandbox run"), "{}", text(&o));
+    drop(lock);
+    ok(merge(&[&shards], Some(&out)).output().unwrap(), "merge");
+    same_results(&out, &reference, "merged shards");
+}
+
+/// Mounts a tmpfs of `kib` KiB at `at`, or says why not (not root, no mount(8), a container
+/// without the capability).
+fn mount_tmpfs(at: &Path, kib: usize) -> Result<(), String> {
+    std::fs::create_dir_all(at).unwrap();
+    let o = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", &format!("size={kib}k"), "tmpfs"])
+        .arg(at)
+        .output()
+        .map_err(|e| format!("cannot run mount: {e}"))?;
+    if o.status.success() {
+        Ok(())
+    } else {
+        Err(format!("mount -t tmpfs failed: {}", String::from_utf8_lossy(&o.stderr).trim()))
+    }
+}
+
+struct Unmount(PathBuf);
+
+impl Drop for Unmount {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// Fills the file system of `dir` to the last byte with `dir/filler`.
+fn fill(dir: &Path) -> PathBuf {
+    use std::io::Write;
+    let path = dir.join("filler");
+    let mut f = std::fs::File::create(&path).unwrap();
+    let block = vec![0u8; 4096];
+    while f.write_all(&block).is_ok() {}
+    while f.write_all(&block[..1]).is_ok() {}
+    path
+}
+
+#[test]
+fn a_full_disk_during_a_run_and_a_sweep_is_reported_and_the_sweep_resumes() {
+    let mnt = dir("faults_tmpfs");
+    if let Err(why) = mount_tmpfs(&mnt, 4096) {
+        eprintln!("SKIPPED a_full_disk_during_a_run_and_a_sweep_is_reported_and_the_sweep_resumes: {why}");
+        return;
+    }
+    let _unmount = Unmount(mnt.clone());
+
+    // A run whose disk fills while it writes its CSV.
+    let run = mnt.join("run");
+    let mut child = {
+        let mut c = sandbox();
+        c.args(["--no-render", "-q", "--set", "simulation.duration=3", "--out"]).arg(&run);
+        c.spawn().unwrap()
+    };
+    wait_for(&run.join("timeseries.csv"), &mut child);
+    let filler = fill(&mnt);
+    let o = child.wait_with_output().unwrap();
+    let msg = text(&o);
+    assert!(!o.status.success(), "a run on a full disk exited 0:\n{msg}");
+    assert!(msg.contains("No space left on device") || msg.contains("free"), "{msg}");
+    if let Ok(meta) = std::fs::metadata(run.join("summary.json")) {
+        assert!(meta.len() > 0, "a 0-byte summary.json was left:\n{msg}");
+    }
+    std::fs::remove_file(&filler).unwrap();
+    let mut again = sandbox();
+    again.args(["--no-render", "-q", "--set", "simulation.duration=0.2", "--out"]).arg(&run);
+    ok(again.output().unwrap(), "the run once space is freed");
+
+    // A sweep whose disk fills after its first row.
+    let reference = dir("faults_disk_reference");
+    let mut long = |out: &Path, extra: &[&str]| {
+        let mut c = sweep(out, extra);
+        c.args(["--set", "simulation.duration=0.3"]);
+        c
+    };
+    ok(long(&reference, &[]).output().unwrap(), "the reference sweep");
+    let swept = mnt.join("sweep");
+    let mut child = long(&swept, &[]).spawn().unwrap();
+    let t = Instant::now();
+    while std::fs::read_to_string(swept.join("sweep.csv")).map_or(0, |s| s.lines().count()) < 2 {
+        assert!(child.try_wait().unwrap().is_none() && t.elapsed() < Duration::from_secs(60), "no first row");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let filler = fill(&mnt);
+    let o = child.wait_with_output().unwrap();
+    let msg = text(&o);
+    assert!(!o.status.success(), "a sweep on a full disk exited 0:\n{msg}");
+    assert!(msg.contains("--resume"), "the message says what to do:\n{msg}");
+    let journal = std::fs::read_to_string(swept.join("sweep.csv")).unwrap_or_default();
+    assert!(!journal.contains(",failed,"), "a machine failure was written as a result:\n{journal}");
+    assert!(!swept.join("robustness.csv").exists(), "robustness.csv of an incomplete sweep");
+    std::fs::remove_file(&filler).unwrap();
+    ok(long(&swept, &["--resume"]).output().unwrap(), "--resume once space is freed");
+    same_results(&swept, &reference, "sweep resumed after a full disk");
+}
