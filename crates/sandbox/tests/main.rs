@@ -28,6 +28,7 @@ mod output_csv;
 mod output_fig2;
 mod output_integrity;
 mod output_summary;
+mod output_times;
 mod perturbation;
 mod plot_cli;
 mod rerun_off;

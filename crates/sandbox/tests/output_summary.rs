@@ -235,3 +235,14 @@ fn table_compares_with_the_previous_run() {
     let alone = s.print_table(None);
     assert!(!alone.contains("previous") && alone.contains("final CoM err [mm]"));
 }
+
+/// docs/outputs.md, "`summary.json`, key by key", has a row for every key a summary can hold.
+#[test]
+fn every_summary_key_is_documented() {
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/outputs.md")).unwrap();
+    let section = page.split("## `summary.json`, key by key").nth(1).expect("the section exists");
+    let section = section.split("\n## ").next().unwrap();
+    let keys = sandbox::sweep::summary_fields().iter().copied().chain(["status", "error", "stopped_at_t_s"]);
+    let missing: Vec<&str> = keys.filter(|k| !section.contains(&format!("| `{k}` |"))).collect();
+    assert!(missing.is_empty(), "docs/outputs.md does not document these summary.json keys: {missing:?}");
+}

@@ -154,7 +154,12 @@ fn time_panel(area: &Area<'_>, path: &Path, x: Range<f64>, panel: &TimePanel<'_>
             .draw_series(DashedLineSeries::new([(x.start, l.y), (x.end, l.y)], 10, 6, LIMIT.stroke_width(2)))
             .map_err(&err)?
             .label(l.label.as_str())
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 22, y)], LIMIT.stroke_width(3)));
+            // Dashed like the line it stands for (a solid red would read as a red curve).
+            .legend(|(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new([(0, 0), (9, 0)], LIMIT.stroke_width(3))
+                    + PathElement::new([(14, 0), (22, 0)], LIMIT.stroke_width(3))
+            });
     }
     chart
         .configure_series_labels()
@@ -189,6 +194,9 @@ fn top_view(area: &Area<'_>, path: &Path, s: &FeasibilitySeries, r: &Feasibility
     if !(u1 > u0 && v1 > v0) {
         (u0, u1, v0, v1) = (-100.0, 100.0, -60.0, 80.0);
     }
+    // Room below the soles for the legend (lower right), so that it covers no sole corner and no
+    // CoP trace (an edge scenario's CoP goes to the right sole's rear outer corner).
+    v0 -= 0.3 * (v1 - v0);
     // Equal scales: widen the shorter span to the plot area's aspect ratio.
     let (w, h) = area.dim_in_pixel();
     let (pw, ph) = (w.saturating_sub(120).max(1) as f64, h.saturating_sub(110).max(1) as f64);

@@ -143,6 +143,7 @@ pub fn write_fig2(path: &Path, series: &PlotSeries) -> io::Result<()> {
                     y_label: &y_label,
                     x_range,
                     y_zero: true,
+                    y_range: None,
                     lines: &lines,
                     missing: &[],
                     missing_legend: "",
@@ -165,6 +166,23 @@ pub fn write_metric_plot(
     metric_name: &str,
     values: &[(f64, f64)],
     failed: &[f64],
+) -> io::Result<PanelGeometry> {
+    metric_plot(path, key_name, metric_name, values, failed, None)
+}
+
+/// [`write_metric_plot`] of a pass rate (`robustness.png`): the y axis is [0, 1] whatever the
+/// rates, titled `label`.
+pub fn write_pass_rate_plot(path: &Path, key_name: &str, label: &str, values: &[(f64, f64)]) -> io::Result<PanelGeometry> {
+    metric_plot(path, key_name, label, values, &[], Some((0.0, 1.0)))
+}
+
+fn metric_plot(
+    path: &Path,
+    key_name: &str,
+    metric_name: &str,
+    values: &[(f64, f64)],
+    failed: &[f64],
+    y_range: Option<(f64, f64)>,
 ) -> io::Result<PanelGeometry> {
     let mut points: Vec<(f64, f64)> = values.iter().copied().filter(|(k, v)| k.is_finite() && v.is_finite()).collect();
     if points.is_empty() {
@@ -198,6 +216,7 @@ pub fn write_metric_plot(
                 y_label: &y_label,
                 x_range: None,
                 y_zero: true,
+                y_range,
                 lines: std::slice::from_ref(&line),
                 missing: &missing,
                 missing_legend: legend,

@@ -102,6 +102,8 @@ pub(crate) struct Panel<'a> {
     pub x_range: Option<(f64, f64)>,
     /// Whether the y range must hold zero (errors, velocities); otherwise it fits the data.
     pub y_zero: bool,
+    /// A fixed y range (a pass rate: [0, 1]); `None` takes it from the data.
+    pub y_range: Option<(f64, f64)>,
     pub lines: &'a [Line],
     pub missing: &'a [Missing],
     /// Legend text of the missing marks.
@@ -211,7 +213,10 @@ pub(crate) fn draw_panel(area: &Area<'_>, panel: &Panel<'_>) -> Result<PanelGeom
         Some((a, _)) => (a - 0.5, a + 0.5),
         None => data_range(all_points().map(|p| p.0).chain(panel.missing.iter().map(|m| m.x)), false, 0.05),
     };
-    let (y0, y1) = data_range(all_points().map(|p| p.1), panel.y_zero, 0.06);
+    let (y0, y1) = match panel.y_range {
+        Some((a, b)) if b > a => (a, b),
+        _ => data_range(all_points().map(|p| p.1), panel.y_zero, 0.06),
+    };
     let (xd, yd) = (decimals(x1 - x0), decimals(y1 - y0));
     let x_fmt = move |v: &f64| tick_label(*v, xd);
     let y_fmt = move |v: &f64| tick_label(*v, yd);

@@ -151,6 +151,7 @@ pub fn plot_csv(request: &PlotRequest<'_>) -> Result<(PathBuf, PanelGeometry), P
                 y_label: &y_label,
                 x_range,
                 y_zero: false,
+                y_range: None,
                 lines: &lines,
                 missing: &[],
                 missing_legend: "",

@@ -286,8 +286,12 @@ fn plots(dir: &Path, table: &Table, key: &str, metric: &str, quiet: bool) -> Res
     }
     let plot = |name: &str, label: &str, points: &[(f64, f64)], failed: &[f64]| -> Result<(), SessionError> {
         let path = dir.join(name);
-        crate::output::write_metric_plot(&path, key, label, points, failed)
-            .map_err(|source| SessionError::Write { path: path.clone(), source })?;
+        let written = if name == "robustness.png" {
+            crate::output::write_pass_rate_plot(&path, key, label, points)
+        } else {
+            crate::output::write_metric_plot(&path, key, label, points, failed)
+        };
+        written.map_err(|source| SessionError::Write { path: path.clone(), source })?;
         if !quiet {
             eprintln!("[sweep] wrote {}", path.display());
         }
@@ -300,7 +304,13 @@ fn plots(dir: &Path, table: &Table, key: &str, metric: &str, quiet: bool) -> Res
     }
     let all: Vec<(f64, f64)> =
         stats.iter().zip(&xs).map(|(s, &x)| (x, *s.passed.last().unwrap_or(&0) as f64 / s.runs as f64)).collect();
-    plot("robustness.png", "pass rate, all Fig. 2 criteria", &all, &[])?;
+    // Says what it counts: the feasibility verdict too, when the summaries report it.
+    let label = if table.col(FEASIBLE).is_some() {
+        "pass rate, all Fig. 2 criteria and feasible"
+    } else {
+        "pass rate, all Fig. 2 criteria"
+    };
+    plot("robustness.png", label, &all, &[])?;
     Ok(())
 }
 
