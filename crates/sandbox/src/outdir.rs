@@ -132,6 +132,19 @@ pub enum FolderError {
         /// The other writer's process id as it wrote it (`unknown` if unreadable).
         pid: String,
     },
+    /// The folder is a symbolic link to nothing.
+    #[error(
+        "output folder {} is a symbolic link to {}, which does not exist; create that folder, or give another \
+         folder with --out",
+        dir.display(),
+        target.display()
+    )]
+    DanglingLink {
+        /// The folder asked for.
+        dir: PathBuf,
+        /// Where the link points.
+        target: PathBuf,
+    },
     /// The path (or one of its parents) is a file.
     #[error("output folder {} cannot be used: {} is a file, not a folder; give a folder with --out", dir.display(), file.display())]
     IsAFile {
@@ -223,6 +236,9 @@ impl RunFolder {
             let path = path.to_path_buf();
             move |source| FolderError::Io { dir, action, path, source }
         };
+        if let Some(e) = dangling(dir) {
+            return Err(e);
+        }
         if let Some(file) = file_in_the_way(dir) {
             return Err(FolderError::IsAFile { dir: dir.to_path_buf(), file });
         }
@@ -346,13 +362,33 @@ pub fn lock_sweep_folder(
         let path = path.to_path_buf();
         move |source| FolderError::Io { dir, action, path, source }
     };
+    if let Some(e) = dangling(dir) {
+        return Err(e);
+    }
     if let Some(file) = file_in_the_way(dir) {
         return Err(FolderError::IsAFile { dir: dir.to_path_buf(), file });
     }
-    std::fs::create_dir_all(dir).map_err(io("create", dir))?;
+    if mode != LockMode::Read {
+        std::fs::create_dir_all(dir).map_err(io("create", dir))?;
+    }
     let mut files = Vec::new();
     let folder_path = dir.join(LOCK_FILE);
-    let mut folder = open_lock(&folder_path).map_err(io("create", &folder_path))?;
+    // A folder only read may be read-only: its existing lock files are opened for reading (a
+    // shared lock needs no more), and a missing one means no writer.
+    let open = |path: &Path| -> std::io::Result<Option<File>> {
+        if mode == LockMode::Read {
+            match File::open(path) {
+                Ok(f) => Ok(Some(f)),
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+                Err(e) => Err(e),
+            }
+        } else {
+            open_lock(path).map(Some)
+        }
+    };
+    let Some(mut folder) = open(&folder_path).map_err(io("open", &folder_path))? else {
+        return Ok(FolderLocks { _files: files });
+    };
     let taken = if mode == LockMode::Results { folder.try_lock() } else { folder.try_lock_shared() };
     match taken {
         Ok(()) => {}
@@ -390,7 +426,7 @@ pub fn lock_sweep_folder(
         names.sort();
         for name in names {
             let path = dir.join(&name);
-            let mut file = open_lock(&path).map_err(io("open", &path))?;
+            let Some(mut file) = open(&path).map_err(io("open", &path))? else { continue };
             match file.try_lock_shared() {
                 Ok(()) => files.push(file),
                 Err(std::fs::TryLockError::WouldBlock) => {
@@ -403,6 +439,16 @@ pub fn lock_sweep_folder(
         }
     }
     Ok(FolderLocks { _files: files })
+}
+
+/// `dir` as a symbolic link that points to nothing.
+fn dangling(dir: &Path) -> Option<FolderError> {
+    let link = std::fs::symlink_metadata(dir).ok()?;
+    if link.file_type().is_symlink() && std::fs::metadata(dir).is_err() {
+        let target = std::fs::read_link(dir).unwrap_or_default();
+        return Some(FolderError::DanglingLink { dir: dir.to_path_buf(), target });
+    }
+    None
 }
 
 /// The first of `dir` and its ancestors that exists and is not a folder.
@@ -644,6 +690,13 @@ mod tests {
         assert!(e.contains("is a file, not a folder"), "{e}");
         let e = RunFolder::begin(&file.join("deeper")).unwrap_err().to_string();
         assert!(e.contains(&format!("{} is a file", file.display())), "{e}");
+        #[cfg(unix)]
+        {
+            let link = dir.join("link");
+            std::os::unix::fs::symlink(dir.join("nowhere"), &link).unwrap();
+            let e = RunFolder::begin(&link).unwrap_err().to_string();
+            assert!(e.contains("symbolic link") && e.contains("nowhere") && e.contains("does not exist"), "{e}");
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

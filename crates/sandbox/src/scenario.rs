@@ -759,8 +759,16 @@ fn run_in_folder(
         }
         Err(Stop::Sink { t, error }) => {
             let csv = &recorder.csv_path;
-            let kept = if opts.write_csv && config.output.csv && recorder.recorder.flush().is_ok() {
+            let wanted = opts.write_csv && config.output.csv;
+            let kept = if wanted && recorder.recorder.flush().is_ok() {
                 format!("The time series up to t = {t:.3} s is kept in {}.", csv.display())
+            } else if let Some(bytes) = std::fs::metadata(csv).ok().map(|m| m.len()).filter(|&b| wanted && b > 0) {
+                // A full disk: what reached the disk stays, short of the rows that did not fit.
+                format!(
+                    "The time series is kept in {} ({bytes} bytes), short of its last rows before t = {t:.3} s \
+                     (they could not be written; its last line may be cut).",
+                    csv.display()
+                )
             } else {
                 "No time series was kept.".to_string()
             };

@@ -133,6 +133,18 @@ pub struct Variant {
 
 /// The grid of variants, each loaded and checked; the first `--vary` varies slowest.
 pub fn build_variants(opts: &SweepOptions, sweep_dir: &Path) -> Result<Vec<Variant>, SessionError> {
+    for v in &opts.vary {
+        // What a sweep sets for every run itself: varying it would change nothing.
+        let why = match v.key.as_str() {
+            "output.dir" => Some("every run writes into its own folder under the sweep's --out"),
+            "output.frames" | "output.video" => Some("a sweep's runs never render"),
+            "output.csv" | "output.plot" => Some("a sweep's runs write no timeseries.csv and no fig2.png"),
+            _ => None,
+        };
+        if let Some(why) = why {
+            return Err(SessionError::Sweep(format!("--vary {}: not a key a sweep can vary: {why}", v.key)));
+        }
+    }
     for (i, v) in opts.vary.iter().enumerate() {
         if opts.vary[..i].iter().any(|w| w.key == v.key) {
             return Err(SessionError::Sweep(format!("--vary {}: the key is varied twice", v.key)));
@@ -578,6 +590,26 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
     let Some(first) = dirs.first() else {
         return Err(SessionError::Sweep("sandbox sweep merge: give the shards' folders".into()));
     };
+    // Nothing may write the shards while they are read, nor the results while they are
+    // written: the output folder exclusively (a second merge, a shard or a run there is
+    // refused), the other folders shared with every shard's lock.
+    for dir in dirs {
+        if !dir.is_dir() {
+            return Err(SessionError::Sweep(format!("cannot read {}: not a folder", dir.display())));
+        }
+    }
+    let out = out.unwrap_or(first);
+    let out_canonical = std::fs::create_dir_all(out).and_then(|_| std::fs::canonicalize(out));
+    let out_canonical = out_canonical.map_err(|source| SessionError::Write { path: out.to_path_buf(), source })?;
+    let mut locks = vec![crate::outdir::lock_sweep_folder(out, crate::outdir::LockMode::Results, None)?];
+    let mut locked = vec![out_canonical];
+    for dir in dirs {
+        let canonical = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
+        if !locked.contains(&canonical) {
+            locks.push(crate::outdir::lock_sweep_folder(dir, crate::outdir::LockMode::Read, None)?);
+            locked.push(canonical);
+        }
+    }
     let mut shards: Vec<(PathBuf, Manifest)> = Vec::new();
     for dir in dirs {
         let entries =
@@ -647,21 +679,6 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, metric: &str, quiet: bool) ->
             if missing.len() > 1 { "s" } else { "" },
             missing.join(", ")
         )));
-    }
-    // Nothing may write the shards while they are read, nor the results while they are
-    // written: the output folder exclusively (a second merge, a shard or a run there is
-    // refused), the other folders shared with every shard's lock.
-    let out = out.unwrap_or(first);
-    let out_canonical = std::fs::create_dir_all(out).and_then(|_| std::fs::canonicalize(out));
-    let out_canonical = out_canonical.map_err(|source| SessionError::Write { path: out.to_path_buf(), source })?;
-    let mut locks = vec![crate::outdir::lock_sweep_folder(out, crate::outdir::LockMode::Results, None)?];
-    let mut locked = vec![out_canonical];
-    for dir in dirs {
-        let canonical = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
-        if !locked.contains(&canonical) {
-            locks.push(crate::outdir::lock_sweep_folder(dir, crate::outdir::LockMode::Read, None)?);
-            locked.push(canonical);
-        }
     }
     let mut rows = BTreeMap::new();
     let mut timing = BTreeMap::new();
@@ -976,6 +993,15 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("all 2 runs failed"), "{e}");
+    }
+
+    #[test]
+    fn output_keys_a_sweep_sets_itself_cannot_be_varied() {
+        for (vary, why) in [("output.dir=\"a\",\"b\"", "its own folder"), ("output.frames=true,false", "never render")] {
+            let opts = sweep_opts("vary_output", &[vary], 1);
+            let e = sweep_with(&opts, ok_runner).unwrap_err().to_string();
+            assert!(e.contains("not a key a sweep can vary") && e.contains(why), "{e}");
+        }
     }
 
     #[test]

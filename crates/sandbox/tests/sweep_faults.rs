@@ -288,7 +288,7 @@ fn a_full_disk_during_a_run_and_a_sweep_is_reported_and_the_sweep_resumes() {
 
     // A sweep whose disk fills after its first row.
     let reference = dir("faults_disk_reference");
-    let mut long = |out: &Path, extra: &[&str]| {
+    let long = |out: &Path, extra: &[&str]| {
         let mut c = sweep(out, extra);
         c.args(["--set", "simulation.duration=0.3"]);
         c

@@ -312,3 +312,37 @@ fn dump_preview_frames() {
         dir.display()
     );
 }
+
+/// An "ffmpeg" on the PATH that stops reading (`exec sleep 600`) stops the run within the stall
+/// limit with a message naming ffmpeg, instead of hanging; one that exits 0 without writing
+/// wipe.mp4 is reported.
+#[cfg(unix)]
+#[test]
+fn a_stalled_or_silent_ffmpeg_is_reported_not_waited_for() {
+    use std::os::unix::fs::PermissionsExt;
+    let out = temp_dir("fake_ffmpeg");
+    let bin = out.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let small = ["simulation.duration=2", "render.width=320", "render.height=240", "output.video=mp4"];
+    for (script, expect) in [
+        ("#!/bin/sh\nexec sleep 600\n", "stopped reading its input"),
+        ("#!/bin/sh\ncat > /dev/null\nexit 0\n", "wrote no video file"),
+    ] {
+        let ffmpeg = bin.join("ffmpeg");
+        std::fs::write(&ffmpeg, script).unwrap();
+        std::fs::set_permissions(&ffmpeg, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+        let run = out.join("run");
+        let mut child = sandbox_cmd(&run, &small)
+            .env("PATH", path)
+            .env("SANDBOX_FFMPEG_STALL_LIMIT_S", "2")
+            .spawn()
+            .expect("sandbox binary");
+        let status = wait_with_timeout(&mut child, Duration::from_secs(120));
+        let o = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!status.success(), "{script}: exit 0: {stderr}");
+        assert!(stderr.contains("ffmpeg") && stderr.contains(expect), "{script}: {stderr}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -610,7 +610,19 @@ struct SummaryFile<'a> {
 pub fn write_outcome_json(path: &Path, outcome: &RunOutcome, summary: Option<&RunSummary>) -> io::Result<()> {
     let mut text = serde_json::to_string_pretty(&SummaryFile { outcome, summary }).map_err(io::Error::other)?;
     text.push('\n');
-    std::fs::write(path, text).map_err(|e| io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display())))
+    // Through a temporary file and a rename: a full disk leaves no empty or cut summary.json
+    // (the temporary file is removed), and a reader sees the old file or the whole new one.
+    let err = |e: io::Error| io::Error::new(e.kind(), format!("writing summary {}: {e}", path.display()));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    if let Err(e) = std::fs::write(&tmp, text) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err(e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        err(e)
+    })
 }
 
 impl RunSummary {

@@ -116,12 +116,14 @@ pub fn shard_from_env(count: Option<usize>, env: impl Fn(&str) -> Option<String>
         if id < min {
             return Err(format!("--shard-from-env: SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"));
         }
-        (id - min + 1, n)
+        let m = (id - min).checked_add(1).ok_or(format!("--shard-from-env: SLURM_ARRAY_TASK_ID={id} is too large"))?;
+        (m, n)
     } else if let Some(index) = num("JOB_COMPLETION_INDEX")? {
         let n = count.ok_or(
             "--shard-from-env with JOB_COMPLETION_INDEX (Kubernetes): give --shard-count N, the Job's completions",
         )?;
-        (index + 1, n)
+        let m = index.checked_add(1).ok_or(format!("--shard-from-env: JOB_COMPLETION_INDEX={index} is too large"))?;
+        (m, n)
     } else {
         return Err("--shard-from-env: neither SLURM_ARRAY_TASK_ID (Slurm job array) nor JOB_COMPLETION_INDEX (Kubernetes Indexed Job) is set".into());
     };
@@ -227,6 +229,13 @@ mod tests {
         assert!(shard_from_env(Some(3), k8s).unwrap_err().contains("shard 4 of 3"));
         let none = env(&[]);
         assert!(shard_from_env(Some(4), none).unwrap_err().contains("neither"));
+        // An index at the top of the integer range is refused, not wrapped to shard 0.
+        let huge = env(&[("JOB_COMPLETION_INDEX", "18446744073709551615")]);
+        assert!(shard_from_env(Some(4), huge).unwrap_err().contains("too large"));
+        let huge = env(&[("SLURM_ARRAY_TASK_ID", "18446744073709551615"), ("SLURM_ARRAY_TASK_COUNT", "4")]);
+        assert!(shard_from_env(None, huge).unwrap_err().contains("too large"));
+        let beyond = env(&[("JOB_COMPLETION_INDEX", "18446744073709551616")]);
+        assert!(shard_from_env(Some(4), beyond).unwrap_err().contains("not a whole number"));
     }
 
     #[test]

@@ -7,7 +7,7 @@
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use image::RgbaImage;
@@ -51,14 +51,30 @@ pub fn not_found_notice(mp4: &Path) -> String {
 }
 
 /// A running ffmpeg that encodes the frames written to it.
+///
+/// Every wait on ffmpeg is bounded: the frames go to its stdin through a feeder thread, and a
+/// frame it does not take within [`stall_limit`] (an encoder that stopped reading), or a Ctrl-C
+/// while waiting, stops it with a message naming it; its messages are read by another thread and
+/// waited for at most 2 s.
 pub struct VideoWriter {
     child: Child,
-    stdin: Option<ChildStdin>,
-    stderr: Option<std::thread::JoinHandle<String>>,
+    /// Frames to the feeder thread (at most two in flight), and their buffers back.
+    frames: Option<std::sync::mpsc::SyncSender<Vec<u8>>>,
+    buffers: std::sync::mpsc::Receiver<Vec<u8>>,
+    /// The feeder's write error, if it had one.
+    feeder: Option<std::thread::JoinHandle<Option<String>>>,
+    stderr: Option<std::sync::mpsc::Receiver<String>>,
     path: PathBuf,
     size: (u32, u32),
-    /// The frame being sent, yuv420p (reused).
-    yuv: Vec<u8>,
+    /// Buffers made so far (two at most).
+    made: usize,
+}
+
+/// How long a frame may wait for ffmpeg to take it (20 s; the environment variable
+/// `SANDBOX_FFMPEG_STALL_LIMIT_S` sets another number of seconds, for tests).
+pub fn stall_limit() -> Duration {
+    let s = std::env::var("SANDBOX_FFMPEG_STALL_LIMIT_S").ok().and_then(|v| v.parse::<f64>().ok());
+    Duration::from_secs_f64(s.filter(|s| s.is_finite() && *s > 0.0).unwrap_or(20.0))
 }
 
 /// `yuv` ← the RGBA8 (sRGB) image `rgba` of `width × height` as planar yuv420p of the even size
@@ -157,20 +173,45 @@ impl VideoWriter {
         let stdin = child.stdin.take();
         // Read ffmpeg's messages as they come, so a chatty ffmpeg never blocks on a full pipe.
         let stderr = child.stderr.take().map(|mut s| {
+            let (tx, rx) = std::sync::mpsc::channel();
             std::thread::spawn(move || {
                 let mut text = String::new();
                 let _ = s.read_to_string(&mut text);
-                text
+                let _ = tx.send(text);
+            });
+            rx
+        });
+        let (frames, to_feed) = std::sync::mpsc::sync_channel::<Vec<u8>>(1);
+        let (give_back, buffers) = std::sync::mpsc::channel::<Vec<u8>>();
+        let feeder = stdin.map(|mut stdin| {
+            std::thread::spawn(move || {
+                for buf in to_feed {
+                    if let Err(e) = stdin.write_all(&buf) {
+                        return Some(e.to_string());
+                    }
+                    let _ = give_back.send(buf);
+                }
+                None // the stream is closed: stdin is dropped here, ffmpeg sees its end
             })
         });
-        Ok(VideoWriter { child, stdin, stderr, path: v.path.clone(), size: (width, height), yuv: Vec::new() })
+        Ok(VideoWriter {
+            child,
+            frames: Some(frames),
+            buffers,
+            feeder,
+            stderr,
+            path: v.path.clone(),
+            size: (width, height),
+            made: 0,
+        })
     }
 
     fn failed(&mut self, what: &str) -> String {
-        drop(self.stdin.take());
+        drop(self.frames.take());
         let _ = self.child.kill();
         let _ = self.child.wait();
-        let said = self.stderr.take().and_then(|h| h.join().ok()).unwrap_or_default();
+        let said =
+            self.stderr.take().and_then(|r| r.recv_timeout(Duration::from_secs(2)).ok()).unwrap_or_default();
         let said = said.trim();
         let tail: String = said.chars().rev().take(600).collect::<Vec<_>>().into_iter().rev().collect();
         format!(
@@ -180,7 +221,12 @@ impl VideoWriter {
         )
     }
 
-    /// Sends one frame.
+    /// The feeder's error once it ended early.
+    fn feeder_error(&mut self) -> String {
+        self.feeder.take().and_then(|h| h.join().ok().flatten()).unwrap_or_else(|| "its input closed".into())
+    }
+
+    /// Sends one frame (waits at most [`stall_limit`] for ffmpeg to take the one before).
     pub fn write(&mut self, img: &RgbaImage) -> Result<(), String> {
         if img.dimensions() != self.size {
             return Err(format!(
@@ -191,24 +237,78 @@ impl VideoWriter {
             ));
         }
         let (w, h) = self.size;
-        rgba_to_yuv420p(img.as_raw(), w as usize, h as usize, &mut self.yuv);
-        let r = match &mut self.stdin {
-            Some(s) => s.write_all(&self.yuv),
-            None => Ok(()),
+        let start = Instant::now();
+        // A buffer: a new one for the first two frames, then one the feeder has written.
+        let mut yuv = if self.made < 2 {
+            self.made += 1;
+            Vec::new()
+        } else {
+            loop {
+                match self.buffers.recv_timeout(Duration::from_millis(50)) {
+                    Ok(b) => break b,
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                        let e = self.feeder_error();
+                        return Err(self.failed(&e));
+                    }
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                        if let Some(e) = self.stalled(start) {
+                            return Err(e);
+                        }
+                    }
+                }
+            }
         };
-        r.map_err(|e| self.failed(&e.to_string()))
+        rgba_to_yuv420p(img.as_raw(), w as usize, h as usize, &mut yuv);
+        let Some(frames) = self.frames.clone() else { return Ok(()) };
+        let mut pending = yuv;
+        loop {
+            match frames.try_send(pending) {
+                Ok(()) => return Ok(()),
+                Err(std::sync::mpsc::TrySendError::Disconnected(_)) => {
+                    let e = self.feeder_error();
+                    return Err(self.failed(&e));
+                }
+                Err(std::sync::mpsc::TrySendError::Full(b)) => {
+                    pending = b;
+                    if let Some(e) = self.stalled(start) {
+                        return Err(e);
+                    }
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+            }
+        }
+    }
+
+    /// The error to stop with while waiting for ffmpeg since `start`: stalled, or Ctrl-C.
+    fn stalled(&mut self, start: Instant) -> Option<String> {
+        if crate::interrupt::interrupted() {
+            return Some(self.failed("interrupted (Ctrl-C or SIGTERM) while waiting for it to take a frame; stopped it"));
+        }
+        let limit = stall_limit();
+        if start.elapsed() > limit {
+            let what =
+                format!("it stopped reading its input (no frame taken for {} s); stopped it", limit.as_secs_f64());
+            return Some(self.failed(&what));
+        }
+        None
     }
 
     /// Closes the stream and waits for ffmpeg to finish the file (at most 30 s; after a
     /// failure of the pipeline at most 5 s, for the frames so far). Fails with ffmpeg's own
     /// message when it exits with an error.
     pub fn finish(mut self, pipeline_failed: bool) -> Result<(), String> {
-        drop(self.stdin.take());
+        drop(self.frames.take());
         let limit = Duration::from_secs(if pipeline_failed { 5 } else { 30 });
         let start = Instant::now();
         loop {
             match self.child.try_wait() {
-                Ok(Some(status)) if status.success() => return Ok(()),
+                Ok(Some(status)) if status.success() => {
+                    // An "ffmpeg" that exits 0 without the file is not a video.
+                    return match std::fs::metadata(&self.path) {
+                        Ok(m) if m.len() > 0 => Ok(()),
+                        _ => Err(self.failed("it exited with status 0 but wrote no video file")),
+                    };
+                }
                 Ok(Some(status)) => return Err(self.failed(&status.to_string())),
                 Ok(None) if start.elapsed() > limit => {
                     return Err(self.failed(&format!("still running after {} s, stopped", limit.as_secs())))
