@@ -308,9 +308,6 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 yes: cli.yes,
             })
         }
-        Some(Command::Plot(_)) if !cli.set.is_empty() || cli.strict => Err(SessionError::Plot(
-            "`sandbox plot` takes no --set or --strict: it draws a CSV that a run already wrote".into(),
-        )),
         Some(Command::Plot(args)) => plot(cli, args),
         None if cli.watch => {
             let opts = crate::watch::WatchOptions {
@@ -352,9 +349,9 @@ fn with_rerun(sets: &[SetArg], rerun: Option<&Path>) -> Result<Vec<SetArg>, Sess
 }
 
 fn plot(cli: &Cli, args: &PlotArgs) -> Result<(), SessionError> {
-    if cli.config.is_some() || !cli.set.is_empty() || cli.no_render || cli.watch || cli.rerun.is_some() {
+    if cli.config.is_some() || !cli.set.is_empty() || cli.no_render || cli.watch || cli.rerun.is_some() || cli.strict {
         return Err(SessionError::Plot(
-            "`sandbox plot` reads a CSV; it takes no --config, --set, --no-render, --watch or --rerun".into(),
+            "`sandbox plot` reads a CSV; it takes no --config, --set, --no-render, --watch, --rerun or --strict".into(),
         ));
     }
     let text = match (&args.csv, args.list) {

@@ -298,7 +298,9 @@ fn clean(dir: &Path) -> Result<(), SessionError> {
             _ => Ok(()),
         }
     };
-    for name in ["runs", "sweep.csv", "timing.csv", "robustness.csv", "sweep.png", "robustness.png", ".sandbox-sweep.json"] {
+    for name in
+        ["runs", "sweep.csv", "timing.csv", "robustness.csv", "sweep.png", "robustness.png", ".sandbox-sweep.json"]
+    {
         rm(dir.join(name))?;
     }
     let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
@@ -453,9 +455,10 @@ where
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(run) = todo.get(i) else { break };
-                let what = format!("run {} (variant {}, seed {})", run.index, run.variant, run.config.perturbation.seed);
+                let what =
+                    format!("run {} (variant {}, seed {})", run.index, run.variant, run.config.perturbation.seed);
                 let result = match run_one(run, &runner) {
-                    Outcome::Result(r) => r,
+                    Outcome::Result(r) => r.map(|s| *s),
                     Outcome::Machine(e) => {
                         // Not a result of the experiment: no row, so --resume (or the shard run
                         // again) runs it; no new run starts, the machine is likely to fail it too.
@@ -555,7 +558,7 @@ where
 enum Outcome {
     /// A result of the experiment: its summary, or why the physics, the controller or the
     /// config made it fail. Journaled and counted.
-    Result(Result<RunSummary, String>),
+    Result(Result<Box<RunSummary>, String>),
     /// The machine failed it (a file that could not be written, a busy folder, an interrupt):
     /// not a result; not journaled, so it is run again.
     Machine(String),
@@ -572,7 +575,7 @@ where
     };
     let run_opts = RunOptions { out_dir, render_frames: false, progress: false, write_csv: false, write_plot: false };
     match runner(&run.config, &run_opts, None) {
-        Ok(summary) => Outcome::Result(Ok(summary)),
+        Ok(summary) => Outcome::Result(Ok(Box::new(summary))),
         Err(e) if e.is_machine_failure() || crate::interrupt::interrupted() => Outcome::Machine(e.to_string()),
         Err(e) => Outcome::Result(Err(e.to_string())),
     }
@@ -778,7 +781,9 @@ impl RowCheck {
             match f[self.status].as_str() {
                 "ok" => {}
                 "failed" => continue,
-                other => return Err(bad(format!("status `{}`, expected ok or failed", crate::console::clip(other, 40)))),
+                other => {
+                    return Err(bad(format!("status `{}`, expected ok or failed", crate::console::clip(other, 40))))
+                }
             }
             for (cell, numeric) in f.iter().zip(&self.numeric) {
                 if *numeric && !cell.is_empty() && cell.parse::<f64>().is_err() {
@@ -997,7 +1002,8 @@ mod tests {
 
     #[test]
     fn output_keys_a_sweep_sets_itself_cannot_be_varied() {
-        for (vary, why) in [("output.dir=\"a\",\"b\"", "its own folder"), ("output.frames=true,false", "never render")] {
+        for (vary, why) in [("output.dir=\"a\",\"b\"", "its own folder"), ("output.frames=true,false", "never render")]
+        {
             let opts = sweep_opts("vary_output", &[vary], 1);
             let e = sweep_with(&opts, ok_runner).unwrap_err().to_string();
             assert!(e.contains("not a key a sweep can vary") && e.contains(why), "{e}");

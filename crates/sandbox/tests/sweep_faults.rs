@@ -165,16 +165,34 @@ fn two_writers_on_every_kind_of_folder_exactly_one_proceeds() {
     one.args(["--no-render", "-q", "--set", "simulation.duration=4", "--out"]).arg(&run);
     let mut two = sandbox();
     two.args(["--no-render", "-q", "--set", "simulation.duration=0.1", "--out"]).arg(&run);
-    second_is_refused(one.spawn().unwrap(), &run.join("timeseries.csv"), &mut two, "in use by another sandbox run", "run");
+    second_is_refused(
+        one.spawn().unwrap(),
+        &run.join("timeseries.csv"),
+        &mut two,
+        "in use by another sandbox run",
+        "run",
+    );
 
     // Two whole sweeps; a sweep and a --resume; two --resume.
     let whole = dir("writers_sweep");
     let first = long(&whole, &[]).spawn().unwrap();
-    second_is_refused(first, &whole.join("sweep.csv"), &mut long(&whole, &[]), "in use by another sandbox run", "sweep");
+    second_is_refused(
+        first,
+        &whole.join("sweep.csv"),
+        &mut long(&whole, &[]),
+        "in use by another sandbox run",
+        "sweep",
+    );
     same_results(&whole, &reference, "two sweeps");
     std::fs::remove_file(whole.join("robustness.csv")).unwrap();
     let first = long(&whole, &[]).spawn().unwrap();
-    second_is_refused(first, &whole.join("sweep.csv"), &mut long(&whole, &["--resume"]), "another sandbox", "sweep + resume");
+    second_is_refused(
+        first,
+        &whole.join("sweep.csv"),
+        &mut long(&whole, &["--resume"]),
+        "another sandbox",
+        "sweep + resume",
+    );
     same_results(&whole, &reference, "a sweep and a --resume");
     let killed = dir("writers_resume");
     kill_at(long(&killed, &[]).spawn().unwrap(), Duration::from_millis(300));
@@ -212,7 +230,8 @@ fn two_writers_on_every_kind_of_folder_exactly_one_proceeds() {
     // OUT/.sandbox.lock), a second merge into it is refused; then it proceeds.
     let out = dir("writers_merge_out");
     std::fs::create_dir_all(&out).unwrap();
-    let lock = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(out.join(".sandbox.lock")).unwrap();
+    let lock =
+        std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(out.join(".sandbox.lock")).unwrap();
     lock.lock().unwrap();
     let o = merge(&[&shards], Some(&out)).output().unwrap();
     assert!(!o.status.success() && text(&o).contains("in use by another sandbox run"), "{}", text(&o));

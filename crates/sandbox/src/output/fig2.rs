@@ -172,7 +172,12 @@ pub fn write_metric_plot(
 
 /// [`write_metric_plot`] of a pass rate (`robustness.png`): the y axis is [0, 1] whatever the
 /// rates, titled `label`.
-pub fn write_pass_rate_plot(path: &Path, key_name: &str, label: &str, values: &[(f64, f64)]) -> io::Result<PanelGeometry> {
+pub fn write_pass_rate_plot(
+    path: &Path,
+    key_name: &str,
+    label: &str,
+    values: &[(f64, f64)],
+) -> io::Result<PanelGeometry> {
     metric_plot(path, key_name, label, values, &[], Some((0.0, 1.0)))
 }
 

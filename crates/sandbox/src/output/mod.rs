@@ -35,7 +35,8 @@ pub mod units;
 pub use clock::StepClock;
 pub use feasibility_fig::{write_feasibility_png, FEASIBILITY_HEIGHT, FEASIBILITY_WIDTH};
 pub use fig2::{
-    fig2_table, metric_plot_labels, register_fonts, write_fig2, write_metric_plot, write_pass_rate_plot, FIG2_HEIGHT, FIG2_WIDTH,
+    fig2_table, metric_plot_labels, register_fonts, write_fig2, write_metric_plot, write_pass_rate_plot, FIG2_HEIGHT,
+    FIG2_WIDTH,
 };
 pub use figure::PanelGeometry;
 pub use glyphs::GlyphBackend;

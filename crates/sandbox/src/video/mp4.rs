@@ -210,8 +210,7 @@ impl VideoWriter {
         drop(self.frames.take());
         let _ = self.child.kill();
         let _ = self.child.wait();
-        let said =
-            self.stderr.take().and_then(|r| r.recv_timeout(Duration::from_secs(2)).ok()).unwrap_or_default();
+        let said = self.stderr.take().and_then(|r| r.recv_timeout(Duration::from_secs(2)).ok()).unwrap_or_default();
         let said = said.trim();
         let tail: String = said.chars().rev().take(600).collect::<Vec<_>>().into_iter().rev().collect();
         format!(
@@ -282,7 +281,9 @@ impl VideoWriter {
     /// The error to stop with while waiting for ffmpeg since `start`: stalled, or Ctrl-C.
     fn stalled(&mut self, start: Instant) -> Option<String> {
         if crate::interrupt::interrupted() {
-            return Some(self.failed("interrupted (Ctrl-C or SIGTERM) while waiting for it to take a frame; stopped it"));
+            return Some(
+                self.failed("interrupted (Ctrl-C or SIGTERM) while waiting for it to take a frame; stopped it"),
+            );
         }
         let limit = stall_limit();
         if start.elapsed() > limit {
