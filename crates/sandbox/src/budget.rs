@@ -115,6 +115,32 @@ pub fn free_bytes(dir: &Path) -> Option<u64> {
     None
 }
 
+/// Why the nearest existing folder of `dir` cannot be written (read-only file system or
+/// folder), found by creating and removing a file there; `None` when it can.
+fn not_writable(dir: &Path) -> Option<String> {
+    let mut p = Some(dir);
+    while let Some(path) = p {
+        if path.is_dir() {
+            let probe = path.join(format!(".sandbox-write-probe-{}", std::process::id()));
+            return match std::fs::OpenOptions::new().write(true).create_new(true).open(&probe) {
+                Ok(_) => {
+                    let _ = std::fs::remove_file(&probe);
+                    None
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::ReadOnlyFilesystem => {
+                    Some(format!("{} is on a read-only file system", path.display()))
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => {
+                    Some(format!("{} is read-only for this user ({e})", path.display()))
+                }
+                Err(_) => None,
+            };
+        }
+        p = path.parent().map(|q| if q.as_os_str().is_empty() { Path::new(".") } else { q });
+    }
+    None
+}
+
 /// Refuses a job that would not fit on the free disk of `dir`, or that is above the
 /// confirmation thresholds without `yes`. `what` describes the job (`this run`, `this sweep of
 /// 10000 variants`), `why` what makes it large (`1201 frames of 4096×4096`).
@@ -126,6 +152,10 @@ pub fn check(estimate: &Estimate, dir: &Path, yes: bool, what: &str, why: &str) 
     );
     if let Some(free) = free_bytes(dir) {
         if estimate.bytes > free as f64 {
+            // A read-only file system reports no free space: say what it is.
+            if let Some(why) = not_writable(dir) {
+                return Err(format!("cannot write into {}: {why}; give another folder with --out", dir.display()));
+            }
             return Err(format!(
                 "{size}, but only {} is free on the disk of {}; free some space, or make it smaller \
                  (--no-render, render.width/height/fps, simulation.duration, output.log_every)",

@@ -184,7 +184,8 @@ fn two_writers_on_every_kind_of_folder_exactly_one_proceeds() {
         "sweep",
     );
     same_results(&whole, &reference, "two sweeps");
-    std::fs::remove_file(whole.join("robustness.csv")).unwrap();
+    // The marker must be new: the first sweep's journal appears once it holds the folder.
+    std::fs::remove_file(whole.join("sweep.csv")).unwrap();
     let first = long(&whole, &[]).spawn().unwrap();
     second_is_refused(
         first,
@@ -331,4 +332,89 @@ fn a_full_disk_during_a_run_and_a_sweep_is_reported_and_the_sweep_resumes() {
     std::fs::remove_file(&filler).unwrap();
     ok(long(&swept, &["--resume"]).output().unwrap(), "--resume once space is freed");
     same_results(&swept, &reference, "sweep resumed after a full disk");
+
+    // Read-only: said so, not "only 0 B is free".
+    let ro = Command::new("mount").args(["-o", "remount,ro"]).arg(&mnt).status().unwrap();
+    assert!(ro.success(), "remount read-only");
+    let mut c = sandbox();
+    c.args(["--no-render", "-q", "--set", "simulation.duration=0.2", "--out"]).arg(mnt.join("ro_run"));
+    let o = c.output().unwrap();
+    assert!(!o.status.success() && text(&o).to_lowercase().contains("read-only file system"), "{}", text(&o));
+}
+
+/// A damaged shard row (cut short, a word where a number belongs) is refused by the merge before
+/// anything is written; a merge into a reused --out leaves no plot of the previous merge.
+#[test]
+fn merge_checks_every_row_and_leaves_no_stale_plots() {
+    let shards = dir("merge_rows");
+    for m in ["1/2", "2/2"] {
+        ok(sweep(&shards, &["--shard", m]).output().unwrap(), m);
+    }
+    let out = dir("merge_rows_out");
+    ok(merge(&[&shards], Some(&out)).output().unwrap(), "merge");
+    assert!(out.join("sweep.png").is_file() && out.join("robustness.png").is_file());
+    let journal = shards.join("shard-1-of-2.csv");
+    let good = std::fs::read_to_string(&journal).unwrap();
+    let rows: Vec<&str> = good.lines().collect();
+    let fields: Vec<&str> = rows[1].split(',').collect();
+    let cut = format!("{}\n{}\n{}\n", rows[0], fields[..28].join(","), rows[2..].join("\n"));
+    let col = rows[0].split(',').position(|h| h == "rms_hand_force_error_n").unwrap();
+    let mut worded = fields.clone();
+    worded[col] = "oops";
+    let worded = format!("{}\n{}\n{}\n", rows[0], worded.join(","), rows[2..].join("\n"));
+    let before = std::fs::read(out.join("robustness.csv")).unwrap();
+    for (bad, expect) in [(cut, "28 fields"), (worded, "`oops` where a number belongs")] {
+        std::fs::write(&journal, bad).unwrap();
+        let o = merge(&[&shards], Some(&out)).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        assert!(text(&o).contains(expect) && text(&o).contains("shard-1-of-2.csv"), "{}", text(&o));
+        assert_eq!(std::fs::read(out.join("robustness.csv")).unwrap(), before, "nothing written");
+    }
+    std::fs::write(&journal, good).unwrap();
+    // Another sweep of two non-numeric values merged into the same --out: no plot is drawn for
+    // it, and the old ones are gone.
+    let words = dir("merge_rows_words");
+    for m in ["1/2", "2/2"] {
+        let mut c = sandbox();
+        c.args(["--set", "simulation.duration=0.1", "sweep", "--vary", "wall.model=rapier-contact,spring", "-q"]);
+        c.args(["--shard", m, "--out"]).arg(&words);
+        ok(c.output().unwrap(), m);
+    }
+    ok(merge(&[&words], Some(&out)).output().unwrap(), "merge of the other sweep");
+    assert!(!out.join("sweep.png").exists() && !out.join("robustness.png").exists(), "stale plots left");
+}
+
+/// Flags and values that used to be dropped or misread are applied or refused with a message
+/// naming them.
+#[test]
+fn every_flag_is_applied_or_refused() {
+    // --set before and after `sweep`: both apply, in order.
+    let out = dir("flags_sets");
+    let mut c = sandbox();
+    c.args(["--set", "simulation.duration=0.2", "--set", "controller.k_d=7", "sweep", "--vary", "wall.stiffness=900"]);
+    c.args(["--set", "controller.k_d=9", "-q", "--out"]).arg(&out);
+    ok(c.output().unwrap(), "sweep");
+    let used = std::fs::read_to_string(out.join("runs/variant_000/seed_000/config_used.toml")).unwrap();
+    assert!(used.contains("duration = 0.2\n"), "the --set before `sweep` was dropped:\n{used}");
+    assert!(used.contains("k_d = 9.0\n"), "the later --set wins:\n{used}");
+    for (args, expect) in [
+        (vec!["--set", "controller.k_d=1", "sweep", "merge", "x"], "takes no --set"),
+        (vec!["--strict", "sweep", "merge", "x"], "takes no --set, --strict"),
+        (vec!["sweep", "--vary", "output.dir=a,b"], "not a key a sweep can vary"),
+        (vec!["--no-render", "--set", "perturbation.seed=9223372036854775808"], "perturbation.seed"),
+    ] {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_sandbox"));
+        c.args(&args).stdout(Stdio::piped()).stderr(Stdio::piped());
+        let o = c.output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(expect) && !text(&o).contains("serialise"), "{args:?}: {}", text(&o));
+    }
+    #[cfg(unix)]
+    {
+        let link = dir("flags_dangling");
+        std::os::unix::fs::symlink(link.with_file_name("flags_nowhere"), &link).unwrap();
+        let o = sandbox().args(["--no-render", "--out"]).arg(&link).output().unwrap();
+        assert!(text(&o).contains("is a symbolic link to") && text(&o).contains("does not exist"), "{}", text(&o));
+        let _ = std::fs::remove_file(&link);
+    }
 }

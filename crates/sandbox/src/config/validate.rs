@@ -99,6 +99,14 @@ fn qp_polygons(config: &SandboxConfig, robot: &super::Robot) -> Check {
 /// Every float of the config must be finite; found generically by walking the serialised form,
 /// so new keys (here or in the gains and task types) are covered without a list to maintain.
 fn all_finite(config: &SandboxConfig) -> Check {
+    // The one u64 a TOML integer (i64) cannot hold: said about its key, not by the serialiser.
+    if config.perturbation.seed > crate::config::MAX_SEED {
+        return Err(ConfigError::invalid(
+            "perturbation.seed",
+            config.perturbation.seed,
+            "is out of range; allowed: 0 ..= 2^63 - 1",
+        ));
+    }
     let value = toml::Value::try_from(config)
         .map_err(|e| ConfigError::Syntax { location: None, message: format!("cannot serialise the config: {e}") })?;
     walk_finite(&value, &mut String::new())
