@@ -114,6 +114,12 @@ pub struct PlotRequest<'a> {
 /// Draws the request and returns the PNG written and where the data landed on it.
 pub fn plot_csv(request: &PlotRequest<'_>) -> Result<(PathBuf, PanelGeometry), PlotError> {
     let table = Table::read_csv(request.csv)?;
+    if let Some(line) = table.torn_last_line() {
+        crate::console::err(format!(
+            "note: {}: its last line ({line}) is cut short (the run stopped while writing it); plotted without it",
+            request.csv.display()
+        ));
+    }
     let x = match request.x {
         Some(x) => x,
         None if table.has(TIME_COLUMN) => TIME_COLUMN,

@@ -58,6 +58,8 @@ pub struct Table {
     source: Source,
     columns: Vec<Column>,
     rows: usize,
+    /// The line number of a cut-short last line that was left out (a run stopped mid-write).
+    torn: Option<usize>,
 }
 
 #[derive(Clone, Debug)]
@@ -101,6 +103,10 @@ impl Table {
             columns.push(Column { name: name.to_string(), values: Vec::new(), bad: None });
         }
         let mut rows = 0;
+        let mut torn = None;
+        // The last line of a file that does not end with a newline may be cut short (a run that
+        // stopped while writing it, a full disk): left out, and said so, not an error.
+        let last = if text.ends_with('\n') { None } else { text.lines().count().checked_sub(1) };
         for (i, line) in lines {
             let expected = columns.len();
             let mut fields = 0;
@@ -118,6 +124,16 @@ impl Table {
                     }
                 }
             }
+            if fields < expected && Some(i) == last {
+                for col in &mut columns[..fields] {
+                    col.values.pop();
+                    if col.bad.as_ref().is_some_and(|b| b.line == i + 1) {
+                        col.bad = None;
+                    }
+                }
+                torn = Some(i + 1);
+                break;
+            }
             if fields != expected {
                 return Err(TableError::Ragged { path: path.to_path_buf(), line: i + 1, fields, expected });
             }
@@ -126,7 +142,12 @@ impl Table {
         if rows == 0 {
             return Err(TableError::NoRows { path: path.to_path_buf() });
         }
-        Ok(Self { source: Source::File(path.to_path_buf()), columns, rows })
+        Ok(Self { source: Source::File(path.to_path_buf()), columns, rows, torn })
+    }
+
+    /// The line number of a cut-short last line that [`Table::read_csv`] left out.
+    pub fn torn_last_line(&self) -> Option<usize> {
+        self.torn
     }
 
     /// A table of in-memory columns; `source` describes them in messages. Panics when the
@@ -138,6 +159,7 @@ impl Table {
             source: Source::Memory(source.to_string()),
             columns: columns.into_iter().map(|(name, values)| Column { name, values, bad: None }).collect(),
             rows,
+            torn: None,
         }
     }
 
@@ -263,6 +285,10 @@ mod tests {
         assert!(e.ends_with("empty.csv is empty: no header row (a run writes one before its first step)"), "{e}");
         let e = Table::read_csv(&write("head.csv", "t_s,a_m\n")).unwrap_err().to_string();
         assert!(e.ends_with("head.csv has a header but no data rows"), "{e}");
+        let t = Table::read_csv(&write("torn.csv", "t_s,a_m\n0,1\n0.1,2\n0.2,1e")).unwrap();
+        assert_eq!((t.rows(), t.torn_last_line()), (3, None), "a last line with every field is a row");
+        let t = Table::read_csv(&write("torn2.csv", "t_s,a_m\n0,1\n0.1,2\n0.2")).unwrap();
+        assert_eq!((t.rows(), t.torn_last_line()), (2, Some(4)), "a cut-short last line is left out");
         let e = Table::read_csv(&write("ragged.csv", "t_s,a_m\n0,1\n0.1\n")).unwrap_err().to_string();
         assert!(e.ends_with("ragged.csv:3: 1 fields, the header has 2"), "{e}");
         let e = Table::read_csv(&write("dup.csv", "t_s,a_m,a_m\n0,1,2\n")).unwrap_err().to_string();
