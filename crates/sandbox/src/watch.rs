@@ -98,6 +98,11 @@ where
     loop {
         loads += 1;
         let outcome = match load_checked(path, &opts.sets, &overrides) {
+            // Nothing a save of the file can fix (the file is not there, or a --set is bad: the
+            // file alone loads): an error at once, not a wait for ever.
+            Err(e) if loads == 1 && (!path.is_file() || load_checked(path, &[], &overrides).is_ok()) => {
+                return Err(e.into());
+            }
             Err(e) => {
                 say(out, &format!("[watch] load {loads}: error: {}", crate::console::error_text(&e.to_string())));
                 None

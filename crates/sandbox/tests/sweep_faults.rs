@@ -409,6 +409,24 @@ fn every_flag_is_applied_or_refused() {
         assert_eq!(o.status.code(), Some(1), "{args:?}: {}", text(&o));
         assert!(text(&o).contains(expect) && !text(&o).contains("serialise"), "{args:?}: {}", text(&o));
     }
+    // --watch with a missing config file or a bad --set: an error at once, not a wait for ever.
+    for args in
+        [vec!["--watch", "--config", "/nonexistent/sandbox.toml"], vec!["--watch", "--set", "controller.k_d=-1"]]
+    {
+        let mut c = if args.contains(&"--config") { Command::new(env!("CARGO_BIN_EXE_sandbox")) } else { sandbox() };
+        let mut child = c.args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+        let t = Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if t.elapsed() > Duration::from_secs(60) {
+                let _ = child.kill();
+                panic!("{args:?}: still waiting after 60 s");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", text(&o));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("error: "), "{args:?}: the error on stderr: {}", text(&o));
+    }
     #[cfg(unix)]
     {
         let link = dir("flags_dangling");
