@@ -240,6 +240,10 @@ fn parse_set_flag(raw: &str) -> Result<SetArg, String> {
 /// The binary's entry point: parse the command line, run, map errors to exit codes.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = once_across_levels(std::env::args_os().skip(1)) {
+        crate::console::err(format!("error: {e}"));
+        return ExitCode::from(2);
+    }
     match execute(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -252,6 +256,36 @@ pub fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// `--config` and `--out` are clap `global` flags: given both before and after a subcommand
+/// (`sandbox --out a sweep --out b`), clap keeps the later one without a word (given twice at one
+/// level it refuses them itself). Refused here, so that no flag is silently dropped.
+fn once_across_levels(args: impl Iterator<Item = std::ffi::OsString>) -> Result<(), String> {
+    let (mut config, mut out) = (0, 0);
+    for arg in args {
+        let Some(a) = arg.to_str() else { continue };
+        if a == "--" {
+            break;
+        }
+        let is = |long: &str, short: &str| {
+            a == long
+                || a.starts_with(&format!("{long}="))
+                || a == short
+                || (a.starts_with(short) && a.len() > 2 && !a[2..].starts_with('-'))
+        };
+        config += usize::from(is("--config", "-c"));
+        out += usize::from(is("--out", "-o"));
+    }
+    for (name, n) in [("--config", config), ("--out", out)] {
+        if n > 1 {
+            return Err(format!(
+                "{name} is given {n} times (before and after the subcommand); give it once: \
+                 only one value can be used"
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Run what the command line asks for.

@@ -409,6 +409,10 @@ fn every_flag_is_applied_or_refused() {
         assert_eq!(o.status.code(), Some(1), "{args:?}: {}", text(&o));
         assert!(text(&o).contains(expect) && !text(&o).contains("serialise"), "{args:?}: {}", text(&o));
     }
+    // A global flag given before and after the subcommand: refused, not the first one dropped.
+    let o = sandbox().args(["--out", "a", "sweep", "--vary", "controller.k_d=5", "--out", "b"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--out is given 2 times"), "{}", text(&o));
     // --watch with a missing config file or a bad --set: an error at once, not a wait for ever.
     for args in
         [vec!["--watch", "--config", "/nonexistent/sandbox.toml"], vec!["--watch", "--set", "controller.k_d=-1"]]
