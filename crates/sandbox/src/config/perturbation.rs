@@ -11,6 +11,8 @@ use super::ConfigError;
 
 /// Largest seed: TOML integers are signed 64-bit.
 pub const MAX_SEED: u64 = i64::MAX as u64;
+/// Fewest encoder counts per revolution `perturbation.sensing.encoder_counts` may have (0 aside).
+pub const MIN_ENCODER_COUNTS: u32 = 64;
 
 /// `[perturbation]`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -170,6 +172,15 @@ impl PerturbationConfig {
             ("force_noise", s.force_noise, 1000.0, " N"),
         ] {
             range(&format!("perturbation.sensing.{key}"), v, 0.0, hi, unit)?;
+        }
+        // A quantum of 2π / counts: with fewer than 64 counts (5.6°) every joint angle of a
+        // posture rounds to one of a few values (1 count: every angle to 0).
+        if s.encoder_counts != 0 && s.encoder_counts < MIN_ENCODER_COUNTS {
+            return Err(ConfigError::invalid(
+                "perturbation.sensing.encoder_counts",
+                s.encoder_counts,
+                format!("is too coarse; allowed: 0 (exact angles) or {MIN_ENCODER_COUNTS} ..= 4294967295 counts per revolution"),
+            ));
         }
         let nyquist = 0.5 / dt;
         if !(s.force_cutoff_hz == 0.0 || (s.force_cutoff_hz > 0.0 && s.force_cutoff_hz <= nyquist)) {

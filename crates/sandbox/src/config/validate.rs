@@ -607,6 +607,11 @@ mod tests {
         reject(|c| c.controller.qp.min_normal_force = -0.1, "controller.qp.min_normal_force", &["0 ≤ f_min ≤ 1000 N"]);
         reject(|c| c.controller.qp.moment_weight = 0.0, "controller.qp.moment_weight", &["0 < weight"]);
         reject(
+            |c| c.perturbation.sensing.encoder_counts = 1,
+            "perturbation.sensing.encoder_counts",
+            &["too coarse", "0 (exact angles) or 64"],
+        );
+        reject(
             |c| c.controller.qp.left_sole = vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]],
             "controller.qp.left_sole",
             &["not strictly convex"],
