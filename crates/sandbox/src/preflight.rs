@@ -41,6 +41,7 @@ const SAMPLES: usize = 1000;
 /// naming its key (the loader adds the file position of that key).
 pub fn check(config: &SandboxConfig, robot: &Robot) -> Result<(), ConfigError> {
     let model = &robot.model;
+    check_min_normal_force(config, model.total_mass() * config.simulation.gravity)?;
     let task = robot.task(&config.task);
     let Ok(timeline) = TaskTimeline::from_spec(&task) else {
         return Ok(()); // the task's own validation reports it
@@ -59,6 +60,24 @@ pub fn check(config: &SandboxConfig, robot: &Robot) -> Result<(), ConfigError> {
         if i == 0 {
             check_wall_reach(config, &arm, &timeline, &times, com_travel)?;
         }
+    }
+    Ok(())
+}
+
+/// The contact QP's least normal force per sole cannot exceed half the robot's weight: two soles
+/// that must each push more than that cannot hold it (every step would relax the constraint).
+fn check_min_normal_force(config: &SandboxConfig, weight: f64) -> Result<(), ConfigError> {
+    let f_min = config.controller.qp.min_normal_force;
+    if config.controller.distribution == rns_control::controller::Distribution::Qp && f_min > 0.5 * weight {
+        return Err(ConfigError::invalid(
+            "controller.qp.min_normal_force",
+            f_min,
+            format!(
+                "is more than half the robot's weight ({weight:.2} N): both soles cannot each carry that much; \
+                 allowed: 0 ≤ f_min ≤ {:.2} N",
+                0.5 * weight
+            ),
+        ));
     }
     Ok(())
 }

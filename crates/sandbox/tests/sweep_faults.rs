@@ -402,6 +402,11 @@ fn every_flag_is_applied_or_refused() {
         (vec!["--strict", "sweep", "merge", "x"], "takes no --set, --strict"),
         (vec!["sweep", "--vary", "output.dir=a,b"], "not a key a sweep can vary"),
         (vec!["--no-render", "--set", "perturbation.seed=9223372036854775808"], "perturbation.seed"),
+        (vec!["--no-render", "--set", "perturbation.sensing.encoder_counts=1"], "too coarse"),
+        (
+            vec!["--no-render", "--set", "controller.distribution=qp", "--set", "controller.qp.min_normal_force=200"],
+            "more than half the robot's weight",
+        ),
     ] {
         let mut c = Command::new(env!("CARGO_BIN_EXE_sandbox"));
         c.args(&args).stdout(Stdio::piped()).stderr(Stdio::piped());
