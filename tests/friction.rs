@@ -357,12 +357,12 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// μ = 0 is today's run, bit for bit: the shipped run's `timeseries.csv` on both plants, without
 /// the columns friction added (`wall_*`), has the fingerprint of the CSV that commit 484035a
-/// (before friction) writes for the same config (its FNV-1a of the whole file, 1202 lines; the
+/// (before friction) writes for the same config (its FNV-1a of the whole file without `t_s`, 1202 lines; the
 /// optimised test profile and the release build write the same bytes). `bench/same_outputs.sh`
 /// compares every file of the run; this keeps the physics pinned in the test suite.
 #[test]
 fn a_frictionless_wall_is_the_run_before_friction_existed() {
-    for (engine, fingerprint) in [("rapier", 0x762c_79c6_bdac_fecc_u64), ("exact", 0x602b_2ec3_44ab_e1b8)] {
+    for (engine, fingerprint) in [("rapier", 0xeb26_6de7_34ce_7ce4_u64), ("exact", 0x607b_9bdb_a471_5f46)] {
         let set = format!("simulation.engine=\"{engine}\"");
         let dir = out_dir(&format!("before_{engine}"));
         let c = config(&[&set]);
@@ -376,8 +376,11 @@ fn a_frictionless_wall_is_the_run_before_friction_existed() {
         run(&c, &opts, None).unwrap();
         let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
         let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-        let keep: Vec<bool> = header.iter().map(|n| !n.starts_with("wall_")).collect();
-        assert_eq!(keep.iter().filter(|k| !**k).count(), 5, "{engine}: the friction columns");
+        // The time column is left out too: since the same day it is written as the step count
+        // times dt, without the float noise the accumulated clock of 484035a carried
+        // (`output_times` tests that column).
+        let keep: Vec<bool> = header.iter().map(|n| !n.starts_with("wall_") && *n != "t_s").collect();
+        assert_eq!(keep.iter().filter(|k| !**k).count(), 6, "{engine}: the friction columns and t_s");
         let mut old = String::with_capacity(text.len());
         for line in text.lines() {
             let fields: Vec<&str> = line.split(',').zip(&keep).filter(|(_, k)| **k).map(|(f, _)| f).collect();
@@ -388,7 +391,8 @@ fn a_frictionless_wall_is_the_run_before_friction_existed() {
         assert_eq!(
             fnv1a(old.as_bytes()),
             fingerprint,
-            "{engine}: the frictionless run is no longer the one before friction"
+            "{engine}: {:#x}: the frictionless run is no longer the one before friction",
+            fnv1a(old.as_bytes())
         );
     }
 }

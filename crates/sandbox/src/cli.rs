@@ -64,8 +64,9 @@ pub struct Cli {
     pub config: Option<PathBuf>,
 
     /// Override one config key, e.g. `--set controller.k_d=5`; repeatable, applied in order
-    /// after the file, checked like the file.
-    #[arg(long = "set", short = 's', value_name = "KEY=VALUE", value_parser = parse_set_flag, global = true)]
+    /// after the file, checked like the file. (Not a clap `global`: clap would replace the ones
+    /// before `sweep` by those after it; `sweep` has its own, applied after these.)
+    #[arg(long = "set", short = 's', value_name = "KEY=VALUE", value_parser = parse_set_flag)]
     pub set: Vec<SetArg>,
 
     /// Output folder (overrides `output.dir`; relative to the current folder).
@@ -169,6 +170,11 @@ pub struct SweepArgs {
     #[command(subcommand)]
     pub command: Option<SweepCommand>,
 
+    /// Override one config key of every variant, e.g. `--set simulation.duration=2`; repeatable,
+    /// applied after the `--set`s given before `sweep`, in command-line order.
+    #[arg(long = "set", short = 's', value_name = "KEY=VALUE", value_parser = parse_set_flag)]
+    pub set: Vec<SetArg>,
+
     /// A key and its values, `KEY=V1,V2,...`; repeatable. Commas inside brackets, braces or
     /// quotes do not split (`controller.k_pv=[100,100,100],[50,50,50]`).
     #[arg(long, required = true, value_name = "KEY=V1,V2,...", value_parser = crate::sweep::parse_vary)]
@@ -234,6 +240,10 @@ fn parse_set_flag(raw: &str) -> Result<SetArg, String> {
 /// The binary's entry point: parse the command line, run, map errors to exit codes.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = once_across_levels(std::env::args_os().skip(1)) {
+        crate::console::err(format!("error: {e}"));
+        return ExitCode::from(2);
+    }
     match execute(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -246,6 +256,36 @@ pub fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// `--config` and `--out` are clap `global` flags: given both before and after a subcommand
+/// (`sandbox --out a sweep --out b`), clap keeps the later one without a word (given twice at one
+/// level it refuses them itself). Refused here, so that no flag is silently dropped.
+fn once_across_levels(args: impl Iterator<Item = std::ffi::OsString>) -> Result<(), String> {
+    let (mut config, mut out) = (0, 0);
+    for arg in args {
+        let Some(a) = arg.to_str() else { continue };
+        if a == "--" {
+            break;
+        }
+        let is = |long: &str, short: &str| {
+            a == long
+                || a.starts_with(&format!("{long}="))
+                || a == short
+                || (a.starts_with(short) && a.len() > 2 && !a[2..].starts_with('-'))
+        };
+        config += usize::from(is("--config", "-c"));
+        out += usize::from(is("--out", "-o"));
+    }
+    for (name, n) in [("--config", config), ("--out", out)] {
+        if n > 1 {
+            return Err(format!(
+                "{name} is given {n} times (before and after the subcommand); give it once: \
+                 only one value can be used"
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Run what the command line asks for.
@@ -271,8 +311,17 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 ));
             }
             if let Some(SweepCommand::Merge(m)) = &args.command {
+                if !cli.set.is_empty() || cli.strict || cli.config.is_some() {
+                    return Err(SessionError::Sweep(
+                        "`sandbox sweep merge` takes no --set, --strict or --config: it joins the rows the shards \
+                         wrote, and their sweep's definition is fixed (give those to the shards)"
+                            .into(),
+                    ));
+                }
                 return crate::sweep::merge(&m.dirs, cli.out.as_deref(), &m.metric, cli.quiet);
             }
+            let mut sets = sets;
+            sets.extend(args.set.iter().cloned());
             let shard = if args.shard_from_env {
                 let count = args.shard_count.map(|c| c as usize);
                 Some(crate::sweep::shard_from_env(count, |k| std::env::var(k).ok()).map_err(SessionError::Sweep)?)
@@ -334,9 +383,9 @@ fn with_rerun(sets: &[SetArg], rerun: Option<&Path>) -> Result<Vec<SetArg>, Sess
 }
 
 fn plot(cli: &Cli, args: &PlotArgs) -> Result<(), SessionError> {
-    if cli.config.is_some() || !cli.set.is_empty() || cli.no_render || cli.watch || cli.rerun.is_some() {
+    if cli.config.is_some() || !cli.set.is_empty() || cli.no_render || cli.watch || cli.rerun.is_some() || cli.strict {
         return Err(SessionError::Plot(
-            "`sandbox plot` reads a CSV; it takes no --config, --set, --no-render, --watch or --rerun".into(),
+            "`sandbox plot` reads a CSV; it takes no --config, --set, --no-render, --watch, --rerun or --strict".into(),
         ));
     }
     let text = match (&args.csv, args.list) {

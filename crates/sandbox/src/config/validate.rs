@@ -106,6 +106,14 @@ fn qp_polygons(config: &SandboxConfig, robot: &super::Robot) -> Check {
 /// Every float of the config must be finite; found generically by walking the serialised form,
 /// so new keys (here or in the gains and task types) are covered without a list to maintain.
 fn all_finite(config: &SandboxConfig) -> Check {
+    // The one u64 a TOML integer (i64) cannot hold: said about its key, not by the serialiser.
+    if config.perturbation.seed > crate::config::MAX_SEED {
+        return Err(ConfigError::invalid(
+            "perturbation.seed",
+            config.perturbation.seed,
+            "is out of range; allowed: 0 ..= 2^63 - 1",
+        ));
+    }
     let value = toml::Value::try_from(config)
         .map_err(|e| ConfigError::Syntax { location: None, message: format!("cannot serialise the config: {e}") })?;
     walk_finite(&value, &mut String::new())
@@ -623,6 +631,11 @@ mod tests {
         );
         reject(|c| c.controller.qp.min_normal_force = -0.1, "controller.qp.min_normal_force", &["0 ≤ f_min ≤ 1000 N"]);
         reject(|c| c.controller.qp.moment_weight = 0.0, "controller.qp.moment_weight", &["0 < weight"]);
+        reject(
+            |c| c.perturbation.sensing.encoder_counts = 1,
+            "perturbation.sensing.encoder_counts",
+            &["too coarse", "0 (exact angles) or 64"],
+        );
         reject(
             |c| c.controller.qp.left_sole = vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]],
             "controller.qp.left_sole",
