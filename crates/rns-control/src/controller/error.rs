@@ -41,6 +41,14 @@ pub enum ControllerError {
         /// Their names, base first.
         names: String,
     },
+    /// A `[controller]` or `[task]` section could not be read (syntax, unknown key, wrong type).
+    #[error("{origin}: {message}")]
+    Config {
+        /// The document (a file path, `<dict>`).
+        origin: String,
+        /// What is wrong, with the key.
+        message: String,
+    },
     /// The task timeline is invalid.
     #[error("{0}")]
     Task(String),

@@ -11,6 +11,7 @@ mod gains;
 pub mod linalg;
 mod report;
 mod rns;
+mod sections;
 
 pub use contact_qp::{ContactQp, ContactQpInput, ContactQpOutput, Relaxation};
 pub use distribution::{Distribution, QpSettings, TorsionModel};
@@ -18,3 +19,4 @@ pub use error::ControllerError;
 pub use gains::{Gains, HandGains, MIN_PINV_RTOL};
 pub use report::{QpStepReport, StepReport};
 pub use rns::{internal_force_map, MeasuredState, RnsController};
+pub use sections::ControllerSections;

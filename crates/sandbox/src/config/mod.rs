@@ -407,6 +407,31 @@ mod tests {
         assert!(d.robot.effort_limits.is_empty());
     }
 
+    /// `rns_control::controller::ControllerSections` (what the Python bindings read a config's
+    /// `[controller]` and `[task]` with) gives the gains and the task the sandbox runs: for the
+    /// shipped file and every shipped scenario, the frames it leaves empty filled from the robot
+    /// profile as the sandbox fills them.
+    #[test]
+    fn the_controller_sections_read_alone_are_the_sandboxs() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+        let mut files = vec![root.join("sandbox.toml")];
+        for e in std::fs::read_dir(root.join("scenarios")).unwrap() {
+            files.push(e.unwrap().path());
+        }
+        assert!(files.len() >= 4, "{files:?}");
+        for f in files {
+            let c = load_config(&f, &[]).unwrap();
+            let text = std::fs::read_to_string(&f).unwrap();
+            let mut s = rns_control::controller::ControllerSections::from_toml_str(&text, &f.display().to_string())
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(s.gains, c.controller, "{}", f.display());
+            let robot = Robot::load(&c).unwrap();
+            let task = robot.task(&c.task);
+            s.fill_frames([&robot.feet[0], &robot.feet[1]], [&robot.hands[0], &robot.hands[1]]);
+            assert_eq!(s.task, task, "{}", f.display());
+        }
+    }
+
     #[test]
     fn the_shipped_file_runs_the_hoap2_profile() {
         let c = load_config(&shipped(), &[]).unwrap();
