@@ -29,7 +29,9 @@ fn q_array(q: &Configuration) -> String {
     list([t.x, t.y, t.z, r[0], r[1], r[2], r[3]].into_iter().chain(q.joints.iter().copied()))
 }
 
-fn matrix<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(m: &nalgebra::Matrix<f64, R, C, S>) -> String {
+fn matrix<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) -> String {
     let rows: Vec<String> = (0..m.nrows()).map(|i| list((0..m.ncols()).map(|j| m[(i, j)]))).collect();
     format!("[{}]", rows.join(","))
 }
@@ -56,7 +58,10 @@ fn main() {
             model.n_joints(),
             model.joint_limits().iter().map(|&(lo, hi)| rng.random_range(lo.max(-3.0)..=hi.min(3.0))),
         );
-        let q = Configuration { base: Isometry3::from_parts(Translation3::from(t), UnitQuaternion::new_normalize(quat)), joints };
+        let q = Configuration {
+            base: Isometry3::from_parts(Translation3::from(t), UnitQuaternion::new_normalize(quat)),
+            joints,
+        };
         let v = DVector::from_iterator(model.nv(), (0..model.nv()).map(|_| rng.random_range(-2.0..2.0)));
         rns_control::update_all(&model, &mut data, &q, &v);
         let mut jac = Matrix6xX::zeros(model.nv());
@@ -101,14 +106,15 @@ fn main() {
         }
         let _ = write!(
             json,
-            "{{\"t\":{t:?},\"q\":{},\"v\":{},\"push\":{},\"tau_ref\":{},\"momentum_rate_ref\":{},\"acceleration_ref\":{},\"foot_wrench_ref\":{},\"com_error\":{},\"hand_position_error\":{}}}",
+            "{{\"t\":{t:?},\"q\":{},\"v\":{},\"push\":{},\"tau_ref\":{},\"momentum_rate_ref\":{},\"acceleration_ref\":{},\"foot_wrench_ref\":[{},{}],\"com_error\":{},\"hand_position_error\":{}}}",
             q_array(&q),
             list(v.iter().copied()),
             list(push.iter().copied()),
             list(r.tau_ref.iter().copied()),
             list(r.momentum_rate_ref.iter().copied()),
             list(r.acceleration_ref.iter().copied()),
-            format!("[{},{}]", list(r.foot_wrench_ref[0].iter().copied()), list(r.foot_wrench_ref[1].iter().copied())),
+            list(r.foot_wrench_ref[0].iter().copied()),
+            list(r.foot_wrench_ref[1].iter().copied()),
             list(r.com_error.iter().copied()),
             list(r.hand_position_error[0].iter().copied()),
         );

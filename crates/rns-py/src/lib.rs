@@ -32,6 +32,7 @@ use rc::{Configuration, Data as RustData, FrameId, LoadOptions, Model as RustMod
 // Arrays in and out.
 
 type Array<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
+type Vector<'py> = Bound<'py, PyArray1<f64>>;
 
 fn shape_text(shape: &[usize]) -> String {
     match shape {
@@ -92,7 +93,13 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 }
 
 /// The state arrays `q` (nq) and `v` (nv) copied into `q_out` and `v_out`.
-fn read_state(model: &RustModel, q: &Array<'_>, v: &Array<'_>, q_out: &mut Configuration, v_out: &mut DVector<f64>) -> PyResult<()> {
+fn read_state(
+    model: &RustModel,
+    q: &Array<'_>,
+    v: &Array<'_>,
+    q_out: &mut Configuration,
+    v_out: &mut DVector<f64>,
+) -> PyResult<()> {
     read_q(model, q, q_out)?;
     read_vector("v", v, model.nv(), v_out.as_mut_slice())
 }
@@ -118,13 +125,14 @@ fn read_q(model: &RustModel, q: &Array<'_>, q_out: &mut Configuration) -> PyResu
     }
     let quat = Quaternion::new(base[6], base[3], base[4], base[5]);
     let norm = quat.norm();
-    if !((norm - 1.0).abs() <= 1e-9) {
+    if (norm - 1.0).abs() > 1e-9 || norm.is_nan() {
         return Err(PyValueError::new_err(format!(
             "q[3:7]: the base quaternion (x, y, z, w) must have unit norm, got norm {norm}"
         )));
     }
     // As given (already unit): renormalising would change the last bits of a state a Rust run used.
-    q_out.base = Isometry3::from_parts(Translation3::new(base[0], base[1], base[2]), UnitQuaternion::new_unchecked(quat));
+    q_out.base =
+        Isometry3::from_parts(Translation3::new(base[0], base[1], base[2]), UnitQuaternion::new_unchecked(quat));
     Ok(())
 }
 
@@ -142,12 +150,18 @@ impl Model {
     fn frame(&self, name: &str) -> PyResult<FrameId> {
         self.inner.frame_id(name).ok_or_else(|| {
             let known: Vec<&str> = self.inner.frames().iter().map(|f| f.name.as_str()).collect();
-            PyValueError::new_err(format!("frame \"{name}\": the model has no frame of that name (frames: {})", known.join(", ")))
+            PyValueError::new_err(format!(
+                "frame \"{name}\": the model has no frame of that name (frames: {})",
+                known.join(", ")
+            ))
         })
     }
 
     fn check_data(&self, data: &Data) -> PyResult<()> {
-        if data.bodies != self.inner.bodies().len() || data.frames != self.inner.frames().len() || data.inner.tau.len() != self.inner.nv() {
+        if data.bodies != self.inner.bodies().len()
+            || data.frames != self.inner.frames().len()
+            || data.inner.tau.len() != self.inner.nv()
+        {
             return Err(PyValueError::new_err(
                 "data: made for another model (or before Model.add_frame): build it with Data(model)",
             ));
@@ -163,7 +177,11 @@ impl Model {
     /// file cannot be read, `ValueError` with the loader's message when the URDF is refused.
     #[staticmethod]
     #[pyo3(signature = (path, locked_joints = None, reference_angles = None))]
-    fn from_urdf(path: PathBuf, locked_joints: Option<Vec<String>>, reference_angles: Option<BTreeMap<String, f64>>) -> PyResult<Self> {
+    fn from_urdf(
+        path: PathBuf,
+        locked_joints: Option<Vec<String>>,
+        reference_angles: Option<BTreeMap<String, f64>>,
+    ) -> PyResult<Self> {
         let options = LoadOptions {
             locked_joints: locked_joints.unwrap_or_default(),
             reference_angles: reference_angles.unwrap_or_default(),
@@ -445,11 +463,7 @@ fn mass_matrix<'py>(py: Python<'py>, model: &Model, data: &mut Data) -> PyResult
 /// `C(q, ν)` and `G(q)` after `forward_kinematics`; returns `(data.bias_velocity,
 /// data.bias_gravity)`.
 #[pyfunction]
-fn bias_terms<'py>(
-    py: Python<'py>,
-    model: &Model,
-    data: &mut Data,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+fn bias_terms<'py>(py: Python<'py>, model: &Model, data: &mut Data) -> PyResult<(Vector<'py>, Vector<'py>)> {
     model.check_data(data)?;
     rc::bias_terms(&model.inner, &mut data.inner);
     Ok((vec_out(py, data.inner.bias_velocity.as_slice()), vec_out(py, data.inner.bias_gravity.as_slice())))
@@ -483,7 +497,12 @@ fn momentum<'py>(py: Python<'py>, model: &Model, data: &mut Data) -> PyResult<Bo
 /// The Jacobian of `frame`, `(6, nv)`, `[v_o; ω] = J ν` (world axes, linear rows first), after
 /// `forward_kinematics`.
 #[pyfunction]
-fn frame_jacobian<'py>(py: Python<'py>, model: &Model, data: &Data, frame: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn frame_jacobian<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &Data,
+    frame: &str,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     model.check_data(data)?;
     let id = model.frame(frame)?;
     let mut j = Matrix6xX::zeros(model.inner.nv());
@@ -501,7 +520,12 @@ fn frame_pose<'py>(py: Python<'py>, model: &Model, data: &Data, frame: &str) -> 
 
 /// The world twist `[v_o; ω]` of `frame`'s origin, `(6,)`, after `forward_kinematics`.
 #[pyfunction]
-fn frame_velocity<'py>(py: Python<'py>, model: &Model, data: &Data, frame: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+fn frame_velocity<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &Data,
+    frame: &str,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     model.check_data(data)?;
     let id = model.frame(frame)?;
     Ok(vec_out(py, rc::frame_velocity(&model.inner, &data.inner, id).as_slice()))
@@ -526,7 +550,8 @@ fn toml_value(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut t = toml::Table::new();
         for (k, v) in d.iter() {
-            let k: String = k.extract().map_err(|_| PyValueError::new_err(format!("config: {key}: keys must be strings")))?;
+            let k: String =
+                k.extract().map_err(|_| PyValueError::new_err(format!("config: {key}: keys must be strings")))?;
             let path = if key.is_empty() { k.clone() } else { format!("{key}.{k}") };
             t.insert(k, toml_value(&path, &v)?);
         }

@@ -38,14 +38,15 @@ impl ControllerSections {
             match table.remove(name) {
                 None => Ok(toml::Value::Table(toml::Table::new())),
                 Some(v @ toml::Value::Table(_)) => Ok(v),
-                Some(other) => Err(config_error(origin, &format!("[{name}] must be a table, not a {}", other.type_str()))),
+                Some(other) => {
+                    Err(config_error(origin, &format!("[{name}] must be a table, not a {}", other.type_str())))
+                }
             }
         };
         let gains = Gains::deserialize(with_defaults(section("controller")?, &Gains::default()))
             .map_err(|e| config_error(origin, &format!("[controller]: {}", e.message())))?;
         // The shipped file's task, whose frame names are empty.
-        let mut shipped_task = TaskSpec::default();
-        shipped_task.feet = [String::new(), String::new()];
+        let mut shipped_task = TaskSpec { feet: [String::new(), String::new()], ..TaskSpec::default() };
         shipped_task.right_hand.frame.clear();
         shipped_task.left_hand.frame.clear();
         let task = TaskSpec::deserialize(with_defaults(section("task")?, &shipped_task))
