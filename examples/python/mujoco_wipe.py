@@ -18,6 +18,7 @@ import argparse
 import json
 import math
 import pathlib
+import re
 import sys
 import time
 
@@ -66,8 +67,20 @@ def profile_of(config, config_path):
 def build_model(profile_path, profile, scale_armature):
     """The rns-control model of the profile (its URDF and sole frames) and the posture q0."""
     urdf = (profile_path.parent / profile["urdf"]).resolve()
+    posture = {}
+    if profile.get("srdf"):
+        # The SRDF's group_state as the reference posture, the profile's [posture] over it.
+        import xml.etree.ElementTree as ET
+        srdf = ET.parse(profile_path.parent / profile["srdf"]).getroot()
+        for state in srdf.iter("group_state"):
+            if state.get("name") == profile["srdf_posture"]:
+                # One value per revolute joint (the root's seven are not a posture angle).
+                posture.update({j.get("name"): float(j.get("value")) for j in state.iter("joint")
+                                if len(j.get("value").split()) == 1})
+    posture.update(profile.get("posture", {}))
+    profile = dict(profile, posture=posture)
     model = rc.Model.from_urdf(str(urdf), locked_joints=profile.get("locked_joints"),
-                               reference_angles=profile.get("posture"))
+                               reference_angles=posture)
     for side in ("right", "left"):
         foot = profile["feet"][side]
         if foot.get("link"):
@@ -82,7 +95,9 @@ def build_model(profile_path, profile, scale_armature):
 
 def build_mujoco(model, urdf, q0, feet, hand, gravity, dt, solref, solimp, integrator):
     """The MuJoCo model: the URDF with a free joint, armature, welds, no contacts."""
-    text = urdf.read_text()
+    # No geometry: contacts are off and the inertias are the URDF's <inertial> (the mesh files of
+    # G1 and Talos would otherwise have to be found).
+    text = re.sub(r"<(visual|collision)\b.*?</\1>", "", urdf.read_text(), flags=re.S)
     # Keep every link as a body (the sole and hand frames are links on fixed joints), no visuals.
     text = text.replace("</robot>", '<mujoco><compiler discardvisual="true" fusestatic="false" strippath="false"/>'
                         "</mujoco></robot>", 1)
@@ -98,8 +113,20 @@ def build_mujoco(model, urdf, q0, feet, hand, gravity, dt, solref, solimp, integ
     spec.option.iterations = 100
     root = spec.worldbody.first_body()
     root.add_freejoint()
+    # Frames a robot profile adds on a link (G1's soles) become bodies at their placement.
+    for frame in (*feet, hand):
+        if spec.body(frame) is None:
+            placement = model.frame_placement(frame)
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, placement[:3, :3].flatten())
+            spec.body(model.frame_body(frame)).add_body(name=frame, pos=placement[:3, 3], quat=quat)
     for i, name in enumerate(model.joint_names):
-        spec.joint(name).armature = float(model.armature[i])
+        joint = spec.joint(name)
+        joint.armature = float(model.armature[i])
+        # MuJoCo reads the URDF's <dynamics damping friction> (Talos has them); the project's
+        # plants model neither (joint friction is a perturbation, off in the scenarios).
+        joint.damping = np.zeros(3)
+        joint.frictionloss = 0.0
     # Each sole welded to a static body at its pose at t = 0 (world frame = waist at t = 0).
     data = rc.Data(model)
     rc.forward_kinematics(model, data, q0, np.zeros(model.nv))
@@ -113,6 +140,9 @@ def build_mujoco(model, urdf, q0, feet, hand, gravity, dt, solref, solimp, integ
                           name2=f"{foot}_ground", data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0],
                           solref=list(solref), solimp=list(solimp))
     m = spec.compile()
+    if m.njnt - 1 != model.n_joints:
+        raise SystemExit(f"{urdf}: MuJoCo has {m.njnt - 1} joints, rns-control {model.n_joints} "
+                         "(locked or mimic joints are not supported by this example)")
     return m
 
 
