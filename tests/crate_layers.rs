@@ -1,5 +1,6 @@
 //! The crates form layers too: rns-control depends on no physics engine and no GPU, rns-plant on
-//! no renderer, plotter or command line, rns-render on no physics engine and not on the sandbox.
+//! no renderer, plotter or command line, rns-render on no physics engine and not on the sandbox,
+//! rns-py (the Python bindings) on nothing rns-control does not depend on itself.
 //! Checked on what `cargo tree` resolves (normal dependencies, the lock file as it is), so a
 //! dependency that comes in through another crate counts too.
 
@@ -27,6 +28,8 @@ fn each_crate_depends_only_on_what_its_layer_allows() {
         ("rns-control", &["rapier3d-f64", "wgpu", "plotters", "clap", "rns-plant", "rns-render", "sandbox"]),
         ("rns-plant", &["wgpu", "plotters", "clap", "image", "rns-render", "sandbox"]),
         ("rns-render", &["rapier3d-f64", "parry3d-f64", "plotters", "clap", "rns-plant", "sandbox"]),
+        // The Python bindings are rns-control's: no physics engine, no GPU, no sandbox.
+        ("rns-py", &["rapier3d-f64", "wgpu", "plotters", "clap", "rns-plant", "rns-render", "sandbox"]),
     ];
     let mut problems = Vec::new();
     for (package, banned) in forbidden {
