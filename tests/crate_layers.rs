@@ -1,6 +1,6 @@
 //! The crates form layers too: rns-control depends on no physics engine and no GPU, rns-plant on
 //! no renderer, plotter or command line, rns-render on no physics engine and not on the sandbox,
-//! rns-py (the Python bindings) on nothing rns-control does not depend on itself.
+//! rns-py (the Python bindings) on no physics engine, no GPU and not on the sandbox.
 //! Checked on what `cargo tree` resolves (normal dependencies, the lock file as it is), so a
 //! dependency that comes in through another crate counts too.
 

@@ -79,13 +79,42 @@ def markdown(folders, table, torque):
     return "\n".join(out)
 
 
+LABELS = {
+    "peak_hand_position_error_mm": "peak hand position error, mm (time)",
+    "peak_hand_force_error_n": "peak hand force error, N (time)",
+    "peak_com_error_mm": "peak CoM error, mm (time)",
+    "peak_angular_momentum": "peak \\|l_c\\|, kg·m²/s",
+    "peak_joint_speed_rad_s": "peak joint speed, rad/s",
+    "peak_joint_torque_nm": "peak joint torque, N·m",
+    "final_hand_position_error_mm": "final hand position error, mm",
+    "final_hand_force_error_n": "final hand force error, N",
+    "final_com_error_mm": "final CoM error, mm",
+    "final_angular_momentum": "final \\|l_c\\|, kg·m²/s",
+    "max_joint_speed_last_second_rad_s": "max joint speed over the last second, rad/s",
+}
+
+
+def docs_table(table, torque, names=("exact", "Rapier", "MuJoCo")):
+    """The comparison as docs/python.md quotes it (tests/test_compare_plants.py checks it)."""
+    out = ["| quantity | " + " | ".join(names) + " | " + " | ".join(f"{n} vs {names[0]}" for n in names[1:]) + " |",
+           "|---" * (2 * len(names)) + "|"]
+    for row in table:
+        cells = [f"{v:.4g}" + (f" ({t:.3f} s)" if t is not None else "") for v, t in zip(row["values"], row["times"])]
+        rel = [f"{r * 100:+.3f} %" for r in row["relative"][1:]]
+        out.append(f"| {LABELS[row['quantity']]} | " + " | ".join(cells) + " | " + " | ".join(rel) + " |")
+    out.append("| max \\|τ − τ_exact\\| over the run (every 10 ms), N·m | " + " | ".join(f"{x:.2g}" for x in torque)
+               + " |" * (len(names) - 1) + " |")
+    return "\n".join(out)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run folders; the first is the reference (the exact plant)")
     p.add_argument("--json", help="also write the comparison as JSON here")
+    p.add_argument("--docs", action="store_true", help="print the table as docs/python.md quotes it")
     a = p.parse_args(argv)
     table, torque = compare(a.runs)
-    print(markdown(a.runs, table, torque))
+    print(docs_table(table, torque) if a.docs else markdown(a.runs, table, torque))
     if a.json:
         pathlib.Path(a.json).write_text(json.dumps({"runs": a.runs, "table": table, "max_torque_difference_nm": torque},
                                                    indent=2) + "\n")
