@@ -27,7 +27,10 @@ import numpy as np
 try:
     import tomllib
 except ModuleNotFoundError:  # Python < 3.11
-    import tomli as tomllib
+    try:
+        import tomli as tomllib
+    except ModuleNotFoundError:
+        sys.exit("mujoco_wipe.py reads TOML: on Python < 3.11 install tomli (pip install tomli)")
 
 import mujoco
 import rns_control as rc
