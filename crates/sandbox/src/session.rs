@@ -77,7 +77,21 @@ pub fn load_checked(path: &Path, sets: &[SetArg], overrides: &Overrides) -> Resu
         crate::console::err(format!("note: {note}"));
     }
     note_robot_once(&config);
+    warn_ignored_once(&config);
     Ok(config)
+}
+
+/// A warning for each setting the run ignores ([`crate::config::ignored_settings`]), each the
+/// first time this process meets it (a sweep loads its config once per variant).
+fn warn_ignored_once(config: &SandboxConfig) {
+    static WARNED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    for w in crate::config::ignored_settings(config) {
+        let mut warned = WARNED.lock().unwrap_or_else(|p| p.into_inner());
+        if !warned.contains(&w) {
+            crate::console::err(format!("warning: {w}"));
+            warned.push(w);
+        }
+    }
 }
 
 /// The sibling folder a run of a config that lives in its own output folder writes to.

@@ -95,7 +95,7 @@ pub fn pipeline_settings(
         frames_dir: out_dir.join("frames"),
         wall,
         floor_z,
-        keyframes: keyframe_indices(&config.render.contact_sheet_times, fps, frames),
+        keyframes: keyframe_indices(&config.render.contact_sheet_times_of_run(config.simulation.duration), fps, frames),
         fps,
         preview: config.output.preview.then(|| out_dir.join("preview.gif")),
         video,

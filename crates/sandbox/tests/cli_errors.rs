@@ -153,8 +153,8 @@ fn msaa_and_substeps_ranges() {
 fn contact_sheet_time_outside_the_run() {
     config_case(
         "sheet",
-        "[simulation]\nduration = 6.0\n",
-        &["render.contact_sheet_times[5] = 7.5", "0 ..= 6 s (simulation.duration)"],
+        "[simulation]\nduration = 6.0\n[render]\ncontact_sheet_times = [0.0, 3.0, 7.5]\n",
+        &["render.contact_sheet_times[2] = 7.5", "0 ..= 6 s (simulation.duration)"],
     );
 }
 

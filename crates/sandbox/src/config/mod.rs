@@ -10,6 +10,7 @@
 //! (or the `--set` argument), the line and column, the key path, the value and what is allowed.
 
 mod error;
+mod ignored;
 mod load;
 mod perturbation;
 pub mod robot;
@@ -23,6 +24,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use error::{ConfigError, Location};
+pub use ignored::ignored_settings;
 pub use load::{load_config, load_config_checked, load_config_str, parse_set_arg, ModelCheck, SetArg, SHIPPED_CONFIG};
 pub use perturbation::{FrictionConfig, LatencyConfig, ModelErrorConfig, PerturbationConfig, SensingConfig, MAX_SEED};
 pub use robot::{LoadedProfile, Robot, RobotProfile};
@@ -275,10 +277,24 @@ pub struct RenderConfig {
     /// Side of the square shadow map, px.
     pub shadow_map_size: u32,
     /// Simulated times shown in `contact_sheet.png`, s; each inside `[0, duration]` (checked
-    /// only when `output.frames` is on).
+    /// only when `output.frames` is on). Empty: nine times evenly over the run
+    /// ([`RenderConfig::contact_sheet_times_of_run`]).
     pub contact_sheet_times: Vec<f64>,
     /// The camera.
     pub camera: CameraConfig,
+}
+
+impl RenderConfig {
+    /// The contact sheet's times for a run of `duration` seconds: `contact_sheet_times`, or, when
+    /// it is empty, nine times evenly from 0 to `duration` (`k · duration / 8`, so the shipped
+    /// 12 s run shows 0, 1.5, …, 12 s and a shorter run its own span).
+    pub fn contact_sheet_times_of_run(&self, duration: f64) -> Vec<f64> {
+        if self.contact_sheet_times.is_empty() {
+            (0..9).map(|k| f64::from(k) * duration / 8.0).collect()
+        } else {
+            self.contact_sheet_times.clone()
+        }
+    }
 }
 
 /// `[render.camera]`: a perspective camera looking at `target`, z up.

@@ -502,6 +502,21 @@ mod tests {
         SandboxConfig::default().validate().unwrap();
     }
 
+    /// The default contact sheet follows the run: nine times from 0 to the duration, the
+    /// shipped 12 s run's nine times exactly, and a short rendering run is not refused for it.
+    #[test]
+    fn the_default_contact_sheet_follows_the_run() {
+        let mut c = SandboxConfig::default();
+        assert!(c.render.contact_sheet_times.is_empty() && c.output.frames);
+        assert_eq!(c.render.contact_sheet_times_of_run(12.0), [0.0, 1.5, 3.0, 4.5, 6.0, 7.5, 9.0, 10.5, 12.0]);
+        c.simulation.duration = 0.5;
+        c.validate().unwrap();
+        let times = c.render.contact_sheet_times_of_run(0.5);
+        assert_eq!((times.len(), times[1], times[8]), (9, 0.0625, 0.5));
+        c.render.contact_sheet_times = vec![0.25];
+        assert_eq!(c.render.contact_sheet_times_of_run(0.5), [0.25]);
+    }
+
     fn reject(edit: impl FnOnce(&mut SandboxConfig), key: &str, words: &[&str]) {
         let mut c = SandboxConfig::default();
         edit(&mut c);
@@ -583,7 +598,11 @@ mod tests {
             "render.fps",
             &["≤ 1 / simulation.dt = 100 frames/s"],
         );
-        reject(|c| c.render.contact_sheet_times.push(13.0), "render.contact_sheet_times[9]", &["= 13", "0 ..= 12 s"]);
+        reject(
+            |c| c.render.contact_sheet_times = vec![0.0, 13.0],
+            "render.contact_sheet_times[1]",
+            &["= 13", "0 ..= 12 s"],
+        );
         reject(|c| c.output.log_every = 0, "output.log_every", &["≥ 1"]);
         reject(|c| c.wall.stiffness = 0.0, "wall.stiffness", &["> 0"]);
         reject(|c| c.wall.friction = -0.1, "wall.friction", &["= -0.1", "0 ..= 2"]);
