@@ -301,6 +301,19 @@ fn a_full_disk_during_a_run_and_a_sweep_is_reported_and_the_sweep_resumes() {
     if let Ok(meta) = std::fs::metadata(run.join("summary.json")) {
         assert!(meta.len() > 0, "a 0-byte summary.json was left:\n{msg}");
     }
+    // A plot on the full disk: the file system's words, no Debug text, no 0-byte PNG left.
+    let png = mnt.join("plot.png");
+    let src = dir("faults_plot_csv");
+    std::fs::create_dir_all(&src).unwrap();
+    let csv = src.join("timeseries.csv");
+    std::fs::write(&csv, "t_s,hand_err_z_mm\n0,0.5\n0.01,0.25\n").unwrap();
+    let mut plot = Command::new(env!("CARGO_BIN_EXE_sandbox"));
+    plot.arg("plot").arg(&csv).args(["hand_err_z_mm", "--out"]).arg(&png);
+    let o = plot.output().unwrap();
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert!(msg.contains("No space left on device") && !msg.contains("Error(") && !msg.contains('{'), "{msg}");
+    assert!(!png.exists(), "a partial plot.png was left:\n{msg}");
     std::fs::remove_file(&filler).unwrap();
     let mut again = sandbox();
     again.args(["--no-render", "-q", "--set", "simulation.duration=0.2", "--out"]).arg(&run);

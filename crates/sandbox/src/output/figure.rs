@@ -145,8 +145,31 @@ pub(crate) fn write_figure<T>(
     let root = GlyphBackend::new(BitMapBackend::new(path, (width, height))).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let out = draw(&root).map_err(err)?;
-    root.present().map_err(|e| err(e.to_string()))?;
+    let presented = root.present();
+    // A backend that was not saved tries again when dropped: drop it before cleaning up.
+    drop(root);
+    if let Err(e) = presented {
+        // The encoder opened (and truncated) the file before it failed: leave no partial PNG.
+        let _ = std::fs::remove_file(path);
+        return Err(io::Error::other(written_error(e)));
+    }
     Ok(out)
+}
+
+/// Why the PNG could not be written, in words: the encoder's or the file system's own message
+/// (`No space left on device (os error 28)`), not the backend's Debug text of it.
+fn written_error(e: DrawingAreaErrorKind<plotters_bitmap::BitMapBackendError>) -> String {
+    use plotters_backend::DrawingErrorKind;
+    use plotters_bitmap::BitMapBackendError;
+    match e {
+        DrawingAreaErrorKind::BackendError(DrawingErrorKind::DrawingError(BitMapBackendError::ImageError(e))) => {
+            e.to_string()
+        }
+        DrawingAreaErrorKind::BackendError(DrawingErrorKind::DrawingError(BitMapBackendError::IOError(e))) => {
+            e.to_string()
+        }
+        other => other.to_string(),
+    }
 }
 
 /// A range that holds every finite value (and zero with `zero`), padded `pad` each side; a
@@ -183,8 +206,15 @@ pub(crate) fn decimals(span: f64) -> usize {
 }
 
 /// `v` with `decimals` decimals, without the "-0.0" that a tick a rounding error below zero
-/// would get.
+/// would get; from 10⁶ up in scientific notation with at most three decimals (`3e15`,
+/// `2.5e7`), so that a diverged run's axis reads instead of running to 16 digits.
 pub(crate) fn tick_label(v: f64, decimals: usize) -> String {
+    if v.abs() >= 1e6 && v.is_finite() {
+        let s = format!("{v:.3e}");
+        let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
     let s = format!("{v:.decimals$}");
     match s.strip_prefix('-') {
         Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
@@ -426,6 +456,11 @@ mod tests {
         assert_eq!(data_range(std::iter::empty(), false, 0.06), (-1.0, 1.0));
         assert_eq!(tick_label(-0.0001, 2), "0.00");
         assert_eq!(tick_label(-0.5, 1), "-0.5");
+        // Huge values, as a diverged run logs them: short, and still told apart.
+        assert_eq!(tick_label(3e15, 0), "3e15");
+        assert_eq!(tick_label(-2.5e15, 0), "-2.5e15");
+        assert_eq!(tick_label(1_234_567.0, 0), "1.235e6");
+        assert_eq!(tick_label(999_999.0, 0), "999999");
     }
 
     #[test]
