@@ -21,6 +21,7 @@ import pathlib
 import re
 import sys
 import time
+from decimal import Decimal
 
 import numpy as np
 
@@ -94,6 +95,12 @@ def build_model(profile_path, profile, scale_armature):
         if name in profile.get("posture", {}):
             q0[7 + i] = profile["posture"][name]
     return model, urdf, q0
+
+
+def step_time(k, dt):
+    """The time of step k as the sandbox's outputs write it: the double nearest to k × dt computed
+    exactly in decimal from dt's shortest form (0.35, not the 0.35000000000000003 of k * dt)."""
+    return float(Decimal(repr(dt)) * k)
 
 
 def build_mujoco(model, urdf, q0, feet, hand, gravity, dt, solref, solimp, integrator):
@@ -278,7 +285,7 @@ def run(config_path, out, solref=DEFAULT_SOLREF, solimp=DEFAULT_SOLIMP, integrat
         for key, value in (("peak_hand_position_error_mm", e_hand), ("peak_hand_force_error_n", abs(force_err)),
                            ("peak_com_error_mm", e_com)):
             if value > stats[key][0]:
-                stats[key] = (value, t)
+                stats[key] = (value, step_time(k, dt))
         peak_lc = max(peak_lc, float(np.linalg.norm(lc)))
         peak_dq = max(peak_dq, float(np.max(np.abs(dq))))
         peak_tau = max(peak_tau, float(np.max(np.abs(tau))))
@@ -290,7 +297,7 @@ def run(config_path, out, solref=DEFAULT_SOLREF, solimp=DEFAULT_SOLIMP, integrat
         if t >= duration - 1.0 - 1e-9:
             last_second.append(np.abs(dq))
         if k % log_every == 0 or k == steps:
-            row = [t, *hand_err, force_err, *com_err, *lc, *dq, *tau, *q[7:], *r.hand_position_desired[0],
+            row = [step_time(k, dt), *hand_err, force_err, *com_err, *lc, *dq, *tau, *q[7:], *r.hand_position_desired[0],
                    *r.com_desired, *r.hand_push_force_desired[0], *(-r.hand_force_ref[0]), *r.momentum_rate_ref,
                    *r.hand_position[0], push, 0.0, 0.0, *r.com, *(r.hand_position_error[1] * 1e3),
                    plant.foot_drift() * 1e3]
@@ -314,7 +321,7 @@ def run(config_path, out, solref=DEFAULT_SOLREF, solimp=DEFAULT_SOLIMP, integrat
         "weld_solimp": list(solimp),
         "integrator": integrator,
         "steps": n_samples,
-        "sim_time_s": steps * dt,
+        "sim_time_s": step_time(steps, dt),
         "wall_time_s": wall_time,
         "real_time_factor": steps * dt / wall_time,
         "final_hand_position_error_mm": e_hand,
