@@ -93,8 +93,8 @@ use nalgebra::{DVector, Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, 
 use rns_control::{Configuration, Data, FrameId, Model};
 
 use super::{
-    friction_update, spring_push, FootModel, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter,
-    WallContact, WallModel,
+    spring_wall_force, FootModel, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact,
+    WallModel,
 };
 use tree_factor::{TreeFactor, ROOT};
 
@@ -315,7 +315,7 @@ impl ExactPlant {
     }
 
     /// The wall's force at the current state (`data` holds its kinematics): the spring push and
-    /// the friction of [`friction_update`] (which moves the stiction anchor), into `push` and
+    /// the friction of [`crate::friction_update`] (which moves the stiction anchor), into `push` and
     /// `contact`.
     fn update_wall(&mut self) {
         if !self.settings.wall.enabled {
@@ -323,20 +323,9 @@ impl ExactPlant {
         }
         let p = self.data.frame_pose[self.hand.index()].translation.vector;
         let vel = rns_control::frame_velocity(&self.model, &self.data, self.hand);
-        let w = &self.settings.wall;
-        let push = spring_push(p.x, vel[0], self.face_x, w.stiffness, w.damping);
-        let tangent = |x: Vector3<f64>| nalgebra::Vector2::new(x.y, x.z);
         let v = Vector3::new(vel[0], vel[1], vel[2]);
-        let (f, slip, sticking) = friction_update(&mut self.anchor, tangent(p), tangent(v), push, w, self.settings.dt);
-        // (−0 would print as "-0.0" in the logs of a frictionless run.)
-        self.push =
-            if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
-        self.contact = WallContact {
-            touching: push > 0.0,
-            friction: Vector3::new(0.0, f.x, f.y),
-            slip_velocity: Vector3::new(0.0, slip.x, slip.y),
-            sticking,
-        };
+        (self.push, self.contact) =
+            spring_wall_force(&mut self.anchor, p, v, self.face_x, &self.settings.wall, self.settings.dt);
     }
 
     /// One substep of length `h` with `tau` and the current push held. `data` holds the

@@ -19,7 +19,9 @@ pub use exact::ExactPlant;
 pub use friction::{friction_torque, JointFriction};
 pub use rapier::RapierPlant;
 pub(crate) use stability::joint_damper_limits;
-pub use wall::{friction_update, spring_push, FrictionAnchor, WallContact, WallModel, WallSettings, HAND_RADIUS};
+pub use wall::{
+    friction_update, spring_push, spring_wall_force, FrictionAnchor, WallContact, WallModel, WallSettings, HAND_RADIUS,
+};
 
 use nalgebra::{DVector, Vector3, Vector6};
 use rns_control::{Configuration, SolePolygon};

@@ -142,6 +142,33 @@ pub fn friction_update(
     (f, (moved - a) / dt, false)
 }
 
+/// The spring wall's whole force on the hand at one state, as both plants apply it: the normal
+/// push of [`spring_push`] at the hand point `p` moving at `v` (world axes), and the friction of
+/// [`friction_update`] in the wall plane (which moves `anchor`). Returns the force of the hand
+/// **on the wall** `(push, −f_y, −f_z)` (what a wrist sensor reads; `Plant::hand_push_force`)
+/// and the contact's report.
+pub fn spring_wall_force(
+    anchor: &mut FrictionAnchor,
+    p: Vector3<f64>,
+    v: Vector3<f64>,
+    face_x: f64,
+    settings: &WallSettings,
+    dt: f64,
+) -> (Vector3<f64>, WallContact) {
+    let push = spring_push(p.x, v.x, face_x, settings.stiffness, settings.damping);
+    let tangent = |x: Vector3<f64>| Vector2::new(x.y, x.z);
+    let (f, slip, sticking) = friction_update(anchor, tangent(p), tangent(v), push, settings, dt);
+    // (−0 would print as "-0.0" in the logs of a frictionless run.)
+    let on_wall = if f == Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
+    let contact = WallContact {
+        touching: push > 0.0,
+        friction: Vector3::new(0.0, f.x, f.y),
+        slip_velocity: Vector3::new(0.0, slip.x, slip.y),
+        sticking,
+    };
+    (on_wall, contact)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -236,12 +236,7 @@ impl RunFolder {
             let path = path.to_path_buf();
             move |source| FolderError::Io { dir, action, path, source }
         };
-        if let Some(e) = dangling(dir) {
-            return Err(e);
-        }
-        if let Some(file) = file_in_the_way(dir) {
-            return Err(FolderError::IsAFile { dir: dir.to_path_buf(), file });
-        }
+        usable_as_a_folder(dir)?;
         std::fs::create_dir_all(dir).map_err(io("create", dir))?;
         let canonical = std::fs::canonicalize(dir).map_err(io("resolve", dir))?;
         let mut active = ACTIVE.lock().unwrap_or_else(|p| p.into_inner());
@@ -348,6 +343,18 @@ fn write_pid(file: &mut File) -> std::io::Result<()> {
     file.flush()
 }
 
+/// Refuses `dir` when it cannot become a folder: a dangling symlink, or a file where it or one
+/// of its parents should be.
+fn usable_as_a_folder(dir: &Path) -> Result<(), FolderError> {
+    if let Some(e) = dangling(dir) {
+        return Err(e);
+    }
+    if let Some(file) = file_in_the_way(dir) {
+        return Err(FolderError::IsAFile { dir: dir.to_path_buf(), file });
+    }
+    Ok(())
+}
+
 /// Takes the locks of a sweep folder `dir` for `mode`; `journal_lock` is the file name of the
 /// journal's lock (`.shard-2-of-4.lock`), `what` names it in messages (`shard 2/4`). The folder
 /// is created if missing. A whole sweep (not resumed) takes [`RunFolder::begin`] instead, which
@@ -362,12 +369,7 @@ pub fn lock_sweep_folder(
         let path = path.to_path_buf();
         move |source| FolderError::Io { dir, action, path, source }
     };
-    if let Some(e) = dangling(dir) {
-        return Err(e);
-    }
-    if let Some(file) = file_in_the_way(dir) {
-        return Err(FolderError::IsAFile { dir: dir.to_path_buf(), file });
-    }
+    usable_as_a_folder(dir)?;
     if mode != LockMode::Read {
         std::fs::create_dir_all(dir).map_err(io("create", dir))?;
     }

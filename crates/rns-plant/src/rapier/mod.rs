@@ -36,7 +36,7 @@
 //! - The wall (see [`WallSettings`](crate::WallSettings)): a kinematic cuboid whose face is at the hand's x at t = 0
 //!   plus an offset, with either a virtual spring on the hand point or a real Rapier contact;
 //!   either with Coulomb friction μ (`wall.friction`): the stiction model of
-//!   [`friction_update`] on the spring, Rapier's contact friction on the
+//!   [`crate::friction_update`] on the spring, Rapier's contact friction on the
 //!   contact (docs/friction.md).
 //!
 //! # Rapier's root velocity and how it is mapped (measured from the 0.36.1 sources and tested)
@@ -78,8 +78,7 @@ use convert::{pose_from_r, vec_to_r};
 #[cfg(doc)]
 use super::FootModel;
 use super::{
-    friction_update, spring_push, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact,
-    WallModel,
+    spring_wall_force, FrictionAnchor, Plant, PlantError, PlantSettings, TorqueLimiter, WallContact, WallModel,
 };
 
 /// A sole: welded to the ground (`joint`), standing on the floor (`collider`), or free.
@@ -277,20 +276,8 @@ impl RapierPlant {
         let face_x = self.wall.as_ref().map_or(f64::NAN, |w| w.face_x);
         let p = self.hand_pose().translation.vector;
         let vel = self.point_velocity(self.hand_body, &p);
-        let w = &self.settings.wall;
-        let push = spring_push(p.x, vel.x, face_x, w.stiffness, w.damping);
-        let tangent = |x: Vector3<f64>| nalgebra::Vector2::new(x.y, x.z);
-        let (f, slip, sticking) =
-            friction_update(&mut self.anchor, tangent(p), tangent(vel), push, w, self.settings.dt);
-        // (−0 would print as "-0.0" in the logs of a frictionless run.)
-        self.push =
-            if f == nalgebra::Vector2::zeros() { Vector3::new(push, 0.0, 0.0) } else { Vector3::new(push, -f.x, -f.y) };
-        self.contact = WallContact {
-            touching: push > 0.0,
-            friction: Vector3::new(0.0, f.x, f.y),
-            slip_velocity: Vector3::new(0.0, slip.x, slip.y),
-            sticking,
-        };
+        (self.push, self.contact) =
+            spring_wall_force(&mut self.anchor, p, vel, face_x, &self.settings.wall, self.settings.dt);
     }
 
     /// The contact model's force from the last step's contact impulses: the normal impulse
