@@ -353,7 +353,7 @@ pub fn execute(cli: &Cli) -> Result<(), SessionError> {
                 poll: Duration::from_millis(cli.watch_poll_ms.max(1)),
                 quiet: cli.quiet,
             };
-            crate::watch::watch(&opts, &mut std::io::stdout(), scenario::run)
+            crate::watch::watch(&opts, &mut std::io::stdout(), &mut std::io::stderr(), scenario::run)
         }
         None => run_once(&path, &sets, &overrides, cli.quiet, cli.yes),
     }

@@ -78,10 +78,12 @@ fn settle(path: &Path, fp: &mut Fingerprint, poll: Duration) {
     }
 }
 
-/// The watch loop. `runner` is [`crate::scenario::run`] in the binary; tests pass their own.
-pub fn watch<W, F>(opts: &WatchOptions, out: &mut W, runner: F) -> Result<(), SessionError>
+/// The watch loop: its progress into `out` (stdout in the binary), the errors of a load or a run
+/// into `err` (stderr). `runner` is [`crate::scenario::run`] in the binary; tests pass their own.
+pub fn watch<W, E, F>(opts: &WatchOptions, out: &mut W, err: &mut E, runner: F) -> Result<(), SessionError>
 where
     W: Write,
+    E: Write,
     F: Fn(&SandboxConfig, &RunOptions, Option<&AtomicBool>) -> Result<RunSummary, RunError> + Sync,
 {
     let path = &opts.config_path;
@@ -90,10 +92,10 @@ where
     let mut fp = Fingerprint::read(path);
     let mut previous: Option<RunSummary> = None;
     let mut loads = 0usize;
-    let say = |out: &mut W, text: &str| {
-        let _ = writeln!(out, "{text}");
-        let _ = out.flush();
-    };
+    fn say(to: &mut impl Write, text: &str) {
+        let _ = writeln!(to, "{text}");
+        let _ = to.flush();
+    }
     say(out, &format!("[watch] watching {} (Ctrl-C to stop)", path.display()));
     loop {
         loads += 1;
@@ -104,7 +106,7 @@ where
                 return Err(e.into());
             }
             Err(e) => {
-                say(out, &format!("[watch] load {loads}: error: {}", crate::console::error_text(&e.to_string())));
+                say(err, &format!("[watch] load {loads}: error: {}", crate::console::error_text(&e.to_string())));
                 None
             }
             Ok(config) => Some(run_one(opts, &config, loads, out, &mut fp, &runner)?),
@@ -117,7 +119,7 @@ where
                 false
             }
             Some(Outcome::Failed(e)) => {
-                say(out, &format!("[watch] run {loads} failed: {}", crate::console::error_text(&e.to_string())));
+                say(err, &format!("[watch] run {loads} failed: {}", crate::console::error_text(&e.to_string())));
                 false
             }
             None => false,
@@ -248,15 +250,16 @@ mod tests {
                 std::fs::write(&cfg, config_text(7.0)).unwrap();
             }
         });
-        let mut out = Vec::new();
+        let (mut out, mut err) = (Vec::new(), Vec::new());
         let started = std::time::Instant::now();
-        watch(&opts, &mut out, runner).unwrap();
+        watch(&opts, &mut out, &mut err, runner).unwrap();
         editor.join().unwrap();
         let text = String::from_utf8(out).unwrap();
+        let errors = String::from_utf8(err).unwrap();
         assert!(started.elapsed() < Duration::from_secs(5), "the first run was cancelled, not waited for");
         assert!(text.contains("[watch] run 1: cancelled (the config changed); restarting"), "{text}");
         let failed = format!("[watch] run 2 failed: {}", RunError::Robot("stand-in failure".into()));
-        assert!(text.contains(&failed), "{text}");
+        assert!(errors.contains(&failed) && !text.contains(&failed), "the failure goes to err:\n{errors}\n--\n{text}");
         assert!(text.contains("stopping after 2 loads"), "{text}");
         assert_eq!(*seen.lock().unwrap(), [1.0, 7.0], "the restart ran the new content");
         let used = std::fs::read_to_string(dir.join("out/config_used.toml")).unwrap();

@@ -341,15 +341,21 @@ fn watch_survives_a_bad_edit_and_picks_up_the_fix() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    // Progress comes on stdout, the errors of a load or a run on stderr: each line is marked
+    // with its stream.
     let (tx, rx) = mpsc::channel::<String>();
     let stdout = child.stdout.take().unwrap();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            if tx.send(line).is_err() {
-                break;
+    let stderr = child.stderr.take().unwrap();
+    for (stream, reader) in [("out", Box::new(stdout) as Box<dyn std::io::Read + Send>), ("err", Box::new(stderr))] {
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(reader).lines().map_while(Result::ok) {
+                if tx.send(format!("{stream}: {line}")).is_err() {
+                    break;
+                }
             }
-        }
-    });
+        });
+    }
     let mut seen = Vec::new();
     // A run of the real scenario over 0.05 s takes well under a minute even unoptimised.
     let mut wait_for = |needle: &str| {
@@ -369,6 +375,7 @@ fn watch_survives_a_bad_edit_and_picks_up_the_fix() {
     wait_for("[watch] waiting for the next save");
     std::fs::write(&cfg, std::fs::read_to_string(&cfg).unwrap().replace("k_d = 3.0", "k_d = = 3.0")).unwrap();
     let error = wait_for("[watch] load 2: error:");
+    assert!(error.starts_with("err: "), "a load error goes to stderr: {error}");
     // The header written by `write_config` is 3 lines, then `[controller]`: `k_d` is line 5.
     assert!(error.contains("bad.toml:5:"), "line and column of the bad edit: {error}");
     wait_for("k_d = = 3.0");
