@@ -458,3 +458,31 @@ fn every_flag_is_applied_or_refused() {
         let _ = std::fs::remove_file(&link);
     }
 }
+
+/// A run into `--out .` killed with SIGKILL, then the next run into the same folder: what the
+/// killed run wrote goes, the user's own files stay (one from before, a folder of theirs, one
+/// saved into the folder while the run was going).
+#[test]
+fn a_run_after_a_kill_removes_only_what_the_killed_run_wrote() {
+    let out = dir("faults_user_files");
+    std::fs::create_dir_all(out.join("results")).unwrap();
+    std::fs::write(out.join("analysis.txt"), "mine").unwrap();
+    std::fs::write(out.join("results/table.csv"), "a,b\n").unwrap();
+    let run_here = |duration: &str| {
+        let mut c = sandbox();
+        c.current_dir(&out).args(["--no-render", "-q", "--set", duration, "--out", "."]);
+        c
+    };
+    let mut child = run_here("simulation.duration=5").spawn().unwrap();
+    wait_for(&out.join("timeseries.csv"), &mut child);
+    std::fs::write(out.join("notes.md"), "saved during the run").unwrap();
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(!out.join("summary.json").exists(), "the run was killed before it ended");
+    ok(run_here("simulation.duration=0.1").output().unwrap(), "the run after the kill");
+    for mine in ["analysis.txt", "results/table.csv", "notes.md"] {
+        assert!(out.join(mine).is_file(), "{mine} was removed by the next run");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"status\": \"ok\""), "{summary}");
+}
