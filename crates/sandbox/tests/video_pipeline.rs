@@ -346,3 +346,43 @@ fn a_stalled_or_silent_ffmpeg_is_reported_not_waited_for() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Ctrl-C while an `ffmpeg` that stopped reading holds the run (a stall limit far beyond the
+/// test): one SIGINT stops it at once, saying which wait it was in, with status 130.
+#[test]
+fn one_ctrl_c_stops_a_run_that_waits_on_a_stalled_ffmpeg() {
+    use std::os::unix::fs::PermissionsExt;
+    let out = temp_dir("stalled_ffmpeg_ctrl_c");
+    let bin = out.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let ffmpeg = bin.join("ffmpeg");
+    std::fs::write(&ffmpeg, "#!/bin/sh\nexec sleep 600\n").unwrap();
+    std::fs::set_permissions(&ffmpeg, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let run = out.join("run");
+    let small = ["simulation.duration=2", "render.width=320", "render.height=240", "output.video=mp4"];
+    let mut child = sandbox_cmd(&run, &small)
+        .env("PATH", path)
+        .env("SANDBOX_FFMPEG_STALL_LIMIT_S", "600")
+        .spawn()
+        .expect("sandbox binary");
+    // Frames on disk: the run is under way, and the pipe to the stalled ffmpeg is filling.
+    let started = Instant::now();
+    while std::fs::read_dir(run.join("frames")).map_or(0, |d| d.count()) < 5 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before its frames");
+        assert!(started.elapsed() < Duration::from_secs(120), "no frames");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let interrupted = Instant::now();
+    let status = wait_with_timeout(&mut child, Duration::from_secs(30));
+    let waited = interrupted.elapsed();
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(waited < Duration::from_secs(30), "one SIGINT did not stop it: {stderr}");
+    assert!(stderr.contains("ffmpeg") && stderr.contains("interrupted"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&out);
+}
