@@ -205,13 +205,26 @@ fn metric_plot(
             .map(|&(x, _)| Missing { x, label: "no value".into() }),
     );
     let line = Line { label: metric_name.to_string(), color: PALETTE[0], points, markers: Markers::Every };
-    let (x_label, y_label) = metric_plot_labels(key_name, metric_name);
-    let title = format!("{metric_name} vs {key_name}");
     let legend = match (failed.is_empty(), missing.len() > failed.len()) {
         (false, false) => "failed variant (no metric)",
         (true, true) => "metric not finite",
         _ => "failed variant / metric not finite",
     };
+    draw_metric_figure(path, key_name, metric_name, std::slice::from_ref(&line), (&missing, legend), y_range)
+}
+
+/// The 1000 × 650 px figure of a sweep metric against a key: `lines`, the crosses `missing` on
+/// the x axis under their legend, the y axis over `y_range` (or the data and zero).
+fn draw_metric_figure(
+    path: &Path,
+    key_name: &str,
+    metric_name: &str,
+    lines: &[Line],
+    (missing, missing_legend): (&[Missing], &str),
+    y_range: Option<(f64, f64)>,
+) -> io::Result<PanelGeometry> {
+    let (x_label, y_label) = metric_plot_labels(key_name, metric_name);
+    let title = format!("{metric_name} vs {key_name}");
     write_figure(path, (1000, 650), |root| {
         draw_panel(
             root,
@@ -222,9 +235,9 @@ fn metric_plot(
                 x_range: None,
                 y_zero: true,
                 y_range,
-                lines: std::slice::from_ref(&line),
-                missing: &missing,
-                missing_legend: legend,
+                lines,
+                missing,
+                missing_legend,
                 empty_note: None,
             },
         )
@@ -275,25 +288,7 @@ pub fn write_metric_lines_plot(
             markers: Markers::None,
         });
     }
-    let (x_label, y_label) = metric_plot_labels(key_name, metric_name);
-    let title = format!("{metric_name} vs {key_name}");
-    write_figure(path, (1000, 650), |root| {
-        draw_panel(
-            root,
-            &Panel {
-                title: &title,
-                x_label: &x_label,
-                y_label: &y_label,
-                x_range: None,
-                y_range: None,
-                y_zero: true,
-                lines: &lines,
-                missing: &[],
-                missing_legend: "",
-                empty_note: None,
-            },
-        )
-    })
+    draw_metric_figure(path, key_name, metric_name, &lines, (&[], ""), None)
 }
 
 /// The axis labels of a sweep plot, with units: the key's documented unit
