@@ -19,11 +19,14 @@ if [ -n "$missing" ]; then
   # shellcheck disable=SC2086
   apt-get install -y --no-install-recommends $missing
 fi
-# SANDBOX: a sandbox binary already built (default: build it).
+# SANDBOX: a sandbox binary already built (default: build it). The jobs run in another folder,
+# so a path is made absolute.
 if [ -z "${SANDBOX:-}" ]; then
   cargo build -p sandbox --bin sandbox
   SANDBOX="${CARGO_TARGET_DIR:-$root/target}/debug/sandbox"
 fi
+case "$SANDBOX" in */*) SANDBOX=$(realpath "$SANDBOX") ;; esac
+[ -x "$SANDBOX" ] || command -v "$SANDBOX" >/dev/null || { echo "cluster_sweeps: SANDBOX=$SANDBOX is not a program" >&2; exit 1; }
 export SANDBOX
 t1=$(date +%s)
 
@@ -77,12 +80,17 @@ NodeName=localhost CPUs=$(nproc) State=UNKNOWN
 PartitionName=ci Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
 stop_slurm() {
+  # No job of ours is left queued in the saved state for whoever starts Slurm next.
+  scancel --user="$(id -un)" 2>/dev/null || true
   pkill_pid() { [ -f "$1" ] && kill "$(cat "$1")" 2>/dev/null || true; }
   pkill_pid /run/slurmctld.pid
   pkill_pid /run/slurmd.pid
 }
 trap stop_slurm EXIT
-slurmctld -i -f /etc/slurm/slurm.conf
+# -c: a cluster with no past. The machine may keep /var/spool from an earlier run (a job that
+# waits forever on a failed array once kept `squeue` from ever emptying here).
+rm -rf /var/spool/slurmd/*
+slurmctld -c -i -f /etc/slurm/slurm.conf
 slurmd -N localhost -f /etc/slurm/slurm.conf
 for _ in $(seq 60); do
   sinfo -h -o %t 2>/dev/null | grep -q idle && break
@@ -95,14 +103,29 @@ t2=$(date +%s)
 # the dependent merge; OUT on a folder every node sees.
 mkdir -p "$work/jobs"
 (cd "$work/jobs" && OUT="$work/slurm" bash "$root/deploy/slurm_sweep.sh")
+job_logs() {
+  squeue >&2 || true
+  for f in "$work"/jobs/slurm-*.out; do
+    [ -f "$f" ] && { echo "--- $f" >&2; tail -n 20 "$f" >&2; }
+  done
+  tail -n 30 /var/log/slurm/slurmctld.log >&2 || true
+}
+# Only this script's jobs are queued (slurmctld -c above); a shard that failed leaves the merge
+# waiting forever, which Slurm names DependencyNeverSatisfied: stop at once and show why.
 for _ in $(seq 600); do
-  [ -z "$(squeue -h 2>/dev/null)" ] && break
+  queue=$(squeue -h -o '%i %r' 2>/dev/null || echo "squeue failed")
+  [ -z "$queue" ] && break
+  if grep -q DependencyNeverSatisfied <<<"$queue"; then
+    echo "cluster_sweeps: a shard of the Slurm array failed, so the merge job can never run:" >&2
+    job_logs
+    exit 1
+  fi
   sleep 1
 done
-[ -z "$(squeue -h)" ] || { echo "cluster_sweeps: Slurm jobs still queued after 10 minutes" >&2; squeue >&2; exit 1; }
+[ -z "$(squeue -h)" ] || { echo "cluster_sweeps: Slurm jobs still queued after 10 minutes" >&2; job_logs; exit 1; }
 if [ ! -f "$work/slurm/robustness.csv" ]; then
   echo "cluster_sweeps: the Slurm merge job wrote no robustness.csv; job logs:" >&2
-  tail -n 20 "$work"/jobs/slurm-*.out >&2 || true
+  job_logs
   exit 1
 fi
 same "$work/slurm" "deploy/slurm_sweep.sh on Slurm"
