@@ -179,8 +179,8 @@ impl ExactPlant {
     ///
     /// # Errors
     /// Bad settings (named by their config key), `wall.model = "rapier-contact"` (the exact
-    /// plant has the spring wall only), a model without the frames `RARMEE`, `RLEGEE`,
-    /// `LLEGEE`, a `q0` that does not fit, or a joint damper above the explicit-integration
+    /// plant has the spring wall only), a model without the frames of
+    /// [`PlantSettings::frames`] (the hand and the two soles), a `q0` that does not fit, or a joint damper above the explicit-integration
     /// stability limit ([`PlantError::UnstableDamping`]).
     pub fn new(model: &Model, q0: &Configuration, settings: &PlantSettings) -> Result<ExactPlant, PlantError> {
         check_settings(settings)?;

@@ -160,8 +160,8 @@ impl RapierPlant {
     /// Builds the world from `model` at `q0` (ν = 0). See the module docs for what is built.
     ///
     /// # Errors
-    /// Bad settings (named by their config key), a model without the frames `RARMEE`,
-    /// `RLEGEE`, `LLEGEE`, a prismatic joint, a `q0` that does not fit, or a joint damper above
+    /// Bad settings (named by their config key), a model without the frames of
+    /// [`PlantSettings::frames`] (the hand and the two soles), a prismatic joint, a `q0` that does not fit, or a joint damper above
     /// the stability limit ([`PlantError::UnstableDamping`]).
     pub fn new(
         model: &rns_control::Model,
@@ -248,7 +248,7 @@ impl RapierPlant {
         vc + w.cross(&(p - com.coords))
     }
 
-    /// World pose of the hand frame `RARMEE`.
+    /// World pose of the hand frame ([`crate::PlantFrames::hand`]).
     pub fn hand_pose(&self) -> Isometry3<f64> {
         self.body_pose(self.hand_body) * self.hand_placement
     }
