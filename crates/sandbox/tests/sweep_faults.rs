@@ -227,18 +227,57 @@ fn two_writers_on_every_kind_of_folder_exactly_one_proceeds() {
     // Another shard beside it is fine: shards share their folder.
     ok(long(&shards, &["--shard", "2/2"]).output().unwrap(), "shard 2/2");
 
-    // The merge output: held by another merge (the same lock a merge takes: exclusive on
-    // OUT/.sandbox.lock), a second merge into it is refused; then it proceeds.
+    // The merge output, two real merges into one --out. The first reads its shards from a copy
+    // whose manifest `shard-1-of-2.json` is a FIFO: it blocks there, after it has locked its
+    // output, until the test writes the manifest. The test's open of the FIFO for writing returns
+    // only once the merge has opened it for reading, so the second merge surely meets a holder.
     let out = dir("writers_merge_out");
-    std::fs::create_dir_all(&out).unwrap();
-    let lock =
-        std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(out.join(".sandbox.lock")).unwrap();
-    lock.lock().unwrap();
+    let held = dir("writers_merge_fifo");
+    std::fs::create_dir_all(&held).unwrap();
+    for entry in std::fs::read_dir(&shards).unwrap().flatten() {
+        let name = entry.file_name();
+        if name.to_string_lossy().ends_with(".lock") || entry.path().is_dir() {
+            continue;
+        }
+        std::fs::copy(entry.path(), held.join(&name)).unwrap();
+    }
+    let fifo = held.join("shard-1-of-2.json");
+    let manifest = std::fs::read(&fifo).unwrap();
+    std::fs::remove_file(&fifo).unwrap();
+    let c_path = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
+    // SAFETY: a valid NUL-terminated path; mkfifo only creates a file.
+    assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0, "mkfifo {}", fifo.display());
+    let mut first = merge(&[&held], Some(&out)).spawn().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let writer_path = fifo.clone();
+    std::thread::spawn(move || {
+        let _ = tx.send(std::fs::OpenOptions::new().write(true).open(writer_path));
+    });
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let mut writer = loop {
+        match rx.recv_timeout(Duration::from_millis(50)) {
+            Ok(w) => break w.unwrap(),
+            Err(_) if Instant::now() > deadline => panic!("the first merge never read its shards"),
+            Err(_) => {
+                if let Some(status) = first.try_wait().unwrap() {
+                    panic!(
+                        "the first merge exited ({status}) before reading its shards: {}",
+                        text(&first.wait_with_output().unwrap())
+                    );
+                }
+            }
+        }
+    };
     let o = merge(&[&shards], Some(&out)).output().unwrap();
-    assert!(!o.status.success() && text(&o).contains("in use by another sandbox run"), "{}", text(&o));
-    drop(lock);
-    ok(merge(&[&shards], Some(&out)).output().unwrap(), "merge");
+    assert!(!o.status.success(), "a second merge into a held --out proceeded:\n{}", text(&o));
+    assert!(text(&o).contains("in use by another sandbox run"), "{}", text(&o));
+    std::io::Write::write_all(&mut writer, &manifest).unwrap();
+    drop(writer);
+    ok(first.wait_with_output().unwrap(), "the first merge");
     same_results(&out, &reference, "merged shards");
+    // Then a merge into it proceeds.
+    ok(merge(&[&shards], Some(&out)).output().unwrap(), "merge");
+    same_results(&out, &reference, "merged shards, again");
 }
 
 /// Mounts a tmpfs of `kib` KiB at `at`, or says why not (not root, no mount(8), a container
