@@ -19,9 +19,7 @@ pub use exact::ExactPlant;
 pub use friction::{friction_torque, JointFriction};
 pub use rapier::RapierPlant;
 pub(crate) use stability::joint_damper_limits;
-pub use wall::{
-    friction_update, spring_push, spring_wall_force, FrictionAnchor, WallContact, WallModel, WallSettings, HAND_RADIUS,
-};
+pub use wall::{friction_update, spring_push, spring_wall_force, FrictionAnchor, WallContact, WallModel, WallSettings};
 
 use nalgebra::{DVector, Vector3, Vector6};
 use rns_control::{Configuration, SolePolygon};
@@ -87,18 +85,23 @@ pub trait Plant {
 }
 
 /// The frames a plant acts on: the hand the wall pushes and the two soles. A run takes them from
-/// its robot profile; the default is the shipped HOAP-2's (`RARMEE`, `RLEGEE`, `LLEGEE`).
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// its robot profile; the default is the shipped HOAP-2's (`RARMEE`, `RLEGEE`, `LLEGEE`, a
+/// 15 mm hand ball).
+#[derive(Clone, Debug, PartialEq)]
 pub struct PlantFrames {
     /// The hand frame the wall acts on (the wiping hand).
     pub hand: String,
     /// The sole frames welded to (or standing on) the ground: `[right, left]`.
     pub soles: [String; 2],
+    /// Radius of the ball on the hand that touches the wall of [`WallModel::RapierContact`], m,
+    /// its front point at the hand frame (the profile's `hands.right.contact_radius`); `None`:
+    /// that wall model is refused ([`PlantError::NoHandRadius`]).
+    pub hand_radius: Option<f64>,
 }
 
 impl Default for PlantFrames {
     fn default() -> Self {
-        Self { hand: "RARMEE".into(), soles: ["RLEGEE".into(), "LLEGEE".into()] }
+        Self { hand: "RARMEE".into(), soles: ["RLEGEE".into(), "LLEGEE".into()], hand_radius: Some(0.015) }
     }
 }
 
@@ -329,6 +332,12 @@ pub enum PlantError {
         /// Its kind.
         kind: &'static str,
     },
+    /// `wall.model = "rapier-contact"` without a hand ball ([`PlantFrames::hand_radius`]).
+    #[error(
+        "wall.model = \"rapier-contact\" needs the radius of the ball on the hand that touches the wall \
+         (the robot profile's hands.right.contact_radius, m)"
+    )]
+    NoHandRadius,
     /// The initial configuration does not fit the model or is not finite.
     #[error("initial configuration: {0}")]
     Configuration(String),

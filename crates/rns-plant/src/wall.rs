@@ -9,15 +9,12 @@ pub enum WallModel {
     /// A virtual spring-damper on the hand point along −x while it is past the face
     /// ([`spring_push`]); the hand has no collider, so Rapier makes no wall contact.
     Spring,
-    /// A Rapier contact between a ball collider on the hand (radius [`HAND_RADIUS`], its front
-    /// point at the hand frame) and the wall's cuboid collider; the force comes from the contact
+    /// A Rapier contact between a ball collider on the hand (radius
+    /// [`PlantFrames::hand_radius`](crate::PlantFrames::hand_radius), its front point at the hand
+    /// frame) and the wall's cuboid collider; the force comes from the contact
     /// solver, with Rapier's own Coulomb friction (coefficient [`WallSettings::friction`]).
     RapierContact,
 }
-
-/// Radius of the hand ball of [`WallModel::RapierContact`], m: the hand sphere of the URDF
-/// visuals, whose front point is the hand frame `RARMEE`.
-pub const HAND_RADIUS: f64 = 0.015;
 
 /// The wall: a kinematic Rapier body with a cuboid collider whose face (perpendicular to x,
 /// facing −x, towards the robot) is at `x = x_hand(0) + offset`.

@@ -31,7 +31,8 @@ fn mass_matrix_matches_rns_control_on_every_shipped_robot() {
     ] {
         let model = rns_control::Model::from_urdf_file(format!("{root}/{urdf}")).unwrap();
         let mut settings = free_settings();
-        settings.frames = rns_plant::PlantFrames { hand: hand.into(), soles: soles.map(String::from) };
+        settings.frames =
+            rns_plant::PlantFrames { hand: hand.into(), soles: soles.map(String::from), hand_radius: Some(0.015) };
         mass_matrix_matches(&model, &settings, name);
     }
 }

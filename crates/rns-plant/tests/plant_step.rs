@@ -282,6 +282,18 @@ fn rapier_contact_wall_pushes_back() {
     // over the arm gives a few N; anything > 0.1 N proves the contact acts along +x on the wall).
     println!("contact wall: max push {max_push:.3} N");
     assert!(max_push > 0.1 && max_push.is_finite(), "max push {max_push} N");
+    // Without a hand ball (a profile without hands.right.contact_radius) that wall is refused;
+    // a ball of no size too. The spring wall needs none.
+    settings.frames.hand_radius = None;
+    let e = RapierPlant::new(&model, &q0, &settings).err().unwrap();
+    assert!(matches!(e, PlantError::NoHandRadius), "{e}");
+    assert!(e.to_string().contains("hands.right.contact_radius"), "{e}");
+    settings.frames.hand_radius = Some(0.0);
+    let e = RapierPlant::new(&model, &q0, &settings).err().unwrap();
+    assert!(e.to_string().contains("hands.right.contact_radius = 0 is not allowed"), "{e}");
+    settings.wall.model = WallModel::Spring;
+    settings.frames.hand_radius = None;
+    assert!(RapierPlant::new(&model, &q0, &settings).is_ok());
 }
 
 #[test]

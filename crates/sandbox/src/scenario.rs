@@ -196,7 +196,11 @@ pub fn setup_robot(config: &SandboxConfig, robot: &Robot) -> Result<Setup, RunEr
             TorqueLimits::Saturate => TorqueLimitMode::Saturate,
         },
         effort_limits: feasibility.effort_limits().to_vec(),
-        frames: PlantFrames { hand: task.right_hand.frame.clone(), soles: task.feet.clone() },
+        frames: PlantFrames {
+            hand: task.right_hand.frame.clone(),
+            soles: task.feet.clone(),
+            hand_radius: robot.hand_contact_radius,
+        },
     };
     let mut plant = build_plant(config.simulation.engine, &model, &q, &settings)?;
     let believed = crate::perturb::shared_controller_model(&model, &config.perturbation)?;

@@ -7,7 +7,7 @@ use rns_control::{Configuration, Data, JointKind, Model};
 
 use super::convert::{pose_from_r, pose_to_r, rot_to_r, vec_to_r};
 use super::{RapierPlant, Sole, Wall};
-use crate::{FootModel, PlantError, PlantSettings, TorqueLimiter, WallModel, HAND_RADIUS};
+use crate::{FootModel, PlantError, PlantSettings, TorqueLimiter, WallModel};
 
 /// Rapier's link poses must reproduce `rns_control`'s forward kinematics at t = 0 to this
 /// distance (m) / angle (rad): both compose the same f64 isometries, so only rounding differs.
@@ -285,9 +285,17 @@ pub(super) fn build(model: &Model, q0: &Configuration, settings: &PlantSettings)
         let hand_collider = match w.model {
             WallModel::Spring => None,
             WallModel::RapierContact => {
-                // Ball of the hand visual: centre HAND_RADIUS behind the hand frame along its x.
-                let centre = hand.placement * nalgebra::Point3::new(-HAND_RADIUS, 0.0, 0.0);
-                let c = ColliderBuilder::ball(HAND_RADIUS)
+                // The hand ball: its centre one radius behind the hand frame along its x.
+                let radius = settings.frames.hand_radius.ok_or(PlantError::NoHandRadius)?;
+                if !(radius.is_finite() && radius > 0.0) {
+                    return Err(PlantError::Setting {
+                        key: "hands.right.contact_radius",
+                        value: radius,
+                        allowed: "a radius > 0 m",
+                    });
+                }
+                let centre = hand.placement * nalgebra::Point3::new(-radius, 0.0, 0.0);
+                let c = ColliderBuilder::ball(radius)
                     .translation(vec_to_r(&centre.coords))
                     .density(0.0)
                     .friction(w.friction)

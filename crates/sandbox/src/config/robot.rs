@@ -100,6 +100,11 @@ pub struct EndLink {
     /// empty: the footprint of the sole link's URDF collision box.
     #[serde(default)]
     pub polygon: Vec<[f64; 2]>,
+    /// Hands only: radius of the ball on the hand that touches the wall of
+    /// `wall.model = "rapier-contact"`, m, its front point at the hand frame. Needed by that wall
+    /// model on the wiping hand (`[hands.right]`).
+    #[serde(default)]
+    pub contact_radius: Option<f64>,
 }
 
 /// A limb group: a name for plots and reports, and its joints.
@@ -278,6 +283,8 @@ pub struct Robot {
     pub hands: [String; 2],
     /// Sole polygons the profile gives (empty: the URDF's collision box), right then left.
     pub sole_polygons: [Vec<[f64; 2]>; 2],
+    /// Radius of the wiping hand's contact ball (`hands.right.contact_radius`), m.
+    pub hand_contact_radius: Option<f64>,
     /// Limb groups as DOF indices; joints in no group of the profile are gathered in a last
     /// group named "Other".
     pub limbs: Vec<(String, Vec<usize>)>,
@@ -434,6 +441,21 @@ impl Robot {
             if !end.polygon.is_empty() {
                 return Err(perr(profile.err(&format!("{key}.polygon"), "is for feet only")));
             }
+            if let Some(r) = end.contact_radius.filter(|r| !(r.is_finite() && *r > 0.0)) {
+                return Err(perr(profile.err(&format!("{key}.contact_radius"), format!("= {r} must be > 0 m"))));
+            }
+        }
+        for (key, end) in [("feet.right", &p.feet.right), ("feet.left", &p.feet.left)] {
+            if end.contact_radius.is_some() {
+                return Err(perr(profile.err(&format!("{key}.contact_radius"), "is for hands only")));
+            }
+        }
+        if config.wall.model == super::WallModel::RapierContact && p.hands.right.contact_radius.is_none() {
+            return Err(perr(profile.err(
+                "hands.right.contact_radius",
+                "is missing, and wall.model = \"rapier-contact\" needs it: the radius of the ball on the \
+                 wiping hand that touches the wall, m, its front point at the hand frame",
+            )));
         }
         // Every sole has a polygon: the profile's, else its URDF collision box.
         for (key, end) in [("feet.right", &p.feet.right), ("feet.left", &p.feet.left)] {
@@ -518,6 +540,7 @@ impl Robot {
             feet: [p.feet.right.frame.clone(), p.feet.left.frame.clone()],
             hands: [p.hands.right.frame.clone(), p.hands.left.frame.clone()],
             sole_polygons: [p.feet.right.polygon.clone(), p.feet.left.polygon.clone()],
+            hand_contact_radius: p.hands.right.contact_radius,
             limbs,
             effort_limits,
             velocity_limits,
@@ -712,6 +735,14 @@ mod tests {
             &["hands.left.polygon is for feet only"],
         );
         refused(
+            |t| t.replace("[feet.left]\nframe = \"LLEGEE\"", "[feet.left]\nframe = \"LLEGEE\"\ncontact_radius = 0.01"),
+            &["feet.left.contact_radius is for hands only"],
+        );
+        refused(
+            |t| t.replace("contact_radius = 0.015", "contact_radius = -0.015"),
+            &["hands.right.contact_radius = -0.015 must be > 0 m"],
+        );
+        refused(
             |t| t.replace("name = \"HOAP-2\"", "name = \"HOAP-2\"\nheight = 0.5"),
             &["robot.toml:5:1", "unknown field `height`"],
         );
@@ -727,6 +758,26 @@ mod tests {
         refused(
             |t| t.replace("[feet.right]\nframe = \"RLEGEE\"", "[feet.right]\nframe = \"RLEG6\"\nlink = \"RLEGEE\""),
             &["feet.right.frame = \"RLEG6\""],
+        );
+    }
+
+    /// The wiping hand's contact ball reaches the robot; without it the spring wall runs and the
+    /// `rapier-contact` wall is refused, naming the profile's key.
+    #[test]
+    fn the_rapier_contact_wall_needs_the_hand_ball() {
+        assert_eq!(hoap2_with(|t| t).unwrap().hand_contact_radius, Some(0.015));
+        let without = |t: String| t.replace("contact_radius = 0.015", "");
+        assert_eq!(hoap2_with(without).unwrap().hand_contact_radius, None);
+        let text = without(std::fs::read_to_string(shipped("hoap2")).unwrap());
+        let profile = LoadedProfile::parse(&text, &shipped("hoap2")).unwrap();
+        let mut config = SandboxConfig::default();
+        config.wall.model = super::super::WallModel::RapierContact;
+        let e = Robot::from_profile(profile, &config).unwrap_err().to_string();
+        assert!(
+            e.contains(
+                "robot.toml: hands.right.contact_radius is missing, and wall.model = \"rapier-contact\" needs it"
+            ),
+            "{e}"
         );
     }
 
