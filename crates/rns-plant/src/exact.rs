@@ -180,8 +180,9 @@ impl ExactPlant {
     /// # Errors
     /// Bad settings (named by their config key), `wall.model = "rapier-contact"` (the exact
     /// plant has the spring wall only), a model without the frames of
-    /// [`PlantSettings::frames`] (the hand and the two soles), a `q0` that does not fit, or a joint damper above the explicit-integration
-    /// stability limit ([`PlantError::UnstableDamping`]).
+    /// [`PlantSettings::frames`] (the hand and the two soles), a `q0` that does not fit, or a
+    /// joint damper above the explicit-integration stability limit
+    /// ([`PlantError::UnstableDamping`]).
     pub fn new(model: &Model, q0: &Configuration, settings: &PlantSettings) -> Result<ExactPlant, PlantError> {
         check_settings(settings)?;
         let n = model.n_joints();

@@ -11,8 +11,8 @@ pub enum WallModel {
     Spring,
     /// A Rapier contact between a ball collider on the hand (radius
     /// [`PlantFrames::hand_radius`](crate::PlantFrames::hand_radius), its front point at the hand
-    /// frame) and the wall's cuboid collider; the force comes from the contact
-    /// solver, with Rapier's own Coulomb friction (coefficient [`WallSettings::friction`]).
+    /// frame) and the wall's cuboid collider; the force comes from the contact solver, with
+    /// Rapier's own Coulomb friction (coefficient [`WallSettings::friction`]).
     RapierContact,
 }
 

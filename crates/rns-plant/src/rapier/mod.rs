@@ -161,8 +161,9 @@ impl RapierPlant {
     ///
     /// # Errors
     /// Bad settings (named by their config key), a model without the frames of
-    /// [`PlantSettings::frames`] (the hand and the two soles), a prismatic joint, a `q0` that does not fit, or a joint damper above
-    /// the stability limit ([`PlantError::UnstableDamping`]).
+    /// [`PlantSettings::frames`] (the hand and the two soles) or, for the `rapier-contact` wall,
+    /// without a hand ball ([`PlantError::NoHandRadius`]), a prismatic joint, a `q0` that does
+    /// not fit, or a joint damper above the stability limit ([`PlantError::UnstableDamping`]).
     pub fn new(
         model: &rns_control::Model,
         q0: &Configuration,
