@@ -57,19 +57,7 @@ fn references_satisfy_the_equation_of_motion() {
         let push = [Vector3::new(rng.random_range(0.0..4.0), 0.0, 0.0), Vector3::zeros()];
         let t = rng.random_range(0.0..12.0);
         let r = ctl.step(&model, &mut data, t, &MeasuredState { q: &q, v: &v, hand_push_force: push }).unwrap().clone();
-        let lhs = &data.mass_matrix * &r.acceleration_ref + &data.bias_velocity + &data.bias_gravity;
-        let mut rhs = DVector::zeros(nv);
-        rhs.rows_mut(6, model.n_joints()).copy_from(&r.tau_ref);
-        let frames = ctl.frames();
-        for (k, w) in r.foot_wrench_ref.iter().enumerate() {
-            frame_jacobian(&model, &data, frames[k], &mut jac);
-            rhs += jac.transpose() * w;
-        }
-        for (h, f) in r.hand_force_ref.iter().enumerate() {
-            frame_jacobian(&model, &data, frames[2 + h], &mut jac);
-            let w = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
-            rhs += jac.transpose() * w;
-        }
+        let (lhs, rhs) = model_support::equation_of_motion_sides(&model, &data, &r, ctl.frames(), &mut jac);
         let e = rel_err(&lhs, &rhs);
         assert!(e < 1e-9, "trial {trial}: EOM residual {e:e}");
         // [M_B M_Bl] ν̇^ref + C_B = 𝓛̇^ref + F_B (F_B = 0).
@@ -284,17 +272,7 @@ fn friction_compensation_goes_into_the_hand_wrench() {
             assert!((f.y - expect.y).abs() < 1e-9 && (f.z - expect.z).abs() < 1e-9, "{mode:?}: f_H^ref = {f}");
             assert!(r.hand_force_ref[1].norm() < 1e-9, "{mode:?}: the left hand");
             // (1) with the compensated hand force.
-            let lhs = &data.mass_matrix * &r.acceleration_ref + &data.bias_velocity + &data.bias_gravity;
-            let mut rhs = DVector::zeros(nv);
-            rhs.rows_mut(6, model.n_joints()).copy_from(&r.tau_ref);
-            for (k, w) in r.foot_wrench_ref.iter().enumerate() {
-                frame_jacobian(&model, &data, frames[k], &mut jac);
-                rhs += jac.transpose() * w;
-            }
-            for (h, f) in r.hand_force_ref.iter().enumerate() {
-                frame_jacobian(&model, &data, frames[2 + h], &mut jac);
-                rhs += jac.transpose() * Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
-            }
+            let (lhs, rhs) = model_support::equation_of_motion_sides(&model, &data, &r, frames, &mut jac);
             let e = rel_err(&lhs, &rhs);
             assert!(e < 1e-9, "{mode:?}: EOM residual {e:e}");
         }

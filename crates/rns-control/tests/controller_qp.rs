@@ -11,7 +11,7 @@ use rns_control::controller::{
 };
 use rns_control::sole::rectangle_torsion_rows;
 use rns_control::task::TaskSpec;
-use rns_control::{frame_jacobian, Configuration, Data, Model, SolePolygon};
+use rns_control::{Configuration, Data, Model, SolePolygon};
 
 use crate::model_support;
 
@@ -320,18 +320,7 @@ fn qp_references_satisfy_the_equation_of_motion() {
         let t = rng.random_range(0.0..12.0);
         let r = ctl.step(&model, &mut data, t, &MeasuredState { q: &q, v: &v, hand_push_force: push }).unwrap().clone();
         levels.insert((r.qp.solved, r.qp.relaxed));
-        let lhs = &data.mass_matrix * &r.acceleration_ref + &data.bias_velocity + &data.bias_gravity;
-        let mut rhs = DVector::zeros(nv);
-        rhs.rows_mut(6, model.n_joints()).copy_from(&r.tau_ref);
-        let frames = ctl.frames();
-        for (k, w) in r.foot_wrench_ref.iter().enumerate() {
-            frame_jacobian(&model, &data, frames[k], &mut jac);
-            rhs += jac.transpose() * w;
-        }
-        for (h, f) in r.hand_force_ref.iter().enumerate() {
-            frame_jacobian(&model, &data, frames[2 + h], &mut jac);
-            rhs += jac.transpose() * Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
-        }
+        let (lhs, rhs) = model_support::equation_of_motion_sides(&model, &data, &r, ctl.frames(), &mut jac);
         let e = (&lhs - &rhs).amax() / lhs.amax().max(rhs.amax()).max(1.0);
         assert!(e < 1e-9, "trial {trial} ({:?}): EOM residual {e:e}", r.qp.relaxed);
         let achieved = r.momentum_rate_ref + r.qp.wrench_residual;

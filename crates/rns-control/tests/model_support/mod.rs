@@ -253,3 +253,27 @@ pub fn max_abs(m: &DMatrix<f64>) -> f64 {
 }
 
 pub use crate::support::posture::wiping_posture;
+
+/// The two sides of the equation of motion (1) for a controller step's references, at the state
+/// `data` was updated to: `(M ν̇^ref + C + G, [0; τ^ref] + Σ_feet J_Fᵀ 𝓕_F + Σ_hands J_Hᵀ f_H)`,
+/// with `frames` the controller's `[right sole, left sole, right hand, left hand]`.
+pub fn equation_of_motion_sides(
+    model: &Model,
+    data: &Data,
+    r: &rns_control::controller::StepReport,
+    frames: [rns_control::FrameId; 4],
+    jac: &mut nalgebra::Matrix6xX<f64>,
+) -> (DVector<f64>, DVector<f64>) {
+    let lhs = &data.mass_matrix * &r.acceleration_ref + &data.bias_velocity + &data.bias_gravity;
+    let mut rhs = DVector::zeros(model.nv());
+    rhs.rows_mut(6, model.n_joints()).copy_from(&r.tau_ref);
+    for (k, w) in r.foot_wrench_ref.iter().enumerate() {
+        rns_control::frame_jacobian(model, data, frames[k], jac);
+        rhs += jac.transpose() * w;
+    }
+    for (h, f) in r.hand_force_ref.iter().enumerate() {
+        rns_control::frame_jacobian(model, data, frames[2 + h], jac);
+        rhs += jac.transpose() * nalgebra::Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+    }
+    (lhs, rhs)
+}
